@@ -1,0 +1,8 @@
+"""plan: batch task planning for redundant 7-DOF arms."""
+
+from importlib.metadata import PackageNotFoundError, version
+
+try:
+    __version__ = version("plan")
+except PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "0.0.0"

@@ -1,0 +1,58 @@
+"""Batched gravity torques of an arm carrying a tool.
+
+``gravity_torques`` returns the joint torques (N·m) the motors must produce to hold
+the arm and its tool still, ``τ_g = ∂U/∂q`` — the same vector as Pinocchio's
+``computeGeneralizedGravity``. Gravity points along −z of the base frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.kinematics import ChainFrames, chain_frames
+from pipeline.robots.model import FloatArray, MassSet, SerialArm, Tool
+
+STANDARD_GRAVITY_M_S2 = 9.81  # the value Pinocchio's default model uses
+
+
+def link_masses_and_coms(arm: SerialArm, masses: MassSet, tool: Tool) -> tuple[FloatArray, FloatArray]:
+    """Masses (kg, shape ``(n + 1,)``) and centres of mass in their link frames.
+
+    The last row is the tool, its centre of mass expressed in link n's frame (the
+    flange is link n's frame shifted by the flange offset along z).
+    """
+    mass = np.append(np.asarray(masses.mass_kg, dtype=float), tool.mass_kg)
+    tool_com = np.asarray(tool.com_m, dtype=float) + np.array([0.0, 0.0, arm.flange_offset_m])
+    com = np.vstack([np.asarray(masses.com_m, dtype=float), tool_com])
+    return mass, com
+
+
+def gravity_torques(
+    arm: SerialArm,
+    masses: MassSet,
+    tool: Tool,
+    q: FloatArray,
+    frames: ChainFrames | None = None,
+    gravity_m_s2: float = STANDARD_GRAVITY_M_S2,
+) -> FloatArray:
+    """Holding torques against gravity, shape ``(..., n)`` (N·m).
+
+    ``τ_j = g · e_z · (z_j × (Σ_{i≥j} m_i c_i − M_j o_j))`` with ``M_j = Σ_{i≥j} m_i``,
+    summed over the links beyond joint j and the tool.
+    """
+    frames = chain_frames(arm, q) if frames is None else frames
+    mass, com_local = link_masses_and_coms(arm, masses, tool)
+    n = arm.n_joints
+    rot, pos = frames.rotations, frames.positions
+    # World centres of mass of links 1..n, the tool riding on link n.
+    com_world = pos + np.einsum("...ij,...j->...i", rot, com_local[:n])
+    tool_world = pos[..., -1, :] + rot[..., -1, :, :] @ com_local[n]
+    weighted = com_world * mass[:n, None]
+    weighted[..., -1, :] += tool_world * mass[n]
+    suffix_moment = np.flip(np.cumsum(np.flip(weighted, axis=-2), axis=-2), axis=-2)
+    suffix_mass = np.flip(np.cumsum(np.flip(mass[:n]))) + mass[n]
+    lever = suffix_moment - suffix_mass[:, None] * pos
+    axes = frames.axes
+    # z-component of z_j × lever_j
+    torque_z = axes[..., 0] * lever[..., 1] - axes[..., 1] * lever[..., 0]
+    return gravity_m_s2 * torque_z

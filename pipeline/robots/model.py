@@ -1,0 +1,158 @@
+"""Robot and tool descriptions as plain data.
+
+A :class:`SerialArm` is a chain of revolute joints, each rotating about the local z
+axis of its child link, placed by a fixed origin transform (``xyz`` in m, ``rpy`` in
+rad, URDF convention ``R = Rz(yaw) Ry(pitch) Rx(roll)``) relative to the parent
+link. Joint angles are in rad and follow the robot controller's own signs and zero.
+A :class:`Tool` is rigidly attached to the flange frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+def rpy_matrix(rpy: tuple[float, float, float]) -> FloatArray:
+    """URDF roll-pitch-yaw angles (rad) to a rotation matrix ``Rz(y) Ry(p) Rx(r)``."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    out: FloatArray = rz @ ry @ rx
+    # Snap round-off of the quarter-turn angles the iiwa tables use to exact 0/±1.
+    out[np.abs(out) < 1e-15] = 0.0
+    return out
+
+
+@dataclass(frozen=True)
+class MassSet:
+    """Inertial parameters of the moving links, one row per link 1..n.
+
+    ``com_m`` is in the link frame (m), ``inertia_kgm2`` the principal moments
+    (Ixx, Iyy, Izz) about the centre of mass in the link frame (products are zero in
+    every public source used here). ``source`` names where the numbers come from.
+    """
+
+    name: str
+    source: str
+    mass_kg: tuple[float, ...]
+    com_m: tuple[tuple[float, float, float], ...]
+    inertia_kgm2: tuple[tuple[float, float, float], ...]
+
+
+@dataclass(frozen=True)
+class SerialArm:
+    """A 7-DOF spherical-revolute-spherical arm with its limits and stiffness.
+
+    Lengths are the SRS distances base–shoulder, shoulder–elbow, elbow–wrist and
+    wrist–flange (m). Limits are symmetric: ``|q_i| <= q_max_rad[i]``,
+    ``|tau_i| <= tau_max_nm[i]``. ``joint_stiffness_nm_per_rad`` is ``None`` when no
+    identified value is published for the robot.
+    """
+
+    name: str
+    title: str
+    joint_xyz_m: tuple[tuple[float, float, float], ...]
+    joint_rpy_rad: tuple[tuple[float, float, float], ...]
+    flange_offset_m: float
+    q_max_rad: tuple[float, ...]
+    qd_max_rad_s: tuple[float, ...]
+    tau_max_nm: tuple[float, ...]
+    joint_stiffness_nm_per_rad: tuple[float, ...] | None
+    mass_sets: tuple[MassSet, ...]
+    base_mass: MassSet
+    sources: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def n_joints(self) -> int:
+        """Number of actuated joints."""
+        return len(self.joint_xyz_m)
+
+    @property
+    def d_bs(self) -> float:
+        """Base–shoulder distance along base z (m)."""
+        return self.joint_xyz_m[0][2] + self.joint_xyz_m[1][2]
+
+    @property
+    def d_se(self) -> float:
+        """Shoulder–elbow distance (m)."""
+        return float(np.linalg.norm(self.joint_xyz_m[2]) + np.linalg.norm(self.joint_xyz_m[3]))
+
+    @property
+    def d_ew(self) -> float:
+        """Elbow–wrist distance (m)."""
+        return float(np.linalg.norm(self.joint_xyz_m[4]) + np.linalg.norm(self.joint_xyz_m[5]))
+
+    @property
+    def d_wf(self) -> float:
+        """Wrist–flange distance (m)."""
+        return float(np.linalg.norm(self.joint_xyz_m[6]) + self.flange_offset_m)
+
+    def mass_set(self, name: str | None = None) -> MassSet:
+        """The mass set called ``name`` (the first one, the default, when ``None``)."""
+        from pipeline.exceptions import UnknownNameError
+
+        if name is None:
+            return self.mass_sets[0]
+        for candidate in self.mass_sets:
+            if candidate.name == name:
+                return candidate
+        raise UnknownNameError("mass set", name, [m.name for m in self.mass_sets])
+
+    def origin_rotations(self) -> FloatArray:
+        """Fixed rotations of the joint origins, shape ``(n, 3, 3)``."""
+        return np.stack([rpy_matrix(rpy) for rpy in self.joint_rpy_rad])
+
+    def origin_translations(self) -> FloatArray:
+        """Fixed translations of the joint origins in the parent frame, shape ``(n, 3)`` (m)."""
+        return np.asarray(self.joint_xyz_m, dtype=float)
+
+
+@dataclass(frozen=True)
+class Tool:
+    """An end-effector rigidly attached to the flange.
+
+    ``com_m`` is the centre of mass in the flange frame (m); ``tcp`` the 4×4 pose of
+    the tool centre point in the flange frame (m); ``inertia_kgm2`` the principal
+    moments about the centre of mass, axes parallel to the flange frame (they do
+    not affect static torques).
+    """
+
+    name: str = "none"
+    mass_kg: float = 0.0
+    com_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    tcp: tuple[tuple[float, ...], ...] = (
+        (1.0, 0.0, 0.0, 0.0),
+        (0.0, 1.0, 0.0, 0.0),
+        (0.0, 0.0, 1.0, 0.0),
+        (0.0, 0.0, 0.0, 1.0),
+    )
+    inertia_kgm2: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def tcp_matrix(self) -> FloatArray:
+        """The TCP pose in the flange frame as a 4×4 array."""
+        return np.asarray(self.tcp, dtype=float)
+
+
+def tcp_from_offset_tilt(offset_m: float, tilt_rad: float, length_m: float) -> tuple[tuple[float, ...], ...]:
+    """TCP of the `001` Fig. 7 drilling end-effector design.
+
+    The drill axis is tilted by ``tilt_rad`` about the flange x axis and its base sits
+    ``offset_m`` off the flange axis along flange y; the TCP (drill tip) lies
+    ``length_m`` further along the tilted axis. Returns the TCP pose in the flange
+    frame (m).
+    """
+    c, s = np.cos(tilt_rad), np.sin(tilt_rad)
+    rot = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    pos = np.array([0.0, offset_m, 0.0]) + rot[:, 2] * length_m
+    out = np.eye(4)
+    out[:3, :3] = rot
+    out[:3, 3] = pos
+    return tuple(tuple(float(v) for v in row) for row in out)
