@@ -1,19 +1,58 @@
-"""Task models: what the planner reads.
+"""Task models and task-file loading: what the planner reads.
 
 A :class:`Task` is the validated, SI-unit form of a task file. Every pose is the TCP
 pose in the robot's base frame (m, rotation matrix); every wrench is the force and
 moment the tool applies to the environment (N, N·m), expressed in the frame named by
-``wrench_frame`` ("tcp" or "base"), the moment taken about the TCP point.
+``wrench_frame`` ("tcp" or "base"), the moment taken about the TCP point. For drill
+poses the sampler turns the TCP about its own z axis: the pose at tool rotation
+``a`` is ``matrix @ Rz(a)``.
+
+:func:`load_task` and :func:`parse_task` read a YAML task file (format:
+``docs/task-format.md``; schema: ``schemas/task.schema.json``). Every problem a
+person can cause raises :class:`~pipeline.exceptions.InputError` (or a subclass)
+naming the file, the line, the pose and the field path, e.g.
+``tasks/holes.yaml:42, pose 'hole-03', field 'poses[1].wrench.force_n[2]': ...``.
+Reachability is not checked here; the sampler reports it using :attr:`TaskPose.line`.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
+from pathlib import Path
 
 import numpy as np
+from pydantic import ValidationError
+from pydantic_core import ErrorDetails
 
-from pipeline.robots.model import FloatArray, MassSet, SerialArm, Tool
+from pipeline.exceptions import InputError, UnknownNameError
+from pipeline.generators import MAX_POINTS, arc_points, hole_grid, hole_row, line_points
+from pipeline.robots import ROBOTS, get_robot
+from pipeline.robots.model import FloatArray, MassSet, SerialArm, Tool, tcp_from_offset_tilt
+from pipeline.robots.planar3 import PLANAR3, PlanarArm
+from pipeline.safe_yaml import YamlDocument, YamlPath, load_yaml, read_limited
+from pipeline.task_models import (
+    GenerateModel,
+    GeneratorModel,
+    PoseModel,
+    TaskDocument,
+    TcpDesignModel,
+    WrenchModel,
+)
+
+# Robots that pipeline.robots.get_robot does not know, resolved by name here. The
+# planar arm of seed 001 Fig. 3 is not an SRS arm, so it is kept out of that registry
+# until the sampler handles it; remove an entry once get_robot returns it.
+PLANAR_ROBOTS: dict[str, PlanarArm] = {PLANAR3.name: PLANAR3}
+
+Robot = SerialArm | PlanarArm
+
+# How many problems of one file an error message lists.
+_MAX_LISTED_PROBLEMS = 10
+# Planar poses: how far (m, unit vectors) they may leave the plane z = 0.
+_PLANE_TOLERANCE = 1e-9
 
 
 class PoseKind(str, Enum):
@@ -44,6 +83,7 @@ class Parameterisation(str, Enum):
 
     SWIVEL = "swivel"  # β, the elbow's swivel angle (seed 000 §2.2)
     E1 = "e1"  # the joint-3 angle, KUKA's redundancy value E1 (seed 002 §II-B)
+    NONE = "none"  # no such parameter: a planar arm, whose redundancy is the tool rotation θ
 
 
 class PlanMode(str, Enum):
@@ -67,7 +107,7 @@ class TaskPose:
     wrench_frame: WrenchFrame
     stiffness_direction: FloatArray | None  # (3,) unit, base frame, or None
     segment_break: bool  # True: the robot may reconfigure freely before this pose
-    line: int | None  # line of the pose in its task file
+    line: int | None  # line of the pose (or of its generate: entry) in its task file
 
     @property
     def matrix(self) -> FloatArray:
@@ -85,6 +125,8 @@ class RedundancyGrid:
     The 1-D parameter (β or E1) is sampled over ``[-π, π)`` at ``step_rad``; for drill
     poses the free rotation about the tool z axis is sampled over
     ``[tool_rotation_min_rad, tool_rotation_max_rad]`` at ``tool_rotation_step_rad``.
+    With :attr:`Parameterisation.NONE` (planar arms) ``step_rad`` is 2π: one
+    parameter value, unused.
     """
 
     parameterisation: Parameterisation
@@ -130,11 +172,16 @@ class PathLimits:
 
 @dataclass(frozen=True)
 class Task:
-    """A validated task: robot, tool, redundancy grid, objective, limits and poses."""
+    """A validated task: robot, tool, redundancy grid, objective, limits and poses.
+
+    ``robot`` is a 7-DOF :class:`SerialArm`, or a :class:`PlanarArm` (robot names in
+    :data:`PLANAR_ROBOTS`) whose poses lie in the plane ``z = 0`` with their TCP z axis
+    along the plane's normal, so the tool rotation is the pointing angle θ.
+    """
 
     name: str
     source: str  # the task file's path, or "<memory>"
-    robot: SerialArm
+    robot: Robot
     masses: MassSet
     tool: Tool
     redundancy: RedundancyGrid
@@ -143,3 +190,400 @@ class Task:
     mode: PlanMode
     fixed_value_rad: float  # β or E1 of the `fixed` mode and of the standard baseline
     poses: tuple[TaskPose, ...]
+
+
+class TaskValidationError(InputError):
+    """Several problems in one task file; the attributes locate the first (lowest line).
+
+    ``problems`` holds one :class:`InputError` per problem, in line order.
+    """
+
+    def __init__(self, problems: Sequence[InputError]) -> None:
+        first = problems[0]
+        listed = [f"\n  also {p.describe()}" for p in problems[1 : _MAX_LISTED_PROBLEMS]]
+        if len(problems) > _MAX_LISTED_PROBLEMS:
+            listed.append(f"\n  and {len(problems) - _MAX_LISTED_PROBLEMS} more")
+        super().__init__(first.message + "".join(listed), file=first.file, line=first.line, pose=first.pose,
+                         field=first.field)  # fmt: skip
+        self.problems = tuple(problems)
+
+
+def load_task(path: str | Path) -> Task:
+    """Read, validate and convert the task file at ``path`` (see the module doc)."""
+    return _TaskBuilder(load_yaml(read_limited(path), str(path))).build()
+
+
+def parse_task(text: str, source: str = "<memory>") -> Task:
+    """Validate and convert the task file content ``text``; ``source`` names it in errors."""
+    return _TaskBuilder(load_yaml(text, source)).build()
+
+
+def field_path(path: YamlPath) -> str:
+    """``("poses", 2, "wrench", "force_n", 1)`` as ``"poses[2].wrench.force_n[1]"``."""
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else part)
+    return out
+
+
+def _describe_input(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+_TYPE_MESSAGES = {
+    "finite_number": "must be a finite number: NaN and infinity are not allowed",
+    "float_type": "must be a number",
+    "int_type": "must be a whole number",
+    "bool_type": "must be true or false",
+    "string_type": "must be text",
+    "list_type": "must be a list",
+    "dict_type": "must be a mapping",
+    "model_type": "must be a mapping",
+    "model_attributes_type": "must be a mapping",
+    "union_tag_not_found": "must be a mapping",
+    "string_pattern_mismatch": "names use letters, digits, '_', '.' and '-' and start with a letter or digit",
+}
+
+
+def _pydantic_message(error: ErrorDetails, path: YamlPath) -> str:
+    kind, ctx, given = error["type"], error.get("ctx", {}), error.get("input")
+    if kind == "too_short" and path == ("poses",):
+        return "the pose list is empty: a task needs at least one pose"
+    if kind in ("too_short", "too_long"):
+        bound = ctx.get("min_length", ctx.get("max_length"))
+        need = "at least" if kind == "too_short" else "at most"
+        return f"has {ctx.get('actual_length')} items; {need} {bound} allowed"
+    if kind == "literal_error":
+        return f"must be one of {ctx.get('expected')} (got {_describe_input(given)})"
+    if kind in _TYPE_MESSAGES:
+        message = _TYPE_MESSAGES[kind]
+    elif kind in ("unknown_key", "exactly_one", "not_unit", "not_rotation", "bad_step", "bad_range",
+                  "zero_vector", "zero_angle"):  # fmt: skip
+        return error["msg"]
+    else:
+        message = error["msg"].replace("Input should be", "must be").replace("String should", "must")
+    if isinstance(given, dict | list):
+        return message
+    return f"{message} (got {_describe_input(given)})"
+
+
+class _TaskBuilder:
+    """Validates a :class:`YamlDocument` and converts it into a :class:`Task`."""
+
+    def __init__(self, document: YamlDocument) -> None:
+        self.doc = document
+        self._pose_paths: list[YamlPath] = []  # the entry each pose comes from
+
+    # -- locating errors -------------------------------------------------------------
+    def _pose_label(self, path: YamlPath) -> str | None:
+        if len(path) < 2 or path[0] != "poses" or not isinstance(path[1], int):
+            return None
+        entry = self.doc.value_at(path[:2])
+        name = entry.get("name") if isinstance(entry, dict) else None
+        if not isinstance(name, str):
+            return f"poses[{path[1]}]"
+        return f"{name}-*" if isinstance(entry, dict) and "generate" in entry else name
+
+    def error(
+        self, message: str, path: YamlPath, *, pose: str | None = None, key: bool = False, line_path: YamlPath | None = None
+    ) -> InputError:
+        """An :class:`InputError` about ``path``, on the line of ``line_path`` (default ``path``)."""
+        return InputError(
+            message,
+            file=self.doc.source,
+            line=self.doc.line_of(path if line_path is None else line_path, key=key),
+            pose=pose if pose is not None else self._pose_label(path),
+            field=field_path(path) or None,
+        )
+
+    def relocate(self, error: InputError, path: YamlPath, pose: str | None = None) -> InputError:
+        """A copy of ``error`` (same class and data) located at ``path``; its own
+        ``field``, if any, is taken relative to ``path``."""
+        full = path + tuple(error.field.split(".")) if error.field else path
+        out = error.__class__.__new__(error.__class__)
+        out.__dict__.update(error.__dict__)
+        out.file, out.line = self.doc.source, self.doc.line_of(full)
+        out.pose = pose if pose is not None else self._pose_label(full)
+        out.field = field_path(full)
+        Exception.__init__(out, out.describe())
+        return out
+
+    def _validation_problem(self, error: ErrorDetails) -> InputError:
+        loc = tuple(p for p in error["loc"] if not (isinstance(p, str) and p.startswith("<")))
+        if error["type"] == "unknown_key":
+            return self.error(error["msg"], loc + (str(error["ctx"]["key"]),), key=True)
+        if error["type"] == "missing":
+            return self.error("is required but missing", loc, line_path=loc[:-1])
+        return self.error(_pydantic_message(error, loc), loc)
+
+    # -- building ----------------------------------------------------------------------
+    def build(self) -> Task:
+        """The :class:`Task` of the document; raises :class:`InputError` on any problem."""
+        if not isinstance(self.doc.data, dict):
+            raise self.error("the top level must be a mapping of task fields (name, robot, ...)", ())
+        try:
+            model = TaskDocument.model_validate(self.doc.data)
+        except ValidationError as failure:
+            problems = [self._validation_problem(e) for e in failure.errors(include_url=False)]
+            problems.sort(key=lambda p: p.line or 0)
+            raise (problems[0] if len(problems) == 1 else TaskValidationError(problems)) from None
+        robot = self._robot(model.robot)
+        planar = isinstance(robot, PlanarArm)
+        poses = self._poses(model)
+        if planar:
+            masses, tool = self._planar_setup(model, robot, poses)
+        else:
+            masses, tool = self._serial_setup(model, robot)
+        redundancy = self._redundancy(model, planar, poses)
+        objective = self._objective(model, robot)
+        self._check_mode(model, planar)
+        limits = model.limits
+        return Task(
+            name=model.name,
+            source=self.doc.source,
+            robot=robot,
+            masses=masses,
+            tool=tool,
+            redundancy=redundancy,
+            objective=objective,
+            limits=PathLimits(
+                max_parameter_step_rad=math.radians(limits.max_parameter_step_deg),
+                max_tool_rotation_step_rad=math.radians(limits.max_tool_rotation_step_deg),
+                max_joint_step_rad=math.radians(limits.max_joint_step_deg),
+                allow_branch_change=limits.allow_branch_change,
+            ),
+            mode=PlanMode(model.mode),
+            fixed_value_rad=math.radians(model.fixed_deg),
+            poses=tuple(poses),
+        )
+
+    def _robot(self, name: str) -> Robot:
+        try:
+            return get_robot(name)
+        except UnknownNameError as error:
+            if name in PLANAR_ROBOTS:
+                return PLANAR_ROBOTS[name]
+            valid = sorted(set(ROBOTS) | set(PLANAR_ROBOTS))
+            raise self.relocate(UnknownNameError(error.kind, name, valid), ("robot",)) from None
+
+    def _serial_setup(self, model: TaskDocument, robot: SerialArm) -> tuple[MassSet, Tool]:
+        try:
+            masses = robot.mass_set(model.mass_set)
+        except UnknownNameError as error:
+            raise self.relocate(error, ("mass_set",)) from None
+        spec = model.tool
+        if spec is None:
+            return masses, Tool()
+        if isinstance(spec.tcp, TcpDesignModel):
+            design = spec.tcp
+            tcp = tcp_from_offset_tilt(design.offset_m, math.radians(design.tilt_deg), design.length_m)
+        else:
+            matrix = np.eye(4)
+            matrix[:3, :3] = spec.tcp.rotation()
+            matrix[:3, 3] = spec.tcp.position_m
+            tcp = tuple(tuple(float(v) for v in row) for row in matrix)
+        tool = Tool(
+            name=spec.name,
+            mass_kg=spec.mass_kg,
+            com_m=_triple(spec.com_m),
+            tcp=tcp,
+            inertia_kgm2=_triple(spec.inertia_kgm2),
+        )
+        return masses, tool
+
+    def _planar_setup(self, model: TaskDocument, robot: PlanarArm, poses: list[TaskPose]) -> tuple[MassSet, Tool]:
+        if model.mass_set is not None:
+            raise self.error(f"{robot.name} has a single set of masses ({robot.source}): remove mass_set",
+                             ("mass_set",))  # fmt: skip
+        if model.tool is not None:
+            raise self.error(f"{robot.name}'s TCP is the end of its last link: remove tool", ("tool",))
+        for index, pose in enumerate(poses):
+            off_plane = (
+                abs(pose.position_m[2]) > _PLANE_TOLERANCE
+                or np.abs(pose.rotation[:, 2] - (0.0, 0.0, 1.0)).max() > _PLANE_TOLERANCE
+                or abs(pose.wrench[2]) > _PLANE_TOLERANCE
+                or np.abs(pose.wrench[3:]).max() > _PLANE_TOLERANCE
+            )
+            if off_plane:
+                raise InputError(
+                    f"{robot.name} works in the plane z = 0: the position needs z = 0, the TCP z axis "
+                    "[0, 0, 1] (an orientation about z only), the force no z component and no moment",
+                    file=self.doc.source, line=pose.line, pose=pose.name, field=field_path(self._pose_paths[index]),
+                )  # fmt: skip
+        lengths = robot.lengths_m
+        masses = MassSet(
+            name=robot.name,
+            source=robot.source,
+            mass_kg=tuple(robot.masses_kg),
+            com_m=tuple((f * length, 0.0, 0.0) for f, length in zip(robot.com_fractions, lengths, strict=True)),
+            inertia_kgm2=tuple((0.0, 0.0, 0.0) for _ in lengths),
+        )
+        return masses, Tool()
+
+    def _redundancy(self, model: TaskDocument, planar: bool, poses: list[TaskPose]) -> RedundancyGrid:
+        spec = model.redundancy
+        path = ("redundancy",)
+        if planar:
+            for name in ("parameterisation", "step_deg"):
+                if getattr(spec, name) is not None:
+                    raise self.error(
+                        f"{model.robot} has no swivel angle or E1: its only redundancy is the pointing "
+                        f"angle θ, given as redundancy.tool_rotation; remove {name}",
+                        path + (name,),
+                    )
+            parameterisation, step_rad = Parameterisation.NONE, 2 * math.pi
+        else:
+            for name in ("parameterisation", "step_deg"):
+                if getattr(spec, name) is None:
+                    raise self.error(f"redundancy.{name} is required for {model.robot}", path)
+            parameterisation = Parameterisation(spec.parameterisation)
+            step_rad = math.radians(spec.step_deg)  # type: ignore[arg-type]
+        rotation = spec.tool_rotation
+        drill = next((p for p in poses if p.kind is PoseKind.DRILL), None)
+        if rotation is None:
+            if drill is not None:
+                raise self.error(
+                    f"drill poses (the first is {drill.name!r}, line {drill.line}) leave the rotation about the "
+                    "tool z axis free: give redundancy.tool_rotation {min_deg, max_deg, step_deg}",
+                    path,
+                )
+            return RedundancyGrid(parameterisation, step_rad, 0.0, 0.0, 0.0)
+        return RedundancyGrid(
+            parameterisation,
+            step_rad,
+            math.radians(rotation.min_deg),
+            math.radians(rotation.max_deg),
+            math.radians(rotation.step_deg),
+        )
+
+    def _objective(self, model: TaskDocument, robot: Robot) -> Objective:
+        spec = model.objective
+        kind = ObjectiveKind(spec.maximise or spec.minimise)
+        needs_stiffness = kind is ObjectiveKind.STIFFNESS or spec.stiffness_min_n_per_m is not None
+        if needs_stiffness and getattr(robot, "joint_stiffness_nm_per_rad", None) is None:
+            field = "maximise" if kind is ObjectiveKind.STIFFNESS else "stiffness_min_n_per_m"
+            raise self.error(
+                f"{robot.name} has no identified joint stiffness, so its Cartesian stiffness is unknown",
+                ("objective", field),
+            )
+        return Objective(
+            kind=kind,
+            stiffness_direction=_unit(spec.stiffness_direction),
+            lambda_sat_min=spec.lambda_sat_min,
+            condition_number_max=spec.condition_number_max,
+            stiffness_min_n_per_m=spec.stiffness_min_n_per_m,
+        )
+
+    def _check_mode(self, model: TaskDocument, planar: bool) -> None:
+        parameterisation = model.redundancy.parameterisation
+        if planar and model.mode != "varying":
+            raise self.error(f"{model.robot} has no swivel angle or E1 to hold: use mode varying", ("mode",))
+        needed = {"constant-beta": "swivel", "constant-e1": "e1"}.get(model.mode)
+        if needed is not None and parameterisation != needed:
+            raise self.error(
+                f"mode {model.mode} holds {'β' if needed == 'swivel' else 'E1'} constant, so it needs "
+                f"redundancy.parameterisation {needed} (got {parameterisation})",
+                ("mode",),
+            )
+
+    def _poses(self, model: TaskDocument) -> list[TaskPose]:
+        poses: list[TaskPose] = []
+        first_line: dict[str, int | None] = {}
+        for index, entry in enumerate(model.poses):
+            path: YamlPath = ("poses", index)
+            line = self.doc.line_of(path)
+            made = self._generated(entry, path, line) if isinstance(entry, GenerateModel) else [self._pose(entry, line)]
+            name_field = path + ("name",)
+            for pose in made:
+                if pose.name in first_line:
+                    raise self.error(
+                        f"duplicate pose name {pose.name!r} (first on line {first_line[pose.name]})",
+                        name_field,
+                        pose=pose.name,
+                    )
+                first_line[pose.name] = pose.line
+                self._pose_paths.append(path)
+            poses.extend(made)
+            if len(poses) > MAX_POINTS:
+                raise self.error(f"the task has more than {MAX_POINTS} poses", path)
+        return poses
+
+    def _pose(self, spec: PoseModel, line: int | None) -> TaskPose:
+        return _task_pose(spec.name, np.asarray(spec.position_m, dtype=float), spec, line, spec.segment_break)
+
+    def _generated(self, spec: GenerateModel, path: YamlPath, line: int | None) -> list[TaskPose]:
+        form = spec.generate
+        try:
+            points = _generator_points(form)
+        except InputError as error:
+            raise self.relocate(error, path + ("generate", form_name(form)), pose=f"{spec.name}-*") from None
+        width = len(str(len(points)))
+        return [
+            _task_pose(
+                f"{spec.name}-{k + 1:0{width}d}",
+                point,
+                spec,
+                line,
+                spec.segment_break if k == 0 else spec.segment_break_between,
+            )
+            for k, point in enumerate(points)
+        ]
+
+
+def form_name(form: object) -> str:
+    """The generator key (holes, grid, line or arc) set in a validated ``generate:`` block."""
+    return next(name for name in ("holes", "grid", "line", "arc") if getattr(form, name) is not None)
+
+
+def _generator_points(form: GeneratorModel) -> FloatArray:
+    """Positions ``(n, 3)`` made by a validated ``generate:`` block."""
+    if form.holes is not None:
+        return hole_row(np.asarray(form.holes.first_m), np.asarray(form.holes.pitch_m), form.holes.count)
+    if form.grid is not None:
+        grid = form.grid
+        counts = (grid.count[0], grid.count[1])
+        return hole_grid(np.asarray(grid.first_m), np.asarray(grid.pitch_m), counts, grid.serpentine)
+    if form.line is not None:
+        return line_points(np.asarray(form.line.start_m), np.asarray(form.line.end_m), form.line.spacing_m)
+    arc = form.arc
+    if arc is None:
+        raise ValueError("a validated generate: block has exactly one generator")
+    return arc_points(
+        np.asarray(arc.centre_m), np.asarray(arc.start_m), np.asarray(arc.axis), math.radians(arc.angle_deg),
+        arc.spacing_m,
+    )  # fmt: skip
+
+
+def _triple(values: Sequence[float]) -> tuple[float, float, float]:
+    return (float(values[0]), float(values[1]), float(values[2]))
+
+
+def _unit(vector: Sequence[float] | None) -> FloatArray | None:
+    if vector is None:
+        return None
+    out = np.asarray(vector, dtype=float)
+    return _frozen(out / np.linalg.norm(out))
+
+
+def _frozen(array: FloatArray) -> FloatArray:
+    array.flags.writeable = False
+    return array
+
+
+def _task_pose(
+    name: str, position: FloatArray, spec: PoseModel | GenerateModel, line: int | None, segment_break: bool
+) -> TaskPose:
+    wrench_spec = spec.wrench if spec.wrench is not None else WrenchModel(frame="tcp")
+    wrench = np.concatenate([np.asarray(wrench_spec.force_n, dtype=float), np.asarray(wrench_spec.moment_nm, dtype=float)])
+    return TaskPose(
+        name=name,
+        position_m=_frozen(np.array(position, dtype=float)),
+        rotation=_frozen(spec.rotation()),
+        kind=PoseKind(spec.kind),
+        wrench=_frozen(wrench),
+        wrench_frame=WrenchFrame(wrench_spec.frame),
+        stiffness_direction=_unit(spec.stiffness_direction),
+        segment_break=segment_break,
+        line=line,
+    )

@@ -49,7 +49,7 @@ _IIWA_RPY = (
     (-_HALF_PI, _PI, 0.0),
 )
 # iiwa 7: KUKA's lengths 0.34 / 0.40 / 0.40 / 0.126 m (kuka), split along each link as
-# in the iiwa 14 table. Drake's iiwa 7 SDF (drake7) places the links within 0.5 mm of
+# in the iiwa 14 table. Drake's iiwa 7 SDF (drake7) places the links within 1.0 mm of
 # these (0.3405, 0.5245, 0.74, 0.924, 1.1395, 1.22 m at q = 0); KUKA's figures win.
 _IIWA7_XYZ = (
     (0.0, 0.0, 0.1575),
@@ -92,7 +92,7 @@ IIWA14 = SerialArm(
     flange_offset_m=0.045,  # drake14, iiwa_link_ee_kuka
     q_max_rad=_Q_MAX,
     # 85, 85, 100, 75, 130, 135, 135 deg/s (kuka; equal in drake14)
-    qd_max_rad_s=(1.4835, 1.4835, 1.7453, 1.3090, 2.2689, 2.3562, 2.3562),
+    qd_max_rad_s=tuple(d * _DEG for d in (85.0, 85.0, 100.0, 75.0, 130.0, 135.0, 135.0)),
     tau_max_nm=(320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0),  # drake14 effort limits
     joint_stiffness_nm_per_rad=(4.2e4, 3.96e4, 1.22e4, 2.02e4, 0.8e4, 0.38e4, 0.48e4),  # busson2017
     mass_sets=(

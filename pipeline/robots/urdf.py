@@ -8,13 +8,18 @@ for the link geometry so a viewer has something to draw.
 
 from __future__ import annotations
 
-from xml.sax.saxutils import escape
-
 import numpy as np
 
 from pipeline.robots.model import MassSet, SerialArm, Tool
 
 _LINK_RADIUS_M = 0.06
+
+
+def _comment(text: str) -> str:
+    """``text`` made safe inside an XML comment (no entity decoding there; ``--`` is illegal)."""
+    while "--" in text:
+        text = text.replace("--", "- -")
+    return text
 
 
 def _fmt(values: object) -> str:
@@ -65,9 +70,9 @@ def arm_urdf(arm: SerialArm, masses: MassSet | None = None, tool: Tool | None = 
     masses = arm.mass_set() if masses is None else masses
     out = [
         '<?xml version="1.0"?>\n',
-        f"<!-- {escape(arm.title)}, written by pipeline.robots.urdf from pipeline/robots. -->\n",
-        f"<!-- Kinematics: {escape(arm.sources.get('kinematics', ''))}. -->\n",
-        f"<!-- Masses: {escape(masses.source)}. Limits: {escape(arm.sources.get('limits', ''))}. -->\n",
+        f"<!-- {_comment(arm.title)}, written by pipeline.robots.urdf from pipeline/robots. -->\n",
+        f"<!-- Kinematics: {_comment(arm.sources.get('kinematics', ''))}. -->\n",
+        f"<!-- Masses: {_comment(masses.source)}. Limits: {_comment(arm.sources.get('limits', ''))}. -->\n",
         f'<robot name="{arm.name}">\n',
     ]
     base = arm.base_mass

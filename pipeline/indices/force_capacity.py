@@ -1,0 +1,141 @@
+"""Force capacity index λ_sat (seed ``001`` §III-B, Busson & Béarée 2018).
+
+The motors hold the arm against gravity and make the tool apply ``λ w`` to the
+environment: ``τ(λ) = τ_g + λ Jᵀ w`` (N·m). λ_sat is the largest ``λ ≥ 0`` for which
+every joint stays within ``τ_min ≤ τ ≤ τ_max``; per joint (the paper's λ_i)
+
+    λ_i = (τ_max,i − τ_g,i) / τ_w,i   if τ_w,i > 0
+    λ_i = (τ_min,i − τ_g,i) / τ_w,i   if τ_w,i < 0
+    λ_i = +∞                          if τ_w,i = 0
+
+with ``τ_w = Jᵀ w``, and ``λ_sat = min_i λ_i``. The wrench may have any dimension m
+(6 for a spatial wrench, 3 for a pure force, 2 for a planar force) with a Jacobian
+of shape ``(..., m, n)`` mapping joint rates to the matching task velocities.
+
+Exact zero: ``τ_w,i`` counts as zero when ``|τ_w,i| ≤ ε · max(|τ_min,i|, |τ_max,i|)``,
+``ε = zero_tolerance`` (default ``1e-12``): a joint whose torque changes by less
+than a millionth of a millionth of its limit per unit of λ is not loaded, which is
+the same as saying that any λ_i beyond about ``1/ε`` is reported as ``+∞``. The
+round-off of ``Jᵀ w`` (about ``1e-16 · |J| |w|``) is far below this threshold for any
+wrench of physical size, so the threshold catches exact structural zeros (a joint
+axis through the line of a force) and nothing else.
+
+Gravity alone: when ``τ_g`` already lies outside the limits of some joint (strictly),
+no λ ≥ 0 is feasible; that joint's λ_i is 0, λ_sat is 0 and ``gravity_infeasible``
+says so. A joint exactly on its limit under gravity is feasible at λ = 0 and has
+λ_i = 0 only when the wrench pushes it outwards.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pipeline.robots.model import FloatArray
+
+DEFAULT_ZERO_TOLERANCE = 1e-12
+
+
+@dataclass(frozen=True)
+class ForceCapacity:
+    """Force capacity of configurations with leading shape ``S`` and n joints.
+
+    ``lambda_sat[S]``: the largest multiple of the wrench no joint saturates below
+    (dimensionless, ``+inf`` when unloaded, 0 when gravity alone is infeasible).
+    ``saturating_joint[S]``: 0-based index of the first joint to saturate (the
+    lowest index among ties), −1 when λ_sat is ``+inf``.
+    ``lambda_joint[S, n]``: the per-joint λ_i (``+inf`` where ``τ_w,i`` is zero).
+    ``gravity_infeasible[S]``: gravity alone puts some joint outside its limits.
+    ``unloaded[S]``: the wrench loads no joint (every ``τ_w,i`` is zero).
+    ``tau_wrench[S, n]``: ``Jᵀ w`` (N·m), the torque per unit of λ.
+    """
+
+    lambda_sat: FloatArray
+    saturating_joint: NDArray[np.int64]
+    lambda_joint: FloatArray
+    gravity_infeasible: NDArray[np.bool_]
+    unloaded: NDArray[np.bool_]
+    tau_wrench: FloatArray
+
+
+def joint_torques_per_wrench(jacobian: FloatArray, wrench: FloatArray) -> FloatArray:
+    """``τ_w = Jᵀ w``: torques (N·m) the wrench ``w[..., m]`` costs, shape ``(..., n)``."""
+    jacobian = np.asarray(jacobian, dtype=float)
+    wrench = np.asarray(wrench, dtype=float)
+    if jacobian.ndim < 2 or wrench.shape[-1:] != jacobian.shape[-2:-1]:
+        raise ValueError(
+            f"wrench of shape {wrench.shape} does not match a Jacobian of shape {jacobian.shape}"
+        )
+    return np.matmul(wrench[..., None, :], jacobian)[..., 0, :]
+
+
+def force_capacity(
+    jacobian: FloatArray,
+    tau_gravity: FloatArray,
+    tau_min: FloatArray,
+    tau_max: FloatArray,
+    wrench_base: FloatArray,
+    zero_tolerance: float = DEFAULT_ZERO_TOLERANCE,
+) -> ForceCapacity:
+    """λ_sat of the wrench ``wrench_base[..., m]`` for Jacobians ``jacobian[..., m, n]``.
+
+    ``tau_gravity[..., n]`` are the holding torques against gravity (N·m, the sign of
+    :func:`pipeline.gravity.gravity_torques`), ``tau_min``/``tau_max`` the joint torque
+    limits (N·m, shape ``(n,)``, ``tau_min ≤ tau_max``). The wrench is the one the tool
+    applies to the environment, in the frame and at the point of the Jacobian's
+    rows (base frame at the TCP for :func:`pipeline.kinematics.tcp_jacobians`).
+    Leading shapes broadcast.
+    """
+    tau_w = joint_torques_per_wrench(jacobian, wrench_base)
+    return force_capacity_from_torques(tau_w, tau_gravity, tau_min, tau_max, zero_tolerance)
+
+
+def force_capacity_from_torques(
+    tau_wrench: FloatArray,
+    tau_gravity: FloatArray,
+    tau_min: FloatArray,
+    tau_max: FloatArray,
+    zero_tolerance: float = DEFAULT_ZERO_TOLERANCE,
+) -> ForceCapacity:
+    """λ_sat from ``τ_w = Jᵀ w`` (N·m, ``(..., n)``) directly; see :func:`force_capacity`.
+
+    Useful when ``τ_w`` is shared between configurations (IK branches whose Jacobian
+    columns differ only in sign).
+    """
+    tau_w = np.asarray(tau_wrench, dtype=float)
+    tau_g = np.asarray(tau_gravity, dtype=float)
+    low = np.asarray(tau_min, dtype=float)
+    high = np.asarray(tau_max, dtype=float)
+    n = tau_w.shape[-1]
+    if low.shape != (n,) or high.shape != (n,) or tau_g.shape[-1:] != (n,):
+        raise ValueError(
+            f"tau_min {low.shape}, tau_max {high.shape} and tau_gravity {tau_g.shape} "
+            f"must have {n} joints like Jᵀw"
+        )
+    if np.any(low > high):
+        raise ValueError(f"tau_min {low} exceeds tau_max {high}")
+    if not zero_tolerance >= 0.0:
+        raise ValueError(f"zero_tolerance must be non-negative, got {zero_tolerance}")
+    tau_w, tau_g = np.broadcast_arrays(tau_w, tau_g)
+    zero = np.abs(tau_w) <= zero_tolerance * np.maximum(np.abs(low), np.abs(high))
+    headroom = np.where(tau_w > 0.0, high - tau_g, low - tau_g)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam = headroom / tau_w
+    outside = (tau_g > high) | (tau_g < low)
+    lam = np.where(zero, np.inf, lam)
+    # Inside the limits the headroom has the sign of τ_w, so λ_i ≥ 0; the maximum
+    # only turns the −0.0 of a joint sitting on its lower limit into 0.0.
+    lam = np.where(outside, 0.0, np.maximum(lam, 0.0))
+    joint = np.argmin(lam, axis=-1)
+    lam_sat = np.take_along_axis(lam, joint[..., None], axis=-1)[..., 0]
+    unbounded = np.isinf(lam_sat)
+    return ForceCapacity(
+        lambda_sat=lam_sat,
+        saturating_joint=np.where(unbounded, -1, joint).astype(np.int64),
+        lambda_joint=lam,
+        gravity_infeasible=outside.any(axis=-1),
+        unloaded=zero.all(axis=-1),
+        tau_wrench=tau_w,
+    )

@@ -1,0 +1,102 @@
+"""Canonical JSON for everything the record stage writes.
+
+Two rules make the files reviewable and byte-stable:
+
+- Non-finite floats never reach a file. :func:`json_ready` replaces each ``inf``,
+  ``-inf`` or ``nan`` with ``null`` and records why in a ``null_reasons`` object of the
+  enclosing JSON object, keyed by the field's path relative to that object
+  (``"lambda_sat"``, ``"values/3"``), valued ``"inf"``, ``"-inf"`` or ``"nan"``.
+- Keys are sorted and floats are written with Python's shortest round-trip
+  representation, so the same values always give the same bytes.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+NULL_REASONS = "null_reasons"
+
+JsonValue = Any
+
+
+def _reason(value: float) -> str:
+    if math.isnan(value):
+        return "nan"
+    return "inf" if value > 0 else "-inf"
+
+
+def _convert(value: object, here: str, reasons: dict[str, str]) -> JsonValue:
+    """Convert ``value``; non-finite floats below it are reported into ``reasons``."""
+    if isinstance(value, Mapping):
+        return _convert_object(value)
+    if isinstance(value, np.ndarray):
+        return _convert(value.tolist(), here, reasons)
+    if isinstance(value, (list, tuple)):
+        return [_convert(item, f"{here}/{index}" if here else str(index), reasons) for index, item in enumerate(value)]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        number = float(value)
+        if math.isfinite(number):
+            return number
+        reasons[here] = _reason(number)
+        return None
+    if value is None or isinstance(value, str):
+        return value
+    raise TypeError(f"{type(value).__name__} at {here or '<root>'!r} is not JSON-ready")
+
+
+def _convert_object(value: Mapping[Any, Any]) -> dict[str, JsonValue]:
+    reasons: dict[str, str] = dict(value.get(NULL_REASONS) or {})
+    out: dict[str, JsonValue] = {}
+    for key, item in value.items():
+        if key == NULL_REASONS:
+            continue
+        if not isinstance(key, str):
+            raise TypeError(f"JSON object keys must be strings, got {key!r}")
+        out[key] = _convert(item, key, reasons)
+    if reasons:
+        out[NULL_REASONS] = dict(sorted(reasons.items()))
+    return out
+
+
+def json_ready(value: object) -> JsonValue:
+    """``value`` as plain JSON types, non-finite floats nulled with their reasons.
+
+    Accepts mappings with string keys, lists, tuples, numpy arrays and scalars,
+    Python numbers, strings, booleans and ``None``. Idempotent: an object that
+    already carries ``null_reasons`` keeps them.
+    """
+    if isinstance(value, Mapping):
+        return _convert_object(value)
+    reasons: dict[str, str] = {}
+    out = _convert(value, "", reasons)
+    if reasons:
+        raise ValueError(f"non-finite floats outside any JSON object at {sorted(reasons)}")
+    return out
+
+
+def canonical_bytes(value: JsonValue, *, indent: int | None = None) -> bytes:
+    """UTF-8 JSON of an already JSON-ready value: sorted keys, no NaN, newline-terminated
+    when indented (a file), compact otherwise (a message)."""
+    if indent is None:
+        text = json.dumps(value, sort_keys=True, allow_nan=False, ensure_ascii=False, separators=(",", ":"))
+        return text.encode("utf-8")
+    text = json.dumps(value, sort_keys=True, allow_nan=False, ensure_ascii=False, indent=indent)
+    return (text + "\n").encode("utf-8")
+
+
+def _reject_constant(name: str) -> float:
+    raise ValueError(f"non-standard JSON number {name}")
+
+
+def decode(data: bytes) -> JsonValue:
+    """Parse UTF-8 JSON bytes, refusing ``NaN``/``Infinity`` literals (``ValueError``)."""
+    return json.loads(data.decode("utf-8"), parse_constant=_reject_constant)

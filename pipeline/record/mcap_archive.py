@@ -1,0 +1,513 @@
+"""The MCAP archive of a run: writer, strict reader and ``/plan/poses`` helper.
+
+The archive holds everything a :class:`~pipeline.record.run_record.RunRecord` holds,
+so :func:`read_archive` rebuilds the record and replay needs nothing else. Channels
+and their models are listed in :mod:`pipeline.record.channels`; the file-level
+metadata record ``plan`` carries ``schema_version``, ``software_version``,
+``task_name``, ``task_file_sha256``, ``robot_model``, ``settings`` (compact JSON),
+``pose_count`` and ``heatmap`` (``present``/``absent``), all strings.
+
+Writing is deterministic: log times come from the pose index, JSON is canonical
+(:mod:`pipeline.record.json_codec`) and nothing depends on the clock, so the same
+record gives the same bytes. The file is written to a temporary sibling and renamed
+into place when complete. Chunk, data-section and summary CRCs are all written, and
+the reader checks every one of them, so truncated, corrupted, wrong-schema or
+incomplete archives raise :class:`~pipeline.exceptions.InputError` naming the file
+and the record or channel at fault.
+"""
+
+from __future__ import annotations
+
+import io
+import struct
+import zlib
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import zstandard
+from mcap.decoder import DecoderFactory
+from mcap.exceptions import McapError
+from mcap.records import Channel, DataEnd, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import CompressionType, Writer
+from pydantic import BaseModel, ValidationError
+
+from pipeline.exceptions import InputError
+from pipeline.record import json_codec
+from pipeline.record.channels import (
+    BASE_FRAME,
+    CHANNELS,
+    CHANNELS_BY_TOPIC,
+    POSE_PERIOD_NS,
+    SCHEMA_VERSION,
+    ChannelSpec,
+    schema_bytes,
+)
+from pipeline.record.output_dir import atomic_path
+from pipeline.record.run_record import HeatMap, RunRecord
+from pipeline.record.summary import normalised_summary
+from pipeline.record.urdf_frames import joint_transforms, parse_joints, quaternions_xyzw
+
+METADATA_NAME = "plan"
+SUPPORTED_SCHEMA_VERSIONS = (SCHEMA_VERSION,)
+_FOOTER_TAIL = 4 + 8  # summary_crc field and closing magic: outside the summary CRC
+_PARSE_ERRORS = (
+    McapError,
+    ValueError,
+    struct.error,
+    EOFError,
+    KeyError,
+    IndexError,
+    OverflowError,
+    MemoryError,
+    zstandard.ZstdError,
+)
+
+
+class JsonDecoderFactory(DecoderFactory):
+    """Lets an ``mcap`` reader decode ``json`` messages (``iter_decoded_messages``)."""
+
+    def decoder_for(self, message_encoding: str, schema: Schema | None) -> Callable[[bytes], Any] | None:
+        """The JSON decoder for ``json`` channels, ``None`` for any other encoding."""
+        return json_codec.decode if message_encoding == "json" else None
+
+
+def _time(index: int) -> dict[str, int]:
+    sec, nsec = divmod(index * POSE_PERIOD_NS, 1_000_000_000)
+    return {"sec": sec, "nsec": nsec}
+
+
+def _heatmap_rows(heatmap: HeatMap) -> list[dict[str, Any]]:
+    rows = []
+    for p in range(heatmap.values.shape[0]):
+        column = heatmap.values[p]
+        cells = np.where(np.isnan(column), None, column).tolist()  # NaN: infeasible
+        rows.append(
+            json_codec.json_ready(
+                {
+                    "pose_index": p,
+                    "index_name": heatmap.index_name,
+                    "parameter_rad": heatmap.parameter_rad,
+                    "values": cells,
+                    "path_parameter_index": int(heatmap.path_parameter_index[p]),
+                    "path_branch": int(heatmap.path_branch[p]),
+                }
+            )
+        )
+    return rows
+
+
+def _tf_messages(record: RunRecord) -> list[dict[str, Any]]:
+    joints = parse_joints(record.urdf)
+    transforms = joint_transforms(joints, record.joint_names, record.q_rad)  # (P, J, 4, 4)
+    quats = quaternions_xyzw(transforms[..., :3, :3])
+    messages = []
+    for p in range(record.pose_count):
+        stamp = _time(p)
+        messages.append(
+            {
+                "transforms": [
+                    {
+                        "timestamp": stamp,
+                        "parent_frame_id": joint.parent,
+                        "child_frame_id": joint.child,
+                        "translation": dict(zip("xyz", transforms[p, j, :3, 3].tolist(), strict=True)),
+                        "rotation": dict(zip("xyzw", quats[p, j].tolist(), strict=True)),
+                    }
+                    for j, joint in enumerate(joints)
+                ]
+            }
+        )
+    return messages
+
+
+def archive_messages(record: RunRecord) -> dict[str, list[dict[str, Any]]]:
+    """The JSON messages of every channel, by topic, in log-time order.
+
+    Raises ``ValueError`` when the record does not fit the channel models (a bug in
+    whatever built it, not a user error).
+    """
+    summary = normalised_summary(record.summary)
+    quats = quaternions_xyzw(record.tcp_poses[:, :3, :3])
+    q = record.q_rad
+    messages: dict[str, list[dict[str, Any]]] = {
+        "/task": [{"name": record.task_name, "file_sha256": record.task_file_sha256, "document": record.task_document}],
+        "/robot/urdf": [
+            {
+                "name": record.robot_name,
+                "urdf": record.urdf,
+                "joint_names": list(record.joint_names),
+                "tau_max_nm": record.tau_max_nm,
+            }
+        ],
+        "/plan/config": [{key: summary[key] for key in ("objective", "limits", "tool")}],
+        "/plan/baselines": [summary["baselines"]],
+        "/plan/poses": summary["poses"],
+        "/plan/tcp": [
+            {
+                "pose_index": p,
+                "frame_id": BASE_FRAME,
+                "matrix": record.tcp_poses[p],
+                "force_n": record.wrench_base[p, :3],
+                "moment_nm": record.wrench_base[p, 3:],
+            }
+            for p in range(record.pose_count)
+        ],
+        "/plan/tcp_path": [
+            {
+                "timestamp": _time(0),
+                "frame_id": BASE_FRAME,
+                "poses": [
+                    {
+                        "position": dict(zip("xyz", record.tcp_poses[p, :3, 3].tolist(), strict=True)),
+                        "orientation": dict(zip("xyzw", quats[p].tolist(), strict=True)),
+                    }
+                    for p in range(record.pose_count)
+                ],
+            }
+        ],
+        "/robot/joint_states": [
+            {
+                "timestamp": _time(p),
+                "name": list(record.joint_names),
+                "position": q[p],
+                "effort": record.joint_torques_nm[p],
+            }
+            for p in range(record.pose_count)
+        ],
+        "/tf": _tf_messages(record),
+    }
+    if record.heatmap is not None:
+        messages["/plan/heatmap"] = _heatmap_rows(record.heatmap)
+    ready = {topic: [json_codec.json_ready(message) for message in batch] for topic, batch in messages.items()}
+    for topic, batch in ready.items():
+        model = CHANNELS_BY_TOPIC[topic].model
+        for message in batch:
+            model.model_validate(message)
+    return ready
+
+
+def archive_metadata(record: RunRecord) -> dict[str, str]:
+    """The ``plan`` metadata record (every value a string)."""
+    return {
+        "schema_version": str(SCHEMA_VERSION),
+        "software_version": record.software_version,
+        "task_name": record.task_name,
+        "task_file_sha256": record.task_file_sha256,
+        "robot_model": record.robot_name,
+        "settings": json_codec.canonical_bytes(json_codec.json_ready(record.settings)).decode("utf-8"),
+        "pose_count": str(record.pose_count),
+        "heatmap": "absent" if record.heatmap is None else "present",
+    }
+
+
+def write_archive(path: Path, record: RunRecord) -> Path:
+    """Write the MCAP archive of ``record`` at ``path`` (atomically); returns ``path``.
+
+    Raises :class:`~pipeline.exceptions.OutputError` when ``path`` cannot be written.
+    """
+    messages = archive_messages(record)
+    with atomic_path(Path(path)) as temporary, open(temporary, "wb") as stream:
+        writer = Writer(stream, compression=CompressionType.ZSTD, enable_data_crcs=True)
+        writer.start(profile="", library=f"plan {record.software_version}")
+        schema_ids: dict[str, int] = {}
+        channel_ids: dict[str, int] = {}
+        for spec in CHANNELS:
+            if spec.topic not in messages:
+                continue
+            if spec.schema_name not in schema_ids:
+                schema_ids[spec.schema_name] = writer.register_schema(
+                    name=spec.schema_name, encoding="jsonschema", data=schema_bytes(spec.model)
+                )
+            channel_ids[spec.topic] = writer.register_channel(
+                topic=spec.topic, message_encoding="json", schema_id=schema_ids[spec.schema_name]
+            )
+        for spec in CHANNELS:  # singles at t = 0 first, then pose by pose
+            if spec.topic in messages and not spec.per_pose:
+                _add(writer, channel_ids[spec.topic], 0, messages[spec.topic][0])
+        for p in range(record.pose_count):
+            for spec in CHANNELS:
+                if spec.topic in messages and spec.per_pose:
+                    _add(writer, channel_ids[spec.topic], p, messages[spec.topic][p])
+        writer.add_metadata(METADATA_NAME, archive_metadata(record))
+        writer.finish()
+    return Path(path)
+
+
+def _add(writer: Writer, channel_id: int, index: int, message: dict[str, Any]) -> None:
+    time_ns = index * POSE_PERIOD_NS
+    writer.add_message(
+        channel_id=channel_id,
+        log_time=time_ns,
+        publish_time=time_ns,
+        sequence=index,
+        data=json_codec.canonical_bytes(message),
+    )
+
+
+@dataclass(frozen=True)
+class _Scan:
+    """The records of an archive whose structure and checksums have been verified."""
+
+    schemas: dict[int, Schema]
+    channels: dict[int, Channel]
+    messages: list[Message]
+    metadata: dict[str, str]
+
+
+def _records(data: bytes) -> Iterator[Any]:
+    yield from StreamReader(io.BytesIO(data), validate_crcs=True, record_size_limit=len(data)).records
+
+
+def _scan(path: Path) -> _Scan:
+    """Read every record of ``path``, checking framing and every CRC."""
+    where = str(path)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as error:
+        raise InputError(f"cannot read the archive: {error.strerror or error}", file=where) from error
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    messages: list[Message] = []
+    metadata: dict[str, str] | None = None
+    kinds: list[type] = []
+    footer: Footer | None = None
+    try:
+        for record in _records(data):
+            kinds.append(type(record))
+            if isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Channel):
+                channels[record.id] = record
+            elif isinstance(record, Message):
+                messages.append(record)
+            elif isinstance(record, Metadata) and record.name == METADATA_NAME:
+                metadata = dict(record.metadata)
+            elif isinstance(record, Footer):
+                footer = record
+    except _PARSE_ERRORS as error:
+        last = kinds[-1].__name__ if kinds else "the header"
+        raise InputError(
+            f"truncated or corrupted MCAP archive ({error}) after record {len(kinds)} ({last})", file=where
+        ) from error
+    if not kinds or kinds[0] is not Header or DataEnd not in kinds or footer is None:
+        raise InputError("truncated MCAP archive: header, data end or footer record missing", file=where)
+    if footer.summary_crc != 0:
+        start = footer.summary_start or len(data) - _FOOTER_TAIL - (1 + 8 + 8 + 8)
+        if zlib.crc32(data[start : len(data) - _FOOTER_TAIL]) != footer.summary_crc:
+            raise InputError("corrupted MCAP archive: the summary section fails its CRC", file=where)
+    if metadata is None:
+        raise InputError(f"not a plan archive: no {METADATA_NAME!r} metadata record", file=where, field=METADATA_NAME)
+    return _Scan(schemas=schemas, channels=channels, messages=messages, metadata=metadata)
+
+
+def _schema_version(scan: _Scan, where: str) -> int:
+    text = scan.metadata.get("schema_version", "")
+    if not text.isdigit():
+        raise InputError(f"metadata schema_version {text!r} is not a whole number", file=where, field="schema_version")
+    version = int(text)
+    if version not in SUPPORTED_SCHEMA_VERSIONS:
+        relation = "newer than" if version > max(SUPPORTED_SCHEMA_VERSIONS) else "older than"
+        raise InputError(
+            f"archive schema_version {version} is {relation} what this version of plan reads "
+            f"(schema_version {', '.join(map(str, SUPPORTED_SCHEMA_VERSIONS))}); "
+            f"open it with a plan release that writes schema_version {version}",
+            file=where,
+            field="schema_version",
+        )
+    return version
+
+
+def _pose_count(scan: _Scan, where: str) -> int:
+    text = scan.metadata.get("pose_count", "")
+    if not text.isdigit() or int(text) < 1:
+        raise InputError(f"metadata pose_count {text!r} is not a positive whole number", file=where, field="pose_count")
+    return int(text)
+
+
+def _channel_messages(scan: _Scan, spec: ChannelSpec, pose_count: int, where: str) -> list[dict[str, Any]]:
+    """The validated messages of ``spec``'s channel, in sequence order."""
+    matching = [channel for channel in scan.channels.values() if channel.topic == spec.topic]
+    if not matching:
+        raise InputError(f"missing channel {spec.topic}", file=where, field=spec.topic)
+    if len(matching) > 1:
+        raise InputError(f"channel {spec.topic} appears {len(matching)} times", file=where, field=spec.topic)
+    channel = matching[0]
+    schema = scan.schemas.get(channel.schema_id)
+    if schema is None or schema.encoding != "jsonschema" or schema.name != spec.schema_name:
+        found = "no schema" if schema is None else f"schema {schema.name!r} ({schema.encoding or 'no encoding'})"
+        raise InputError(
+            f"channel {spec.topic} has {found}; expected jsonschema {spec.schema_name!r}", file=where, field=spec.topic
+        )
+    decoder = JsonDecoderFactory().decoder_for(channel.message_encoding, schema)
+    if decoder is None:
+        raise InputError(
+            f"channel {spec.topic} has message encoding {channel.message_encoding!r}; expected 'json'",
+            file=where,
+            field=spec.topic,
+        )
+    records = sorted((m for m in scan.messages if m.channel_id == channel.id), key=lambda m: m.sequence)
+    expected = pose_count if spec.per_pose else 1
+    if [m.sequence for m in records] != list(range(expected)):
+        raise InputError(
+            f"channel {spec.topic} has {len(records)} messages (sequences {[m.sequence for m in records][:10]}); "
+            f"expected {expected} numbered 0..{expected - 1}",
+            file=where,
+            field=spec.topic,
+        )
+    out = []
+    for message in records:
+        if message.log_time != message.sequence * POSE_PERIOD_NS:
+            raise InputError(
+                f"channel {spec.topic} message {message.sequence} has log time {message.log_time} ns; "
+                f"expected {message.sequence * POSE_PERIOD_NS} ns",
+                file=where,
+                field=spec.topic,
+            )
+        try:
+            decoded = decoder(message.data)
+        except ValueError as error:
+            raise InputError(
+                f"channel {spec.topic} message {message.sequence} is not valid JSON: {error}",
+                file=where,
+                field=spec.topic,
+            ) from error
+        out.append(_validated(spec.model, decoded, spec.topic, message.sequence, where))
+    return out
+
+
+def _validated(model: type[BaseModel], decoded: Any, topic: str, sequence: int, where: str) -> dict[str, Any]:
+    try:
+        model.model_validate(decoded)
+    except ValidationError as error:
+        first = error.errors()[0]
+        location = "/".join(str(part) for part in first["loc"]) or "<message>"
+        raise InputError(
+            f"channel {topic} message {sequence} does not match schema {model.model_config['title']!r}: "
+            f"{location}: {first['msg']} ({error.error_count()} error(s))",
+            file=where,
+            field=topic,
+        ) from error
+    result: dict[str, Any] = decoded
+    return result
+
+
+def _restore(values: list[list[float | None]], reasons: dict[str, str]) -> np.ndarray:
+    """A heat-map column from JSON: null -> NaN (infeasible), or ±inf where the
+    message's ``null_reasons`` says so for ``values/b/k``."""
+    out = np.array([[np.nan if v is None else v for v in row] for row in values], dtype=float)
+    for key, reason in reasons.items():
+        parts = key.split("/")
+        if parts[0] == "values" and len(parts) == 3 and reason in ("inf", "-inf"):
+            out[int(parts[1]), int(parts[2])] = float(reason)
+    return out
+
+
+def _heatmap(rows: list[dict[str, Any]], where: str) -> HeatMap:
+    first = rows[0]
+    branches = len(first["values"][0]) if first["values"] else 0
+    for row in rows:
+        if (
+            row["index_name"] != first["index_name"]
+            or row["parameter_rad"] != first["parameter_rad"]
+            or len(row["values"]) != len(first["parameter_rad"])
+            or any(len(cells) != branches for cells in row["values"])
+        ):
+            raise InputError(
+                f"channel /plan/heatmap message {row['pose_index']} does not match the first message's "
+                "index name, parameter samples or (parameter x branch) shape",
+                file=where,
+                field="/plan/heatmap",
+            )
+    values = np.stack([_restore(row["values"], row.get("null_reasons", {})) for row in rows])
+    try:
+        return HeatMap(
+            index_name=first["index_name"],
+            values=values,
+            parameter_rad=np.array(first["parameter_rad"], dtype=float),
+            path_parameter_index=np.array([row["path_parameter_index"] for row in rows]),
+            path_branch=np.array([row["path_branch"] for row in rows]),
+        )
+    except ValueError as error:
+        raise InputError(f"channel /plan/heatmap is inconsistent: {error}", file=where, field="/plan/heatmap") from error
+
+
+def read_archive(path: Path) -> RunRecord:
+    """Rebuild the :class:`RunRecord` stored in the archive at ``path``.
+
+    Raises :class:`~pipeline.exceptions.InputError` (file, and the channel in
+    ``field``) when the file is truncated or corrupted, a channel is missing or has
+    the wrong schema, a message does not match its model, or the archive's
+    ``schema_version`` is one this version cannot read.
+    """
+    where = str(path)
+    scan = _scan(Path(path))
+    _schema_version(scan, where)
+    count = _pose_count(scan, where)
+    heatmap_state = scan.metadata.get("heatmap")
+    if heatmap_state not in ("present", "absent"):
+        raise InputError(f"metadata heatmap {heatmap_state!r} is not 'present' or 'absent'", file=where, field="heatmap")
+    got = {
+        spec.topic: _channel_messages(scan, spec, count, where)
+        for spec in CHANNELS
+        if spec.required or heatmap_state == "present"
+    }
+    (task,), (robot,), (config,), (baselines,) = (got[t] for t in ("/task", "/robot/urdf", "/plan/config", "/plan/baselines"))
+    positions = [state["position"] for state in got["/robot/joint_states"]]
+    if positions != [row["q_rad"] for row in got["/plan/poses"]]:
+        raise InputError(
+            "channel /robot/joint_states disagrees with /plan/poses q_rad", file=where, field="/robot/joint_states"
+        )
+    for index, message in enumerate(got["/plan/tcp"]):
+        if message["pose_index"] != index or message["frame_id"] != BASE_FRAME:
+            raise InputError(
+                f"channel /plan/tcp message {index} has pose_index {message['pose_index']} in frame "
+                f"{message['frame_id']!r}; expected {index} in {BASE_FRAME!r}",
+                file=where,
+                field="/plan/tcp",
+            )
+    try:
+        settings = json_codec.decode(scan.metadata.get("settings", "").encode("utf-8"))
+    except ValueError as error:
+        raise InputError(f"metadata settings is not JSON: {error}", file=where, field="settings") from error
+    summary = {"poses": got["/plan/poses"], "baselines": baselines, **config}
+    try:
+        return RunRecord(
+            task_name=task["name"],
+            task_file_sha256=task["file_sha256"],
+            task_document=task["document"],
+            robot_name=robot["name"],
+            urdf=robot["urdf"],
+            settings=settings,
+            software_version=scan.metadata.get("software_version", ""),
+            summary=summary,
+            heatmap=_heatmap(got["/plan/heatmap"], where) if heatmap_state == "present" else None,
+            joint_torques_nm=np.array([state["effort"] for state in got["/robot/joint_states"]], dtype=float),
+            tau_max_nm=np.array(robot["tau_max_nm"], dtype=float),
+            tcp_poses=np.array([message["matrix"] for message in got["/plan/tcp"]], dtype=float),
+            wrench_base=np.array(
+                [message["force_n"] + message["moment_nm"] for message in got["/plan/tcp"]], dtype=float
+            ),
+            joint_names=tuple(robot["joint_names"]),
+        )
+    except ValueError as error:
+        raise InputError(f"archive contents are inconsistent: {error}", file=where) from error
+
+
+def read_plan_poses(path: Path) -> list[dict[str, Any]]:
+    """The ``/plan/poses`` messages of the archive at ``path``, in path order.
+
+    The file's framing and checksums are verified first, then the messages are
+    decoded with :class:`JsonDecoderFactory` and checked against
+    :class:`~pipeline.record.summary.PoseRow`; the other channels are not needed.
+    Raises
+    :class:`~pipeline.exceptions.InputError` as :func:`read_archive` does.
+    """
+    where = str(path)
+    scan = _scan(Path(path))
+    _schema_version(scan, where)
+    count = _pose_count(scan, where)
+    return _channel_messages(scan, CHANNELS_BY_TOPIC["/plan/poses"], count, where)

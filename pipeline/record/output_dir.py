@@ -1,0 +1,204 @@
+"""Run folders that appear complete or not at all, and atomic file writes.
+
+A run is written into a hidden staging folder next to its final place,
+``.<name>.tmp-<pid>-<token>``, and renamed into place only when every file is
+complete, so a process killed at any moment leaves either the whole run or nothing
+of it. Writers of the same final folder exclude each other with an advisory lock
+(``fcntl.flock`` on ``.<name>.lock`` in the parent folder; the kernel drops it when
+its holder dies, so a killed run never blocks the next one). Every run cleans up the
+staging folders, lock files and set-aside old runs that killed runs left behind in
+its parent folder. Any file-system failure (read-only, full, a file where a folder
+should be) becomes :class:`~pipeline.exceptions.OutputError` naming the path.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import re
+import secrets
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
+from datetime import UTC, datetime
+from pathlib import Path
+
+from pipeline.exceptions import OutputError
+
+DEFAULT_OUTPUTS = Path("outputs")
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+_LEFTOVER = re.compile(r"^\.(?P<name>.+)\.(?:(?P<tmp>tmp-\d+-[0-9a-f]+)|(?P<old>old-[0-9a-f]+)|(?P<lock>lock))$")
+
+
+def _cannot(path: Path, error: OSError) -> OutputError:
+    return OutputError(f"cannot write {path}: {error.strerror or error}")
+
+
+def folder_name(text: str) -> str:
+    """``text`` made safe as one folder name (letters, digits, ``.``, ``_``, ``-``)."""
+    return _UNSAFE.sub("_", text).strip("._") or "task"
+
+
+def utc_stamp(now: datetime | None = None) -> str:
+    """A sortable UTC timestamp for folder names, e.g. ``20250102T030405.678901Z``."""
+    moment = datetime.now(UTC) if now is None else now.astimezone(UTC)
+    return moment.strftime("%Y%m%dT%H%M%S.%fZ")
+
+
+def default_run_dir(task_name: str, root: Path = DEFAULT_OUTPUTS, now: datetime | None = None) -> Path:
+    """``<root>/<task name>/<UTC timestamp>/``, the default place of a run."""
+    return root / folder_name(task_name) / utc_stamp(now)
+
+
+def _fsync_dir(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+@contextmanager
+def atomic_path(path: Path) -> Iterator[Path]:
+    """Yield a fresh temporary sibling of ``path`` to write; on success it is flushed to
+    disk and renamed to ``path`` (replacing it), on failure removed."""
+    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        os.close(os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644))
+    except OSError as error:
+        raise _cannot(path, error) from error
+    try:
+        yield temporary
+        fd = os.open(temporary, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(temporary, path)
+        _fsync_dir(path.parent)
+    except OSError as error:
+        temporary.unlink(missing_ok=True)
+        raise _cannot(path, error) from error
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically; returns ``path``."""
+    with atomic_path(path) as temporary:
+        temporary.write_bytes(data)
+    return path
+
+
+class _Lock:
+    """An exclusive, non-blocking ``flock`` on ``.<name>.lock`` beside ``target``."""
+
+    def __init__(self, target: Path) -> None:
+        self.target = target
+        self.path = target.with_name(f".{target.name}.lock")
+        self._fd: int | None = None
+
+    def try_acquire(self) -> bool:
+        """Take the lock; ``False`` if another open file holds it."""
+        while True:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                return False
+            try:
+                on_disk = os.stat(self.path)
+            except FileNotFoundError:
+                os.close(fd)
+                continue
+            held = os.fstat(fd)
+            if (on_disk.st_dev, on_disk.st_ino) != (held.st_dev, held.st_ino):
+                os.close(fd)  # the previous holder removed it between our open and flock
+                continue
+            self._fd = fd
+            return True
+
+    def release(self) -> None:
+        """Remove the lock file and drop the lock (in that order, so waiters re-check)."""
+        if self._fd is None:
+            return
+        self.path.unlink(missing_ok=True)
+        os.close(self._fd)
+        self._fd = None
+
+
+def _clean_leftovers(parent: Path, own_name: str) -> None:
+    """Remove what killed runs left in ``parent``; restore a set-aside run whose
+    replacement never arrived."""
+    leftovers: dict[str, list[tuple[str, Path]]] = {}
+    for entry in sorted(parent.iterdir()):
+        if match := _LEFTOVER.match(entry.name):
+            leftovers.setdefault(match["name"], []).append((str(match.lastgroup), entry))
+    for name, entries in leftovers.items():
+        lock = _Lock(parent / name)
+        if name != own_name and not lock.try_acquire():
+            continue  # another process is writing that run right now
+        try:
+            final = parent / name
+            for kind, entry in entries:
+                if kind == "lock":
+                    continue
+                if kind == "old" and not final.exists():
+                    entry.rename(final)
+                elif entry.is_dir():
+                    shutil.rmtree(entry)
+                else:
+                    entry.unlink()
+        finally:
+            if name != own_name:
+                lock.release()
+
+
+@contextmanager
+def run_directory(final: Path, *, force: bool = False) -> Iterator[Path]:
+    """Lock ``final``, yield an empty staging folder, and publish it at ``final``.
+
+    Raises :class:`OutputError` when ``final`` exists and ``force`` is false, when
+    another process is writing ``final``, or when the location cannot be written. If
+    the body raises, the staging folder is removed and ``final`` is left untouched.
+    """
+    final = Path(final)
+    parent = final.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise _cannot(final, error) from error
+    lock = _Lock(final)
+    try:
+        locked = lock.try_acquire()
+    except OSError as error:
+        raise _cannot(final, error) from error
+    if not locked:
+        raise OutputError(f"{final} is being written by another process (lock {lock.path} is held)")
+    try:
+        _clean_leftovers(parent, final.name)
+        if final.exists() and not force:
+            raise OutputError(f"{final} already exists; choose another folder or pass force to replace it")
+        staging = parent / f".{final.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}"
+        staging.mkdir()
+        try:
+            yield staging
+            _fsync_dir(staging)
+            if final.exists():
+                old = parent / f".{final.name}.old-{secrets.token_hex(4)}"
+                final.rename(old)
+                staging.rename(final)
+                shutil.rmtree(old)
+            else:
+                staging.rename(final)
+            _fsync_dir(parent)
+        except BaseException:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise
+    except OSError as error:
+        raise _cannot(final, error) from error
+    finally:
+        lock.release()

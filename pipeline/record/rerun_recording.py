@@ -1,0 +1,307 @@
+"""The rerun recording of a run, its blueprint, and the sinks it can go to.
+
+Everything is logged to an explicit :class:`rerun.RecordingStream` on the ``pose``
+sequence timeline (pose ``i`` at ``i``), bulk series through ``send_columns``:
+
+- ``robot/<robot name>/…``: the robot, imported once (static) from its URDF text;
+  ``robot/joints/<joint>``: each actuated joint's parent-from-child transform per pose,
+  on the URDF's named frames, so the model moves along the plan.
+- ``path/line``, ``path/targets``: the planned TCP positions (static);
+  ``path/tcp``: axes on the frame ``planned_tcp``, placed per pose by
+  ``path/tcp_transform``; ``path/wrench/force`` and ``path/wrench/moment``: the wrench
+  the tool applies, as arrows from the TCP (base frame, lengths scaled, see labels).
+- ``plots/<index>/<series>``: λ_sat, stiffness (N/m) and condition number of the plan,
+  and each baseline's objective index; ``plots/torque_usage/A<i>``: ``|τ_i| / τ_max,i``
+  with the limit 1 at ``plots/torque_usage/limit``.
+- ``heatmap/branch_<k>/index``: the heat map over (β row × pose column) of branch
+  ``k``, colour-mapped (``heatmap/branch_<k>/infeasible`` greys infeasible cells),
+  with the planned path's visit to the branch in ``…/path`` and the current pose in
+  ``…/current``.
+
+3-D content lives in the URDF's base frame ``link_0``. :func:`make_blueprint` lays
+the views out so the recording opens ready to read.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from pipeline.record.channels import BASE_FRAME
+from pipeline.record.output_dir import atomic_path
+from pipeline.record.run_record import RunRecord
+from pipeline.record.urdf_frames import joint_transforms, parse_joints, quaternions_xyzw
+from pipeline.robots.model import FloatArray
+
+APPLICATION_ID = "plan"
+TIMELINE = "pose"
+TCP_FRAME = "planned_tcp"
+INDEX_FIELDS = {"lambda_sat": "lambda_sat", "stiffness": "stiffness_n_per_m", "condition_number": "condition_number"}
+INDEX_TITLES = {"lambda_sat": "λ_sat", "stiffness": "stiffness (N/m)", "condition_number": "condition number"}
+BASELINE_COLORS = {
+    "standard": (230, 85, 13),
+    "best_constant": (140, 140, 140),
+    "grid_optimum": (49, 130, 189),
+    "refined": (49, 163, 84),
+    "upper_bound": (117, 107, 177),
+}
+_PLAN_COLOR = (0, 0, 0)
+_ARROW_LENGTH_M = 0.25  # the largest force (and moment) along the path is drawn this long
+_INFEASIBLE_GREY = (90, 90, 90, 255)
+
+
+@dataclass(frozen=True)
+class ViewerSink:
+    """Where a recording goes besides (or instead of) a file.
+
+    ``spawn`` starts a local viewer on ``port`` and streams to it; ``connect_url``
+    streams to a running viewer (``rerun+http://host:port/proxy``).
+    """
+
+    spawn: bool = False
+    connect_url: str | None = None
+    port: int = 9876
+
+
+def _time_column(count: int) -> rr.TimeColumn:
+    return rr.TimeColumn(TIMELINE, sequence=np.arange(count))
+
+
+def _objective_kind(record: RunRecord) -> str:
+    return str(record.summary["objective"]["kind"])
+
+
+def plot_indices(record: RunRecord) -> list[str]:
+    """The index plots of the recording: the three indices, plus the objective's when
+    it is not one of them."""
+    kind = _objective_kind(record)
+    return list(INDEX_FIELDS) + ([] if kind in INDEX_FIELDS else [kind])
+
+
+def branches_shown(record: RunRecord) -> list[int]:
+    """Branches of the heat map with a feasible cell or a visit of the path."""
+    heatmap = record.heatmap
+    if heatmap is None:
+        return []
+    feasible = ~np.all(np.isnan(heatmap.values), axis=(0, 1))
+    visited = np.isin(np.arange(heatmap.values.shape[2]), heatmap.path_branch)
+    return [int(k) for k in np.flatnonzero(feasible | visited)]
+
+
+def make_blueprint(record: RunRecord) -> rrb.Blueprint:
+    """The viewer layout: the robot in 3-D on the left; index plots, torque use and the
+    heat maps (a tab per branch) on the right; the ``pose`` timeline selected."""
+    plots = [
+        rrb.TimeSeriesView(origin=f"/plots/{index}", name=INDEX_TITLES.get(index, index))
+        for index in plot_indices(record)
+    ]
+    plots.append(rrb.TimeSeriesView(origin="/plots/torque_usage", name="torque use |τ|/τ_max"))
+    right: list[rrb.Container | rrb.View] = [rrb.Grid(*plots, grid_columns=2)]
+    heatmap = record.heatmap
+    branches = branches_shown(record)
+    if heatmap is not None and branches:
+        right.append(
+            rrb.Tabs(
+                *[
+                    rrb.Spatial2DView(origin=f"/heatmap/branch_{k}", name=f"{heatmap.index_name} branch {k}")
+                    for k in branches
+                ]
+            )
+        )
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(
+                origin="/",
+                contents=["+ /robot/**", "+ /path/**"],
+                name=f"{record.robot_name}: {record.task_name}",
+                spatial_information=rrb.SpatialInformation(target_frame=BASE_FRAME),
+            ),
+            rrb.Vertical(*right),
+            column_shares=[3, 2],
+        ),
+        rrb.TimePanel(timeline=TIMELINE),
+        collapse_panels=False,
+    )
+
+
+def _log_robot(rec: rr.RecordingStream, record: RunRecord) -> None:
+    rec.log_file_from_contents(f"{record.robot_name}.urdf", record.urdf.encode("utf-8"), entity_path_prefix="robot", static=True)
+    joints = parse_joints(record.urdf)
+    transforms = joint_transforms(joints, record.joint_names, record.q_rad)
+    quats = quaternions_xyzw(transforms[..., :3, :3])
+    count = record.pose_count
+    for j, joint in enumerate(joints):
+        if not joint.moving:
+            continue
+        rec.send_columns(
+            f"robot/joints/{joint.name}",
+            indexes=[_time_column(count)],
+            columns=rr.Transform3D.columns(
+                translation=transforms[:, j, :3, 3],
+                quaternion=quats[:, j],
+                parent_frame=[joint.parent] * count,
+                child_frame=[joint.child] * count,
+            ),
+        )
+
+
+def _arrow_vectors(vectors: FloatArray) -> FloatArray:
+    largest = float(np.max(np.linalg.norm(vectors, axis=-1)))
+    return vectors * (_ARROW_LENGTH_M / largest) if largest > 0 else vectors
+
+
+def _log_path(rec: rr.RecordingStream, record: RunRecord) -> None:
+    positions = record.tcp_poses[:, :3, 3]
+    names = [row["name"] for row in record.summary["poses"]]
+    count = record.pose_count
+    base = rr.CoordinateFrame(BASE_FRAME)
+    rec.log("path/line", rr.LineStrips3D([positions], colors=[_PLAN_COLOR]), base, static=True)
+    rec.log("path/targets", rr.Points3D(positions, labels=names, radii=0.006), base, static=True)
+    rec.log("path/tcp", rr.TransformAxes3D(axis_length=0.08), rr.CoordinateFrame(TCP_FRAME), static=True)
+    rec.send_columns(
+        "path/tcp_transform",
+        indexes=[_time_column(count)],
+        columns=rr.Transform3D.columns(
+            translation=positions,
+            mat3x3=record.tcp_poses[:, :3, :3],
+            parent_frame=[BASE_FRAME] * count,
+            child_frame=[TCP_FRAME] * count,
+        ),
+    )
+    force, moment = record.wrench_base[:, :3], record.wrench_base[:, 3:]
+    for name, vectors, color, unit in (("force", force, (214, 39, 40), "N"), ("moment", moment, (148, 103, 189), "N·m")):
+        rec.log(f"path/wrench/{name}", base, static=True)
+        magnitude = np.linalg.norm(vectors, axis=-1)
+        rec.send_columns(
+            f"path/wrench/{name}",
+            indexes=[_time_column(count)],
+            columns=rr.Arrows3D.columns(
+                origins=positions,
+                vectors=_arrow_vectors(vectors),
+                colors=np.tile(color, (count, 1)),
+                labels=[f"{name} {m:.4g} {unit}" for m in magnitude],
+            ),
+        )
+
+
+def _series(values: Sequence[float | None]) -> FloatArray:
+    return np.array([np.nan if v is None else v for v in values], dtype=float)
+
+
+def _log_scalars(rec: rr.RecordingStream, entity: str, values: FloatArray, name: str, color: tuple[int, int, int]) -> None:
+    rec.log(entity, rr.SeriesLines(names=name, colors=color), static=True)
+    rec.send_columns(entity, indexes=[_time_column(values.size)], columns=rr.Scalars.columns(scalars=values))
+
+
+def _log_plots(rec: rr.RecordingStream, record: RunRecord) -> None:
+    rows = record.summary["poses"]
+    kind = _objective_kind(record)
+    for index, field in INDEX_FIELDS.items():
+        _log_scalars(rec, f"plots/{index}/plan", _series([row[field] for row in rows]), "plan", _PLAN_COLOR)
+    for name, color in BASELINE_COLORS.items():
+        _log_scalars(rec, f"plots/{kind}/{name}", _series(record.summary["baselines"][name]["values"]), name, color)
+    usage = np.abs(record.joint_torques_nm) / record.tau_max_nm
+    for i, joint in enumerate(record.joint_names):
+        shade = int(40 + 180 * i / max(1, len(record.joint_names) - 1))
+        _log_scalars(rec, f"plots/torque_usage/A{i + 1}", usage[:, i], f"A{i + 1} ({joint})", (shade, 90, 255 - shade))
+    _log_scalars(rec, "plots/torque_usage/limit", np.ones(record.pose_count), "limit", (200, 0, 0))
+
+
+def _path_strips(poses: FloatArray, rows: FloatArray) -> list[FloatArray]:
+    """Runs of consecutive poses as 2-D pixel-centre strips (x = pose, y = row)."""
+    if poses.size == 0:
+        return []
+    breaks = np.flatnonzero(np.diff(poses) != 1) + 1
+    points = np.column_stack([poses + 0.5, rows + 0.5])
+    return [strip for strip in np.split(points, breaks) if len(strip) > 0]
+
+
+def _log_heatmap(rec: rr.RecordingStream, record: RunRecord) -> None:
+    heatmap = record.heatmap
+    branches = branches_shown(record)
+    if heatmap is None or not branches:
+        return
+    finite = heatmap.values[np.isfinite(heatmap.values)]
+    low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    rec.log(
+        "heatmap",
+        rr.AnnotationContext([(0, "feasible", (0, 0, 0, 0)), (1, "infeasible", _INFEASIBLE_GREY)]),
+        static=True,
+    )
+    count = record.pose_count
+    for k in branches:
+        image = heatmap.values[:, :, k].T  # rows: parameter samples, columns: poses
+        shown = np.clip(image, low, high).astype(np.float32)  # ±inf drawn at the ends of the scale
+        entity = f"heatmap/branch_{k}"
+        rec.log(
+            f"{entity}/index",
+            rr.DepthImage(shown, meter=1.0, colormap="viridis", depth_range=[low, high if high > low else low + 1.0]),
+            static=True,
+        )
+        rec.log(f"{entity}/infeasible", rr.SegmentationImage(np.isnan(image).astype(np.uint8), draw_order=1.0), static=True)
+        on_branch = np.flatnonzero(heatmap.path_branch == k)
+        strips = _path_strips(on_branch, heatmap.path_parameter_index[on_branch])
+        rec.log(f"{entity}/path", rr.LineStrips2D(strips, colors=[(255, 255, 255)], draw_order=2.0), static=True)
+        visits = heatmap.path_branch == k
+        points = np.column_stack([np.arange(count) + 0.5, heatmap.path_parameter_index + 0.5])[visits]
+        rec.send_columns(
+            f"{entity}/current",
+            indexes=[_time_column(count)],
+            columns=rr.Points2D.columns(
+                positions=points, radii=np.full(len(points), 0.35), colors=np.tile((255, 0, 0), (len(points), 1))
+            ).partition(visits.astype(int)),
+        )
+
+
+def log_run(rec: rr.RecordingStream, record: RunRecord) -> None:
+    """Log ``record`` to ``rec``: robot, path, wrench, plots and heat maps."""
+    rec.send_recording_name(f"{record.task_name} ({record.robot_name})")
+    _log_robot(rec, record)
+    _log_path(rec, record)
+    _log_plots(rec, record)
+    _log_heatmap(rec, record)
+
+
+@contextmanager
+def recording(record: RunRecord, rrd_path: Path | None, viewer: ViewerSink | None = None) -> Iterator[rr.RecordingStream]:
+    """A fresh stream whose sinks are the ``.rrd`` file ``rrd_path`` (written to a
+    temporary sibling and renamed when complete) and/or the live ``viewer``, with the
+    blueprint of ``record`` as default. Flushed and closed on exit."""
+    rec = rr.RecordingStream(APPLICATION_ID)
+    blueprint = make_blueprint(record)
+    sinks: list[rr.FileSink | rr.GrpcSink] = []
+    viewer = viewer or ViewerSink()
+    if viewer.spawn:
+        rr.spawn(port=viewer.port, connect=False)
+        sinks.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{viewer.port}/proxy"))
+    elif viewer.connect_url is not None:
+        sinks.append(rr.GrpcSink(viewer.connect_url))
+    if rrd_path is None:
+        rec.set_sinks(*sinks, default_blueprint=blueprint)
+        try:
+            yield rec
+        finally:
+            rec.flush()
+            rec.disconnect()
+        return
+    with atomic_path(Path(rrd_path)) as temporary:
+        rec.set_sinks(rr.FileSink(temporary), *sinks, default_blueprint=blueprint)
+        try:
+            yield rec
+        finally:
+            rec.flush()
+            rec.disconnect()
+
+
+def write_recording(record: RunRecord, rrd_path: Path | None, viewer: ViewerSink | None = None) -> Path | None:
+    """Record ``record`` to the ``.rrd`` at ``rrd_path`` and/or a live viewer; returns
+    the file written (``None`` when only streaming)."""
+    with recording(record, rrd_path, viewer) as rec:
+        log_run(rec, record)
+    return None if rrd_path is None else Path(rrd_path)

@@ -1,0 +1,126 @@
+"""``summary.json``: the plan in one reviewable file, and the models that define it.
+
+The summary is a JSON object with keys ``poses`` (one :class:`PoseRow` per pose, in
+path order), ``baselines`` (:class:`Baselines`), ``objective``, ``limits`` and
+``tool``. The same pose rows are the ``/plan/poses`` messages of the MCAP archive,
+so the models here are the single definition of both.
+
+Units are SI (m, rad, N/m) except where a field's name says otherwise
+(``deflection_um`` is in µm). Positions and orientations are of the TCP in the
+robot's base frame. A ``null`` float is explained in the enclosing object's
+``null_reasons`` (see :mod:`pipeline.record.json_codec`); ``lambda_sat`` is ``null``
+when the force capacity is unbounded (no joint saturates along the wrench).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from pipeline.record.json_codec import JsonValue, canonical_bytes, json_ready
+from pipeline.record.output_dir import atomic_write_bytes
+
+BASELINE_NAMES = ("standard", "best_constant", "grid_optimum", "refined", "upper_bound")
+
+_STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+
+NullReasons = Annotated[
+    dict[str, str],
+    Field(
+        default_factory=dict,
+        description="Why a float of this object is null: field path -> 'inf', '-inf' or 'nan'.",
+    ),
+]
+Index = Annotated[float | None, Field(description="null when not finite; see null_reasons")]
+
+
+class PoseRow(BaseModel):
+    """One pose of the plan: where the TCP is, the chosen redundancy, and its indices."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.PoseRow")
+
+    name: str = Field(description="Pose name from the task file.")
+    position_m: list[float] = Field(min_length=3, max_length=3, description="TCP position, base frame (m).")
+    quaternion_wxyz: list[float] = Field(
+        min_length=4, max_length=4, description="TCP orientation, base frame, unit quaternion (w, x, y, z)."
+    )
+    q_rad: list[float] = Field(min_length=7, max_length=7, description="Joint angles A1..A7 (rad), controller signs.")
+    beta_rad: float = Field(description="Swivel angle of the elbow (rad).")
+    tool_rotation_rad: float = Field(description="Rotation about the tool z axis chosen for the pose (rad).")
+    branch: int = Field(ge=0, le=7, description="IK branch, equal to the KUKA status bits.")
+    e1_rad: float = Field(description="KUKA redundancy value E1, the A3 angle (rad).")
+    status: int = Field(ge=0, le=7, description="KUKA status bits: 1 overhead, 2 A4 < 0, 4 A6 <= 0.")
+    lambda_sat: Index = Field(description="Force capacity index: largest multiple of the task wrench (null: unbounded).")
+    saturating_joint: int | None = Field(ge=1, le=7, description="1-based joint that saturates first (null: none).")
+    stiffness_n_per_m: Index = Field(description="Translational stiffness along the task direction (N/m).")
+    deflection_um: Index = Field(description="Magnitude of the TCP translation under the task wrench (µm).")
+    condition_number: Index = Field(description="Condition number of the TCP Jacobian.")
+    singular: list[bool] = Field(description="Singularity flags of the configuration.")
+    null_reasons: NullReasons
+
+
+class BaselineSeries(BaseModel):
+    """The objective index along the path for one strategy, and its worst value."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.BaselineSeries")
+
+    worst: Index = Field(description="Worst value of the objective index along the path.")
+    values: list[float | None] = Field(description="Objective index at every pose, in path order (null: not finite).")
+    null_reasons: NullReasons
+
+
+class Baselines(BaseModel):
+    """The plan against its baselines on the objective index."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.Baselines")
+
+    standard: BaselineSeries = Field(description="The standard fixed redundancy value.")
+    best_constant: BaselineSeries = Field(description="The best constant redundancy value.")
+    grid_optimum: BaselineSeries = Field(description="The optimum over the sampled grid (dynamic programming).")
+    refined: BaselineSeries = Field(description="The grid optimum after convex refinement: the plan.")
+    upper_bound: BaselineSeries = Field(description="Best value of every pose taken on its own.")
+    gain_percent: dict[str, float | None] = Field(
+        description="Gain of the plan's worst value over a baseline's, percent, keyed by baseline name."
+    )
+    null_reasons: NullReasons
+
+
+class ObjectiveRow(BaseModel):
+    """The optimised index; further task-specific keys are kept as given."""
+
+    model_config = ConfigDict(extra="allow", strict=True, allow_inf_nan=False, title="pipeline.Objective")
+
+    kind: str = Field(description="Index whose worst value is optimised: lambda_sat, stiffness or condition_number.")
+
+
+class Summary(BaseModel):
+    """Everything ``summary.json`` holds."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.Summary")
+
+    poses: list[PoseRow] = Field(min_length=1)
+    baselines: Baselines
+    objective: ObjectiveRow
+    limits: dict[str, Any] = Field(description="Path limits of the task (rad, booleans).")
+    tool: dict[str, Any] = Field(description="The tool: name, mass (kg), TCP in the flange frame (m).")
+
+
+def normalised_summary(summary: dict[str, Any]) -> dict[str, JsonValue]:
+    """``summary`` as plain JSON (non-finite floats nulled with reasons), checked
+    against :class:`Summary`. Raises ``pydantic.ValidationError`` (a ``ValueError``)
+    naming the bad field."""
+    ready: dict[str, JsonValue] = json_ready(summary)
+    Summary.model_validate(ready)
+    return ready
+
+
+def summary_bytes(summary: dict[str, Any]) -> bytes:
+    """The bytes of ``summary.json``: two-space indent, sorted keys, shortest floats."""
+    return canonical_bytes(normalised_summary(summary), indent=2)
+
+
+def write_summary(path: Path, summary: dict[str, Any]) -> Path:
+    """Write ``summary.json`` atomically at ``path``; ``OutputError`` if it cannot."""
+    return atomic_write_bytes(path, summary_bytes(summary))

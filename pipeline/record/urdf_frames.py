@@ -1,0 +1,148 @@
+"""Parent-to-child transforms of a URDF's joints, batched over configurations.
+
+Only what the record stage needs to publish link frames from the URDF text alone:
+revolute, continuous and fixed joints with an ``origin`` (xyz m, rpy rad, URDF
+convention ``Rz(y) Ry(p) Rx(r)``) and a unit ``axis``. A joint's transform maps
+child-link coordinates to parent-link coordinates:
+``T = [R_origin, xyz; 0, 1] · Rot(axis, q)``.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.robots.model import FloatArray, rpy_matrix
+
+_MOVING = ("revolute", "continuous")
+
+
+@dataclass(frozen=True)
+class UrdfJoint:
+    """One joint of a URDF: its links, fixed origin and rotation axis."""
+
+    name: str
+    kind: str
+    parent: str
+    child: str
+    origin: FloatArray  # (4, 4), child frame at q = 0 in the parent frame
+    axis: FloatArray  # (3,), unit, child frame
+
+    @property
+    def moving(self) -> bool:
+        """True for revolute and continuous joints."""
+        return self.kind in _MOVING
+
+
+def _floats(text: str | None, count: int, default: float) -> tuple[float, ...]:
+    if text is None:
+        return (default,) * count
+    values = tuple(float(part) for part in text.split())
+    if len(values) != count:
+        raise ValueError(f"expected {count} numbers, got {text!r}")
+    return values
+
+
+def parse_joints(urdf: str) -> tuple[UrdfJoint, ...]:
+    """The joints of ``urdf`` in document order. Raises ``ValueError`` (with the joint
+    named) on malformed XML, an unsupported joint type or a zero axis."""
+    try:
+        root = ET.fromstring(urdf)
+    except ET.ParseError as error:
+        raise ValueError(f"URDF is not well-formed XML: {error}") from error
+    joints = []
+    for element in root.iter("joint"):
+        name = element.get("name", "")
+        kind = element.get("type", "")
+        if kind not in _MOVING + ("fixed",):
+            raise ValueError(f"URDF joint {name!r} has unsupported type {kind!r}")
+        parent, child = element.find("parent"), element.find("child")
+        if parent is None or child is None:
+            raise ValueError(f"URDF joint {name!r} lacks a parent or child link")
+        origin_element = element.find("origin")
+        xyz = _floats(None if origin_element is None else origin_element.get("xyz"), 3, 0.0)
+        rpy = _floats(None if origin_element is None else origin_element.get("rpy"), 3, 0.0)
+        axis_element = element.find("axis")
+        axis = np.array(_floats(None if axis_element is None else axis_element.get("xyz"), 3, 0.0))
+        if axis_element is None:
+            axis = np.array([1.0, 0.0, 0.0])  # the URDF default
+        norm = float(np.linalg.norm(axis))
+        if norm == 0.0 and kind in _MOVING:
+            raise ValueError(f"URDF joint {name!r} has a zero axis")
+        origin = np.eye(4)
+        origin[:3, :3] = rpy_matrix((rpy[0], rpy[1], rpy[2]))
+        origin[:3, 3] = xyz
+        joints.append(
+            UrdfJoint(
+                name=name,
+                kind=kind,
+                parent=parent.get("link", ""),
+                child=child.get("link", ""),
+                origin=origin,
+                axis=axis / norm if norm > 0 else axis,
+            )
+        )
+    return tuple(joints)
+
+
+def _axis_rotations(axis: FloatArray, angle: FloatArray) -> FloatArray:
+    """Rodrigues rotations about unit ``axis`` by ``angle[...]`` (rad), ``(..., 3, 3)``."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    s = np.sin(angle)[..., None, None]
+    c = np.cos(angle)[..., None, None]
+    out: FloatArray = np.eye(3) + s * k + (1.0 - c) * (k @ k)
+    return out
+
+
+def joint_transforms(joints: tuple[UrdfJoint, ...], joint_names: tuple[str, ...], q: FloatArray) -> FloatArray:
+    """Parent-from-child transforms of every joint in ``joints``, ``(..., J, 4, 4)``.
+
+    ``q[..., i]`` (rad) drives the moving joint named ``joint_names[i]``; fixed joints
+    keep their origin. Raises ``ValueError`` when a moving joint has no angle.
+    """
+    q = np.asarray(q, dtype=float)
+    column = {name: i for i, name in enumerate(joint_names)}
+    out = np.empty(q.shape[:-1] + (len(joints), 4, 4))
+    for j, joint in enumerate(joints):
+        if not joint.moving:
+            out[..., j, :, :] = joint.origin
+            continue
+        if joint.name not in column:
+            raise ValueError(f"no angle for URDF joint {joint.name!r}; joint names are {joint_names}")
+        motion = np.zeros(q.shape[:-1] + (4, 4))
+        motion[..., :3, :3] = _axis_rotations(joint.axis, q[..., column[joint.name]])
+        motion[..., 3, 3] = 1.0
+        out[..., j, :, :] = joint.origin @ motion
+    return out
+
+
+def quaternions_xyzw(rotations: FloatArray) -> FloatArray:
+    """Unit quaternions ``(..., 4)`` as (x, y, z, w), w >= 0, of rotation matrices
+    ``(..., 3, 3)``; each is computed from the largest of |w|, |x|, |y|, |z| (Shepperd),
+    so it is accurate to round-off for every rotation."""
+    r = np.asarray(rotations, dtype=float)
+    trace = r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2]
+    diag = np.stack([trace, r[..., 0, 0], r[..., 1, 1], r[..., 2, 2]], axis=-1)
+    pick = np.argmax(diag, axis=-1)
+    candidates = np.empty(r.shape[:-2] + (4, 4))  # [pick][w, x, y, z]
+    s0 = 2.0 * np.sqrt(np.maximum(1.0 + trace, 0.0))
+    candidates[..., 0, :] = np.stack(
+        [s0 / 4, (r[..., 2, 1] - r[..., 1, 2]), (r[..., 0, 2] - r[..., 2, 0]), (r[..., 1, 0] - r[..., 0, 1])], axis=-1
+    )
+    candidates[..., 0, 1:] /= np.where(s0 > 0, s0, 1.0)[..., None]
+    for i, (a, b, c) in enumerate(((0, 1, 2), (1, 2, 0), (2, 0, 1)), start=1):
+        s = 2.0 * np.sqrt(np.maximum(1.0 + r[..., a, a] - r[..., b, b] - r[..., c, c], 0.0))
+        safe = np.where(s > 0, s, 1.0)
+        row = np.empty(r.shape[:-2] + (4,))
+        row[..., 0] = (r[..., c, b] - r[..., b, c]) / safe
+        row[..., 1 + a] = s / 4
+        row[..., 1 + b] = (r[..., b, a] + r[..., a, b]) / safe
+        row[..., 1 + c] = (r[..., c, a] + r[..., a, c]) / safe
+        candidates[..., i, :] = row
+    wxyz = np.take_along_axis(candidates, pick[..., None, None], axis=-2)[..., 0, :]
+    wxyz = np.where(wxyz[..., :1] < 0, -wxyz, wxyz)
+    wxyz /= np.linalg.norm(wxyz, axis=-1, keepdims=True)
+    out: FloatArray = np.concatenate([wxyz[..., 1:], wxyz[..., :1]], axis=-1)
+    return out

@@ -1,0 +1,56 @@
+"""Write a run's three files into its run folder, all or nothing.
+
+``plan.rrd`` (rerun recording), ``plan.mcap`` (archive) and ``summary.json`` are
+written into a staging folder that :func:`~pipeline.record.output_dir.run_directory`
+renames into place only when all three are complete.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+
+from pipeline.record.mcap_archive import write_archive
+from pipeline.record.output_dir import DEFAULT_OUTPUTS, default_run_dir, run_directory
+from pipeline.record.rerun_recording import ViewerSink, write_recording
+from pipeline.record.run_record import RunRecord
+from pipeline.record.summary import write_summary
+
+RRD_NAME = "plan.rrd"
+MCAP_NAME = "plan.mcap"
+SUMMARY_NAME = "summary.json"
+
+
+@dataclass(frozen=True)
+class RunFiles:
+    """Where a run's files ended up."""
+
+    folder: Path
+    rrd: Path
+    mcap: Path
+    summary: Path
+
+
+def write_run(
+    record: RunRecord,
+    out: Path | None = None,
+    *,
+    outputs_root: Path = DEFAULT_OUTPUTS,
+    force: bool = False,
+    viewer: ViewerSink | None = None,
+    now: datetime | None = None,
+) -> RunFiles:
+    """Write ``record`` to ``out`` (default ``<outputs_root>/<task name>/<UTC timestamp>/``).
+
+    ``out`` must not exist unless ``force``; ``viewer`` additionally streams the
+    recording live. Raises :class:`~pipeline.exceptions.OutputError` when the folder
+    exists, is being written by another process, or cannot be written; nothing of
+    the run remains then.
+    """
+    final = Path(out) if out is not None else default_run_dir(record.task_name, outputs_root, now)
+    with run_directory(final, force=force) as staging:
+        write_summary(staging / SUMMARY_NAME, record.summary)
+        write_archive(staging / MCAP_NAME, record)
+        write_recording(record, staging / RRD_NAME, viewer)
+    return RunFiles(folder=final, rrd=final / RRD_NAME, mcap=final / MCAP_NAME, summary=final / SUMMARY_NAME)

@@ -1,0 +1,316 @@
+"""Safe YAML loading for task files: plain data only, with line numbers and limits.
+
+A task file is one YAML document of mappings, sequences, text, numbers, booleans and
+nulls. :func:`load_yaml` parses it with PyYAML's pure-Python scanner, parser and
+composer, then builds the Python values itself, so no YAML tag can create an object:
+``!!python/...`` tags, other language-specific tags, ``!!binary``, ``!!timestamp``,
+``!!set`` and merge keys (``<<``) are rejected with the line they are on.
+
+Scalars resolve by the YAML 1.2 core schema: ``true``/``false`` (three spellings
+each) are booleans, ``null``/``~``/empty is null, ``12``, ``0x1f``, ``0o17`` are
+integers, ``1.5``, ``1e-3``, ``.inf``, ``.nan`` are floats, everything else is text
+(so ``yes``, ``no``, ``on`` and ``off`` stay text, unlike YAML 1.1). Quoted scalars
+are always text.
+
+Limits guard against hostile or broken files: at most :data:`MAX_BYTES` bytes, at
+most :data:`MAX_NODES` values after expanding aliases (a "billion laughs" document
+hits this), nesting at most :data:`MAX_DEPTH` deep, no recursive aliases, no
+duplicate keys, valid UTF-8 only. Every problem raises
+:class:`~pipeline.exceptions.InputError` naming the file and the 1-based line.
+
+The returned :class:`YamlDocument` keeps, for every value, the line of its node
+and, for every mapping entry, the line of its key, addressed by the path of keys
+and list indices from the root, e.g. ``("poses", 2, "position_m", 0)``.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+from yaml.composer import Composer
+from yaml.events import AliasEvent
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+from yaml.parser import Parser
+from yaml.reader import Reader
+from yaml.resolver import BaseResolver
+from yaml.scanner import Scanner
+
+from pipeline.exceptions import InputError
+
+MAX_BYTES = 1_048_576  # a task file of 10,000 poses is about 1 MB
+MAX_NODES = 200_000  # values after alias expansion
+MAX_DEPTH = 32  # nesting of mappings and sequences
+
+YamlPath = tuple[str | int, ...]
+YamlValue = None | bool | int | float | str | list["YamlValue"] | dict[str, "YamlValue"]
+
+_CORE = "tag:yaml.org,2002:"
+_STR, _INT, _FLOAT, _BOOL, _NULL = (_CORE + t for t in ("str", "int", "float", "bool", "null"))
+_SEQ, _MAP = _CORE + "seq", _CORE + "map"
+
+_NULL_RE = re.compile(r"(?:~|null|Null|NULL|)\Z")
+_BOOL_RE = re.compile(r"(?:true|True|TRUE|false|False|FALSE)\Z")
+_INT_RE = re.compile(r"(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)\Z")
+_FLOAT_RE = re.compile(
+    r"(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))\Z"
+)
+
+
+class _CoreResolver(BaseResolver):
+    """Implicit tags of the YAML 1.2 core schema, nothing else."""
+
+
+_CoreResolver.add_implicit_resolver(_BOOL, _BOOL_RE, list("tTfF"))
+_CoreResolver.add_implicit_resolver(_NULL, _NULL_RE, ["~", "n", "N", ""])
+_CoreResolver.add_implicit_resolver(_INT, _INT_RE, list("-+0123456789"))
+_CoreResolver.add_implicit_resolver(_FLOAT, _FLOAT_RE, list("-+.0123456789"))
+
+
+class _LimitExceeded(Exception):
+    """Raised inside the composer; carries the 0-based line of the offending node."""
+
+    def __init__(self, message: str, line0: int) -> None:
+        super().__init__(message)
+        self.message = message
+        self.line0 = line0
+
+
+class _AliasUse(Node):
+    """Where an alias (``*name``) is used: the anchored node and the alias's own mark."""
+
+    def __init__(self, target: Node, start_mark: yaml.Mark) -> None:
+        super().__init__(target.tag, target.value, start_mark, start_mark)
+        self.target = target
+
+
+class _DepthLimitedComposer(Composer):
+    """PyYAML's composer with a bound on nesting depth (it recurses per level) that
+    also remembers where each alias is used."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._depth = 0
+
+    def compose_node(self, parent: Node | None, index: object) -> Node:
+        event = self.peek_event()  # type: ignore[attr-defined]
+        if isinstance(event, AliasEvent):
+            return _AliasUse(super().compose_node(parent, index), event.start_mark)
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise _LimitExceeded(f"nested more than {MAX_DEPTH} levels deep", event.start_mark.line)
+            return super().compose_node(parent, index)  # type: ignore[no-any-return]
+        finally:
+            self._depth -= 1
+
+
+class _Loader(Reader, Scanner, Parser, _DepthLimitedComposer, _CoreResolver):
+    """Scanner, parser, depth-limited composer and core-schema resolver; no constructor."""
+
+    def __init__(self, text: str) -> None:
+        Reader.__init__(self, text)
+        Scanner.__init__(self)
+        Parser.__init__(self)
+        _DepthLimitedComposer.__init__(self)
+        _CoreResolver.__init__(self)
+
+
+@dataclass(frozen=True)
+class YamlDocument:
+    """Plain data of a YAML document with the line of every node.
+
+    ``value_lines[path]`` is the 1-based line where the value at ``path`` starts;
+    ``key_lines[path]`` the line of the mapping key that leads to it (absent for list
+    items and the root).
+    """
+
+    data: YamlValue
+    source: str
+    value_lines: Mapping[YamlPath, int]
+    key_lines: Mapping[YamlPath, int]
+
+    def line_of(self, path: YamlPath, *, key: bool = False) -> int | None:
+        """Line of ``path``'s key (``key=True``) or value, else of its nearest ancestor."""
+        lines = self.key_lines if key else self.value_lines
+        if path in lines:
+            return lines[path]
+        for end in range(len(path) - 1, -1, -1):
+            if path[:end] in self.value_lines:
+                return self.value_lines[path[:end]]
+        return None
+
+    def value_at(self, path: YamlPath) -> YamlValue:
+        """The value at ``path``, or ``None`` when the path does not exist."""
+        value: YamlValue = self.data
+        for part in path:
+            if isinstance(part, int) and isinstance(value, list) and 0 <= part < len(value):
+                value = value[part]
+            elif isinstance(part, str) and isinstance(value, dict) and part in value:
+                value = value[part]
+            else:
+                return None
+        return value
+
+
+def read_limited(path: str | Path) -> bytes:
+    """The bytes of the file at ``path``; raises :class:`InputError` if unreadable or too big."""
+    source = str(path)
+    try:
+        with open(path, "rb") as stream:
+            raw = stream.read(MAX_BYTES + 1)
+    except OSError as error:
+        raise InputError(f"cannot read the file: {error.strerror or error}", file=source) from None
+    if len(raw) > MAX_BYTES:
+        raise InputError(f"the file is larger than the limit of {MAX_BYTES} bytes", file=source)
+    return raw
+
+
+def load_yaml(content: str | bytes, source: str = "<memory>") -> YamlDocument:
+    """Parse one YAML document into plain data, keeping node lines (see the module doc)."""
+    text = _decode(content, source)
+    loader = _Loader(text)
+    try:
+        root = loader.get_single_node()
+    except yaml.MarkedYAMLError as error:
+        mark = error.problem_mark or error.context_mark
+        problem = " ".join(str(p) for p in (error.context, error.problem) if p)
+        raise InputError(
+            f"malformed YAML: {problem}", file=source, line=mark.line + 1 if mark else None
+        ) from None
+    except yaml.YAMLError as error:
+        raise InputError(f"malformed YAML: {error}", file=source) from None
+    except _LimitExceeded as error:
+        raise InputError(error.message, file=source, line=error.line0 + 1) from None
+    finally:
+        loader.dispose()
+    if root is None:
+        raise InputError("the file holds no YAML document", file=source, line=1)
+    builder = _Builder(source)
+    data = builder.build(root, ())
+    return YamlDocument(data=data, source=source, value_lines=builder.value_lines, key_lines=builder.key_lines)
+
+
+def _decode(content: str | bytes, source: str) -> str:
+    size = len(content.encode("utf-8", "surrogatepass")) if isinstance(content, str) else len(content)
+    if size > MAX_BYTES:
+        raise InputError(f"the document is larger than the limit of {MAX_BYTES} bytes", file=source)
+    if isinstance(content, str):
+        return content
+    try:
+        return content.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        line = content[: error.start].count(b"\n") + 1
+        raise InputError(
+            f"the file is not valid UTF-8 (byte 0x{content[error.start]:02x} at offset {error.start})",
+            file=source,
+            line=line,
+        ) from None
+
+
+def _short_tag(tag: str) -> str:
+    return "!!" + tag[len(_CORE) :] if tag.startswith(_CORE) else tag
+
+
+class _Builder:
+    """Turns composed nodes into plain values, recording lines and enforcing limits."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self.value_lines: dict[YamlPath, int] = {}
+        self.key_lines: dict[YamlPath, int] = {}
+        self._count = 0
+        self._stack: set[int] = set()
+        self._alias_uses: list[Node] = []
+
+    def _error(self, message: str, node: Node) -> InputError:
+        return InputError(message, file=self.source, line=node.start_mark.line + 1)
+
+    def build(self, node: Node, path: YamlPath) -> YamlValue:
+        if isinstance(node, _AliasUse):
+            self._alias_uses.append(node)
+            try:
+                value = self.build(node.target, path)
+            finally:
+                self._alias_uses.pop()
+            self.value_lines[path] = node.start_mark.line + 1
+            return value
+        self._count += 1
+        if self._count > MAX_NODES:
+            outermost = self._alias_uses[0] if self._alias_uses else node
+            raise self._error(f"the document expands to more than {MAX_NODES} values through aliases", outermost)
+        if len(path) > MAX_DEPTH:
+            raise self._error(f"nested more than {MAX_DEPTH} levels deep (through aliases)", node)
+        self.value_lines[path] = node.start_mark.line + 1
+        self._check_tag(node)
+        if isinstance(node, ScalarNode):
+            return self._scalar(node)
+        if id(node) in self._stack:
+            raise self._error("recursive alias: a node contains itself", node)
+        self._stack.add(id(node))
+        try:
+            if isinstance(node, SequenceNode):
+                return [self.build(item, path + (i,)) for i, item in enumerate(node.value)]
+            return self._mapping(node, path)  # type: ignore[arg-type]
+        finally:
+            self._stack.discard(id(node))
+
+    def _check_tag(self, node: Node) -> None:
+        tag = node.tag
+        expected = {ScalarNode: (_STR, _INT, _FLOAT, _BOOL, _NULL), SequenceNode: (_SEQ,), MappingNode: (_MAP,)}
+        if tag in expected[type(node)]:
+            return
+        if tag.startswith(_CORE + "python/"):
+            raise self._error(
+                f"Python object tags ({_short_tag(tag)}) are not allowed: a task file holds plain data", node
+            )
+        if tag == _CORE + "merge":
+            raise self._error("merge keys (<<) are not supported: write the keys out", node)
+        raise self._error(
+            f"the tag {_short_tag(tag)} is not supported here: use plain text, numbers, booleans, lists and mappings",
+            node,
+        )
+
+    def _scalar(self, node: ScalarNode) -> YamlValue:
+        value, tag = node.value, node.tag
+        if tag == _STR:
+            return str(value)
+        if tag == _NULL and _NULL_RE.match(value):
+            return None
+        if tag == _BOOL and _BOOL_RE.match(value):
+            return value.lower() == "true"
+        if tag == _INT and _INT_RE.match(value):
+            try:
+                if value.startswith(("0x", "0o")):
+                    return int(value[2:], 16 if value[1] == "x" else 8)
+                return int(value, 10)
+            except ValueError:
+                raise self._error(f"the integer {value[:20]}... has too many digits", node) from None
+        if tag == _FLOAT and _FLOAT_RE.match(value):
+            lowered = value.lower()
+            if lowered.endswith(".nan"):
+                return float("nan")
+            if lowered.endswith(".inf"):
+                return float("-inf") if lowered.startswith("-") else float("inf")
+            return float(value)
+        raise self._error(f"{value!r} is not a valid {_short_tag(tag)} value", node)
+
+    def _mapping(self, node: MappingNode, path: YamlPath) -> dict[str, YamlValue]:
+        out: dict[str, YamlValue] = {}
+        for key_node, value_node in node.value:
+            self._check_tag(key_node)
+            if not isinstance(key_node, ScalarNode) or key_node.tag != _STR:
+                raise self._error("mapping keys must be plain text", key_node)
+            key = str(key_node.value)
+            if key == "<<" and key_node.style is None:
+                raise self._error("merge keys (<<) are not supported: write the keys out", key_node)
+            if key in out:
+                first = self.key_lines[path + (key,)]
+                raise self._error(f"duplicate key {key!r} (first given on line {first})", key_node)
+            self.key_lines[path + (key,)] = key_node.start_mark.line + 1
+            out[key] = self.build(value_node, path + (key,))
+        return out

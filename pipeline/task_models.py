@@ -1,0 +1,508 @@
+"""Pydantic models of the task file, the source of ``schemas/task.schema.json``.
+
+These models describe the YAML document exactly as a person writes it: degrees in
+keys ending ``_deg``, lengths in ``_m``, forces in ``_n``, moments in ``_nm``. Every
+model forbids unknown keys (the error suggests the closest valid key) and every
+number must be finite. Values are checked here for shape, range and consistency
+within one block; :mod:`pipeline.tasks` turns a validated :class:`TaskDocument`
+into the SI :class:`~pipeline.tasks.Task` and checks what needs the robot.
+
+Orientations are given as exactly one of ``quaternion_wxyz`` (unit within
+:data:`ORIENTATION_TOLERANCE`, then normalised), ``rotation_matrix`` (rows; the
+columns are the frame's axes in the base frame; orthonormal within the same
+tolerance, then projected onto the nearest rotation) or ``euler_deg``. Euler
+conventions name the axes in the order the rotations are applied: upper case is
+intrinsic (about the moving axes), ``"XYZ"`` meaning ``R = Rx(a) Ry(b) Rz(c)``; lower
+case is extrinsic (about the fixed base axes), ``"xyz"`` meaning
+``R = Rz(c) Ry(b) Rx(a)`` — the same rule as :mod:`scipy.spatial.transform`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from typing import Annotated, Any, ClassVar, Literal
+
+import numpy as np
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Strict,
+    StrictBool,
+    Tag,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from pipeline.generators import MAX_POINTS
+from pipeline.robots.model import FloatArray
+
+# |‖q‖ − 1| and max |RᵀR − I| allowed before normalising: four-decimal input such as
+# 0.7071 passes, a typo such as 0.707 (‖q‖ − 1 ≈ −1.3e-3) does not.
+ORIENTATION_TOLERANCE = 1e-4
+# Smallest grid step (deg): at most 3600 samples per redundancy axis.
+MIN_GRID_STEP_DEG = 0.1
+
+EULER_CONVENTIONS = tuple(
+    c
+    for axes in ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ")
+    for c in (axes, axes.lower())
+)
+EulerConvention = Literal[
+    "XYZ", "xyz", "XZY", "xzy", "YXZ", "yxz", "YZX", "yzx", "ZXY", "zxy", "ZYX", "zyx",
+    "XYX", "xyx", "XZX", "xzx", "YXY", "yxy", "YZY", "yzy", "ZXZ", "zxz", "ZYZ", "zyz",
+]  # fmt: skip
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$"
+
+
+def _nonzero(vector: list[float]) -> list[float]:
+    if math.hypot(*vector) <= 1e-12:
+        raise PydanticCustomError("zero_vector", "must be a non-zero direction (got {vector})", {"vector": vector})
+    return vector
+
+
+Real = Annotated[float, Strict()]
+Positive = Annotated[float, Strict(), Field(gt=0)]
+NonNegative = Annotated[float, Strict(), Field(ge=0)]
+Vec3 = Annotated[list[Real], Field(min_length=3, max_length=3)]
+Vec4 = Annotated[list[Real], Field(min_length=4, max_length=4)]
+Mat3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
+Direction = Annotated[Vec3, AfterValidator(_nonzero)]
+NonNegativeVec3 = Annotated[list[NonNegative], Field(min_length=3, max_length=3)]
+GridStep = Annotated[float, Strict(), Field(ge=MIN_GRID_STEP_DEG, le=360)]
+Count = Annotated[int, Strict(), Field(ge=1, le=MAX_POINTS)]
+Name = Annotated[str, Strict(), Field(min_length=1, max_length=64, pattern=NAME_PATTERN)]
+Text = Annotated[str, Strict(), Field(min_length=1, max_length=200)]
+
+
+def unknown_key_message(key: str, valid: list[str]) -> str:
+    """The message for an unknown ``key``: the closest valid key, then all of them."""
+    close = difflib.get_close_matches(key, valid, n=1, cutoff=0.6)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return f"unknown key {key!r}{hint} (valid keys: {', '.join(valid)})"
+
+
+class _Model(BaseModel):
+    """Strict, frozen, no unknown keys, finite numbers only."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    # Keys of sibling models offered as suggestions besides this model's own fields.
+    related_keys: ClassVar[tuple[str, ...]] = ()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _reject_unknown_keys(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            for key in data:
+                if key not in cls.model_fields:
+                    valid = list(cls.model_fields)
+                    message = unknown_key_message(str(key), valid + [k for k in cls.related_keys if k not in valid])
+                    raise PydanticCustomError("unknown_key", "{message}", {"key": key, "message": message})
+        return data
+
+
+def _exactly_one(model: BaseModel, names: tuple[str, ...], what: str) -> None:
+    given = [n for n in names if getattr(model, n) is not None]
+    if len(given) != 1:
+        got = "none" if not given else " and ".join(given)
+        raise PydanticCustomError(
+            "exactly_one", "{what}: give exactly one of {names} (got {got})",
+            {"what": what, "names": ", ".join(names), "got": got},
+        )  # fmt: skip
+
+
+def _one_of_schema(names: tuple[str, ...]) -> dict[str, Any]:
+    return {"oneOf": [{"required": [n]} for n in names]}
+
+
+def quaternion_matrix(wxyz: FloatArray) -> FloatArray:
+    """Rotation matrices of unit quaternions ``wxyz[..., 4]`` (scalar first), ``(..., 3, 3)``."""
+    w, x, y, z = np.moveaxis(np.asarray(wxyz, dtype=float), -1, 0)
+    rows = (
+        (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+        (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+        (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)),
+    )
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+def axis_rotation(axis: str, angle_rad: FloatArray) -> FloatArray:
+    """Rotations by ``angle_rad[...]`` about base axis ``"x"``, ``"y"`` or ``"z"``, ``(..., 3, 3)``."""
+    angle = np.asarray(angle_rad, dtype=float)
+    c, s = np.cos(angle), np.sin(angle)
+    i = "xyz".index(axis.lower())
+    j, k = (i + 1) % 3, (i + 2) % 3
+    out = np.zeros(angle.shape + (3, 3))
+    out[..., i, i] = 1.0
+    out[..., j, j], out[..., j, k], out[..., k, j], out[..., k, k] = c, -s, s, c
+    return out
+
+
+def euler_matrix(convention: str, angles_rad: FloatArray) -> FloatArray:
+    """Rotation matrices of Euler angles ``angles_rad[..., 3]`` in ``convention``, ``(..., 3, 3)``.
+
+    Upper-case conventions are intrinsic, ``R = R_a1(θ1) R_a2(θ2) R_a3(θ3)``;
+    lower-case ones extrinsic, ``R = R_a3(θ3) R_a2(θ2) R_a1(θ1)``.
+    """
+    if convention not in EULER_CONVENTIONS:
+        raise ValueError(f"unknown Euler convention {convention!r}")
+    angles = np.asarray(angles_rad, dtype=float)
+    factors = [axis_rotation(a, angles[..., i]) for i, a in enumerate(convention)]
+    if convention.islower():
+        factors.reverse()
+    out: FloatArray = factors[0] @ factors[1] @ factors[2]
+    return out
+
+
+def nearest_rotation(matrix: FloatArray) -> FloatArray:
+    """The rotation closest to ``matrix[..., 3, 3]`` in the Frobenius norm (``U Vᵀ`` of its SVD)."""
+    u, _, vt = np.linalg.svd(np.asarray(matrix, dtype=float))
+    out: FloatArray = u @ vt
+    return out
+
+
+class EulerModel(_Model):
+    """Euler angles (deg) with their convention."""
+
+    convention: EulerConvention = Field(
+        description="axes in the order applied: upper case intrinsic (moving axes), lower case extrinsic (fixed axes)"
+    )
+    angles: Vec3 = Field(description="the three angles (deg), in the convention's order")
+
+
+class _Oriented(_Model):
+    """An orientation given as exactly one of three forms."""
+
+    model_config = ConfigDict(json_schema_extra=_one_of_schema(("quaternion_wxyz", "rotation_matrix", "euler_deg")))
+
+    quaternion_wxyz: Vec4 | None = Field(default=None, description="unit quaternion, scalar first")
+    rotation_matrix: Mat3 | None = Field(
+        default=None, description="3×3 rotation, rows; its columns are the frame's axes in the base frame"
+    )
+    euler_deg: EulerModel | None = Field(default=None, description="Euler angles (deg)")
+
+    @field_validator("quaternion_wxyz")
+    @classmethod
+    def _unit_quaternion(cls, value: list[float] | None) -> list[float] | None:
+        if value is not None:
+            norm = math.sqrt(sum(v * v for v in value))
+            if abs(norm - 1.0) > ORIENTATION_TOLERANCE:
+                raise PydanticCustomError(
+                    "not_unit",
+                    "the quaternion has norm {norm}; it must be 1 within {tolerance}",
+                    {"norm": f"{norm:.6g}", "tolerance": ORIENTATION_TOLERANCE},
+                )
+        return value
+
+    @field_validator("rotation_matrix")
+    @classmethod
+    def _proper_rotation(cls, value: list[list[float]] | None) -> list[list[float]] | None:
+        if value is not None:
+            matrix = np.asarray(value, dtype=float)
+            error = float(np.max(np.abs(matrix.T @ matrix - np.eye(3))))
+            if error > ORIENTATION_TOLERANCE or np.linalg.det(matrix) <= 0:
+                raise PydanticCustomError(
+                    "not_rotation",
+                    "not a rotation: max |RᵀR − I| = {error}, det = {det}; need orthonormal rows "
+                    "within {tolerance} and det = +1",
+                    {"error": f"{error:.3g}", "det": f"{np.linalg.det(matrix):.6g}", "tolerance": ORIENTATION_TOLERANCE},
+                )
+        return value
+
+    @model_validator(mode="after")
+    def _one_orientation(self) -> _Oriented:
+        _exactly_one(self, ("quaternion_wxyz", "rotation_matrix", "euler_deg"), "orientation")
+        return self
+
+    def rotation(self) -> FloatArray:
+        """The orientation as a proper rotation matrix ``(3, 3)`` (columns: the frame's axes)."""
+        if self.quaternion_wxyz is not None:
+            q = np.asarray(self.quaternion_wxyz, dtype=float)
+            return quaternion_matrix(q / np.linalg.norm(q))
+        if self.rotation_matrix is not None:
+            return nearest_rotation(np.asarray(self.rotation_matrix, dtype=float))
+        euler = self.euler_deg
+        if euler is None:  # excluded by _one_orientation
+            raise ValueError("no orientation given")
+        return euler_matrix(euler.convention, np.radians(euler.angles))
+
+
+class TcpTransformModel(_Oriented):
+    """The TCP as an explicit pose in the flange frame."""
+
+    related_keys = ("offset_m", "tilt_deg", "length_m")
+    position_m: Vec3 = Field(description="TCP origin in the flange frame (m)")
+
+
+class TcpDesignModel(_Model):
+    """The TCP of the seed 001 Fig. 7 end-effector: drill axis tilted about flange x,
+    offset along flange y, tip ``length_m`` along the tilted axis."""
+
+    related_keys = ("position_m", "quaternion_wxyz", "rotation_matrix", "euler_deg")
+    offset_m: Real = Field(description="offset l of the drill axis from the flange axis, along flange y (m)")
+    tilt_deg: Real = Field(ge=-90, le=90, description="tilt θ of the drill axis about flange x (deg)")
+    length_m: NonNegative = Field(description="distance from the axis base to the tip along the drill axis (m)")
+
+
+def _tcp_form(data: Any) -> str | None:
+    if not isinstance(data, dict):
+        return None
+    design_keys = {"offset_m", "tilt_deg", "length_m"}
+    return "<design>" if design_keys & set(data) and "position_m" not in data else "<transform>"
+
+
+TcpModel = Annotated[
+    Annotated[TcpTransformModel, Tag("<transform>")] | Annotated[TcpDesignModel, Tag("<design>")],
+    Discriminator(_tcp_form),
+]
+
+
+class ToolModel(_Model):
+    """The end-effector rigidly attached to the flange."""
+
+    name: Name
+    mass_kg: NonNegative = Field(default=0.0, description="mass (kg)")
+    com_m: Vec3 = Field(default=(0.0, 0.0, 0.0), description="centre of mass in the flange frame (m)")
+    inertia_kgm2: NonNegativeVec3 = Field(
+        default=(0.0, 0.0, 0.0), description="principal moments about the centre of mass, flange axes (kg·m²)"
+    )
+    tcp: TcpModel = Field(description="TCP: position_m + orientation, or offset_m, tilt_deg, length_m")
+
+
+class ToolRotationModel(_Model):
+    """The free rotation about the tool z axis sampled at drill poses (deg)."""
+
+    min_deg: Real = Field(ge=-360, le=360)
+    max_deg: Real = Field(ge=-360, le=360)
+    step_deg: GridStep
+
+    @model_validator(mode="after")
+    def _whole_steps(self) -> ToolRotationModel:
+        span = self.max_deg - self.min_deg
+        if span < 0 or span > 360:
+            raise PydanticCustomError(
+                "bad_range", "need min_deg <= max_deg <= min_deg + 360 (got {lo} .. {hi})",
+                {"lo": self.min_deg, "hi": self.max_deg},
+            )  # fmt: skip
+        steps = span / self.step_deg
+        if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
+            raise PydanticCustomError(
+                "bad_step", "max_deg - min_deg = {span} is not a whole number of step_deg = {step}",
+                {"span": span, "step": self.step_deg},
+            )  # fmt: skip
+        return self
+
+
+class RedundancyModel(_Model):
+    """What to sample at every pose."""
+
+    parameterisation: Literal["swivel", "e1"] | None = Field(
+        default=None,
+        description="swivel: elbow swivel angle β (seed 000 §2.2); e1: joint-3 angle (KUKA's E1). "
+        "Required for 7-DOF arms, absent for planar arms",
+    )
+    step_deg: GridStep | None = Field(
+        default=None,
+        description="grid step of β or E1 over [-180, 180) (deg); must divide 360",
+    )
+    tool_rotation: ToolRotationModel | None = Field(
+        default=None, description="tool rotation grid of drill poses (the pointing angle θ of a planar arm)"
+    )
+
+    @field_validator("step_deg")
+    @classmethod
+    def _divides_circle(cls, value: float | None) -> float | None:
+        if value is not None:
+            count = 360.0 / value
+            if abs(count - round(count)) > 1e-9 * count:
+                raise PydanticCustomError(
+                    "bad_step", "step_deg = {step} does not divide 360 (e.g. 1, 2, 2.5, 3, 4, 5, 6, 10)",
+                    {"step": value},
+                )  # fmt: skip
+        return value
+
+
+class ObjectiveModel(_Model):
+    """The index whose worst value along the path is optimised, and constraints."""
+
+    model_config = ConfigDict(json_schema_extra=_one_of_schema(("maximise", "minimise")))
+
+    maximise: Literal["lambda_sat", "stiffness"] | None = Field(
+        default=None, description="lambda_sat: force capacity (seed 001); stiffness: along η (seed 000)"
+    )
+    minimise: Literal["condition_number"] | None = Field(
+        default=None, description="condition_number: of the TCP Jacobian (seed 002)"
+    )
+    stiffness_direction: Direction | None = Field(
+        default=None, description="η for poses that give none (base frame); default: the task force's direction"
+    )
+    lambda_sat_min: NonNegative | None = Field(default=None, description="states below this λ_sat are excluded")
+    condition_number_max: Annotated[float, Strict(), Field(ge=1)] | None = Field(
+        default=None, description="states above this condition number are excluded"
+    )
+    stiffness_min_n_per_m: Positive | None = Field(
+        default=None, description="states below this stiffness along η are excluded (N/m)"
+    )
+
+    @model_validator(mode="after")
+    def _one_goal(self) -> ObjectiveModel:
+        _exactly_one(self, ("maximise", "minimise"), "objective")
+        return self
+
+
+class LimitsModel(_Model):
+    """Largest steps between consecutive poses."""
+
+    max_parameter_step_deg: Positive = Field(le=360, description="largest step of β or E1 (deg)")
+    max_tool_rotation_step_deg: Positive = Field(
+        default=360.0, le=360, description="largest step of the tool rotation (deg); 360: no bound"
+    )
+    max_joint_step_deg: Positive = Field(le=360, description="largest step of any joint (deg)")
+    allow_branch_change: StrictBool = Field(default=False, description="may the IK branch change between poses")
+
+
+class WrenchModel(_Model):
+    """The force and moment the tool applies to the environment, moment about the TCP."""
+
+    force_n: Vec3 = Field(default=(0.0, 0.0, 0.0), description="force (N)")
+    moment_nm: Vec3 = Field(default=(0.0, 0.0, 0.0), description="moment about the TCP (N·m)")
+    frame: Literal["tcp", "base"] = Field(description="the frame the components are written in")
+
+
+class _PoseAttributes(_Oriented):
+    """What a pose and a generate entry share besides their positions."""
+
+    kind: Literal["drill", "mill", "contact"] = Field(
+        description="drill: rotation about tool z free (5 DOF); mill, contact: all 6 DOF"
+    )
+    wrench: WrenchModel | None = Field(default=None, description="default: no wrench")
+    stiffness_direction: Direction | None = Field(default=None, description="η of this pose (base frame)")
+    segment_break: StrictBool = Field(
+        default=False, description="the robot may reconfigure freely before this pose (the first generated one)"
+    )
+
+
+class PoseModel(_PoseAttributes):
+    """One TCP pose in the base frame."""
+
+    related_keys = ("generate",)
+    name: Name
+    position_m: Vec3 = Field(description="TCP position in the base frame (m)")
+
+
+class HolesModel(_Model):
+    """A row of ``count`` points from ``first_m``, ``pitch_m`` apart."""
+
+    first_m: Vec3 = Field(description="first point (m, base frame)")
+    pitch_m: Vec3 = Field(description="step from one point to the next (m)")
+    count: Count
+
+
+class GridModel(_Model):
+    """``count[1]`` rows of ``count[0]`` points: ``first_m + i pitch_m[0] + j pitch_m[1]``."""
+
+    first_m: Vec3 = Field(description="first point (m, base frame)")
+    pitch_m: Annotated[list[Vec3], Field(min_length=2, max_length=2)] = Field(
+        description="[step along a row, step from row to row] (m)"
+    )
+    count: Annotated[list[Count], Field(min_length=2, max_length=2)] = Field(
+        description="[points per row, rows]"
+    )
+    serpentine: StrictBool = Field(default=False, description="reverse every other row (boustrophedon)")
+
+
+class LineModel(_Model):
+    """A straight segment sampled at equal steps of at most ``spacing_m``, both ends included."""
+
+    start_m: Vec3
+    end_m: Vec3
+    spacing_m: Positive
+
+
+class ArcModel(_Model):
+    """A circular arc about ``axis`` through ``centre_m``, from ``start_m`` by ``angle_deg``
+    (right-hand rule), sampled at equal steps of at most ``spacing_m`` of arc length."""
+
+    centre_m: Vec3
+    start_m: Vec3
+    axis: Direction = Field(description="rotation axis (base frame, any length)")
+    angle_deg: Real = Field(ge=-360, le=360, description="swept angle (deg), non-zero")
+    spacing_m: Positive
+
+    @field_validator("angle_deg")
+    @classmethod
+    def _nonzero_angle(cls, value: float) -> float:
+        if value == 0:
+            raise PydanticCustomError("zero_angle", "the arc must sweep a non-zero angle", {})
+        return value
+
+
+class GeneratorModel(_Model):
+    """Exactly one way of making positions."""
+
+    model_config = ConfigDict(json_schema_extra=_one_of_schema(("holes", "grid", "line", "arc")))
+
+    holes: HolesModel | None = None
+    grid: GridModel | None = None
+    line: LineModel | None = None
+    arc: ArcModel | None = None
+
+    @model_validator(mode="after")
+    def _one_generator(self) -> GeneratorModel:
+        _exactly_one(self, ("holes", "grid", "line", "arc"), "generate")
+        return self
+
+
+class GenerateModel(_PoseAttributes):
+    """Poses made by a generator, all with this entry's orientation, kind and wrench,
+    named ``{name}-{k}`` with ``k`` counting from 1 (zero-padded)."""
+
+    related_keys = ("position_m",)
+    generate: GeneratorModel
+    name: Name = Field(description="prefix of the generated pose names")
+    segment_break_between: StrictBool = Field(
+        default=False, description="the robot may reconfigure freely between the generated poses"
+    )
+
+
+def _pose_form(data: Any) -> str | None:
+    if not isinstance(data, dict):
+        return None
+    return "<generate>" if "generate" in data else "<pose>"
+
+
+PoseEntry = Annotated[
+    Annotated[PoseModel, Tag("<pose>")] | Annotated[GenerateModel, Tag("<generate>")],
+    Discriminator(_pose_form),
+]
+
+
+class TaskDocument(_Model):
+    """A task file: robot, tool, redundancy grid, objective, limits and poses."""
+
+    model_config = ConfigDict(
+        title="plan task file",
+        json_schema_extra={
+            "description": "A batch planning task for a redundant arm. Degrees in *_deg keys, lengths in "
+            "*_m, forces in *_n, moments in *_nm; poses are TCP poses in the robot's base frame."
+        },
+    )
+
+    name: Name
+    robot: Text = Field(description="robot model: iiwa14, iiwa7, planar3")
+    mass_set: Text | None = Field(default=None, description="inertial parameter set; default: the robot's first")
+    tool: ToolModel | None = Field(default=None, description="default: none, the TCP is the flange")
+    redundancy: RedundancyModel
+    objective: ObjectiveModel
+    limits: LimitsModel
+    mode: Literal["varying", "constant-beta", "constant-e1", "fixed"] = Field(
+        default="varying", description="how the redundancy parameter may vary along the path"
+    )
+    fixed_deg: Real = Field(
+        default=0.0, ge=-180, le=180, description="β or E1 of mode fixed and of the standard baseline (deg)"
+    )
+    poses: list[PoseEntry] = Field(min_length=1, description="poses and generate: entries, in path order")
