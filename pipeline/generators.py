@@ -62,7 +62,7 @@ def hole_grid(first_m: FloatArray, pitch_m: FloatArray, count: tuple[int, int], 
     """
     first, pitch = _vector(first_m), _vector(pitch_m, (2, 3))
     per_row, rows = count
-    if not (1 <= per_row and 1 <= rows and per_row * rows <= MAX_POINTS):
+    if not (per_row >= 1 and rows >= 1 and per_row * rows <= MAX_POINTS):
         raise InputError(f"the grid must have 1 to {MAX_POINTS} points (got {per_row} × {rows})", field="count")
     rows_index, along = np.divmod(np.arange(per_row * rows), per_row)
     if serpentine:

@@ -97,14 +97,14 @@ class _DepthLimitedComposer(Composer):
         self._depth = 0
 
     def compose_node(self, parent: Node | None, index: object) -> Node:
-        event = self.peek_event()  # type: ignore[attr-defined]
+        event = self.peek_event()
         if isinstance(event, AliasEvent):
             return _AliasUse(super().compose_node(parent, index), event.start_mark)
         self._depth += 1
         try:
             if self._depth > MAX_DEPTH:
                 raise _LimitExceeded(f"nested more than {MAX_DEPTH} levels deep", event.start_mark.line)
-            return super().compose_node(parent, index)  # type: ignore[no-any-return]
+            return super().compose_node(parent, index)
         finally:
             self._depth -= 1
 
@@ -135,11 +135,11 @@ class YamlDocument:
     key_lines: Mapping[YamlPath, int]
 
     def line_of(self, path: YamlPath, *, key: bool = False) -> int | None:
-        """Line of ``path``'s key (``key=True``) or value, else of its nearest ancestor."""
-        lines = self.key_lines if key else self.value_lines
-        if path in lines:
-            return lines[path]
-        for end in range(len(path) - 1, -1, -1):
+        """Line of ``path``'s key (``key=True``, when it has one) or value, else of its
+        nearest recorded ancestor."""
+        if key and path in self.key_lines:
+            return self.key_lines[path]
+        for end in range(len(path), -1, -1):
             if path[:end] in self.value_lines:
                 return self.value_lines[path[:end]]
         return None
@@ -255,7 +255,7 @@ class _Builder:
         try:
             if isinstance(node, SequenceNode):
                 return [self.build(item, path + (i,)) for i, item in enumerate(node.value)]
-            return self._mapping(node, path)  # type: ignore[arg-type]
+            return self._mapping(node, path)
         finally:
             self._stack.discard(id(node))
 
@@ -276,9 +276,9 @@ class _Builder:
         )
 
     def _scalar(self, node: ScalarNode) -> YamlValue:
-        value, tag = node.value, node.tag
+        value, tag = str(node.value), node.tag
         if tag == _STR:
-            return str(value)
+            return value
         if tag == _NULL and _NULL_RE.match(value):
             return None
         if tag == _BOOL and _BOOL_RE.match(value):

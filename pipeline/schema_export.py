@@ -15,15 +15,38 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from pydantic.json_schema import GenerateJsonSchema, JsonSchemaValue
+from pydantic_core import core_schema
+
 from pipeline.task_models import TaskDocument
 
 SCHEMA_PATH = Path(__file__).resolve().parent.parent / "schemas" / "task.schema.json"
 JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
 
 
+class TaskSchemaGenerator(GenerateJsonSchema):
+    """Pydantic's generator without null alternatives, null defaults or field titles.
+
+    The task models reject explicit nulls (an optional key is left out instead), so
+    an optional field's schema is that of its value.
+    """
+
+    def nullable_schema(self, schema: core_schema.NullableSchema) -> JsonSchemaValue:
+        return self.generate_inner(schema["schema"])
+
+    def default_schema(self, schema: core_schema.WithDefaultSchema) -> JsonSchemaValue:
+        out = super().default_schema(schema)
+        if "default" in out and out["default"] is None:
+            del out["default"]
+        return out
+
+    def field_title_should_be_set(self, schema: object) -> bool:
+        return False
+
+
 def task_schema() -> dict[str, Any]:
     """The JSON Schema (draft 2020-12) of a task file."""
-    return {"$schema": JSON_SCHEMA_DIALECT, **TaskDocument.model_json_schema()}
+    return {"$schema": JSON_SCHEMA_DIALECT, **TaskDocument.model_json_schema(schema_generator=TaskSchemaGenerator)}
 
 
 def render_task_schema() -> str:

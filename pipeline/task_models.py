@@ -36,7 +36,7 @@ from pydantic import (
     field_validator,
     model_validator,
 )
-from pydantic_core import PydanticCustomError
+from pydantic_core import ErrorDetails, PydanticCustomError
 
 from pipeline.generators import MAX_POINTS
 from pipeline.robots.model import FloatArray
@@ -56,7 +56,7 @@ EulerConvention = Literal[
     "XYZ", "xyz", "XZY", "xzy", "YXZ", "yxz", "YZX", "yzx", "ZXY", "zxy", "ZYX", "zyx",
     "XYX", "xyx", "XZX", "xzx", "YXY", "yxy", "YZY", "yzy", "ZXZ", "zxz", "ZYZ", "zyz",
 ]  # fmt: skip
-NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$"
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]*$"
 
 
 def _nonzero(vector: list[float]) -> list[float]:
@@ -79,29 +79,48 @@ Name = Annotated[str, Strict(), Field(min_length=1, max_length=64, pattern=NAME_
 Text = Annotated[str, Strict(), Field(min_length=1, max_length=200)]
 
 
-def unknown_key_message(key: str, valid: list[str]) -> str:
-    """The message for an unknown ``key``: the closest valid key, then all of them."""
+def unknown_key_message(key: str, valid: list[str], alternative: str = "") -> str:
+    """The message for an unknown ``key``: the closest valid key, then all of them.
+
+    A non-empty ``alternative`` (the key belongs to the block's other form) is
+    returned as the explanation instead.
+    """
+    if alternative:
+        return f"{key!r} does not go with the other keys here: {alternative}"
     close = difflib.get_close_matches(key, valid, n=1, cutoff=0.6)
     hint = f"; did you mean {close[0]!r}?" if close else ""
-    return f"unknown key {key!r}{hint} (valid keys: {', '.join(valid)})"
+    return f"unknown key {key!r}{hint} (valid keys: {', '.join(sorted(valid))})"
 
 
 class _Model(BaseModel):
-    """Strict, frozen, no unknown keys, finite numbers only."""
+    """Frozen; no unknown keys, no null values (leave a key out instead), finite numbers only.
+
+    Optional fields default to ``None`` meaning "not given"; the exported schema
+    (:mod:`pipeline.schema_export`) shows them without a null alternative, matching
+    the rejection of explicit nulls here.
+    """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
-    # Keys of sibling models offered as suggestions besides this model's own fields.
+    # Keys of the block's other form (e.g. a TCP by design parameters) and what to say
+    # when one of them turns up here; they are also offered as suggestions.
     related_keys: ClassVar[tuple[str, ...]] = ()
+    alternative: ClassVar[str] = ""
 
     @model_validator(mode="before")
     @classmethod
-    def _reject_unknown_keys(cls, data: Any) -> Any:
+    def _reject_unknown_keys_and_nulls(cls, data: Any) -> Any:
         if isinstance(data, dict):
-            for key in data:
+            for key, value in data.items():
                 if key not in cls.model_fields:
                     valid = list(cls.model_fields)
-                    message = unknown_key_message(str(key), valid + [k for k in cls.related_keys if k not in valid])
+                    suggestions = valid + [k for k in cls.related_keys if k not in valid]
+                    alternative = cls.alternative if key in cls.related_keys else ""
+                    message = unknown_key_message(str(key), suggestions, alternative)
                     raise PydanticCustomError("unknown_key", "{message}", {"key": key, "message": message})
+                if value is None:
+                    raise PydanticCustomError(
+                        "null_value", "has no value: give one, or leave the key out for its default", {"key": key}
+                    )
         return data
 
 
@@ -209,7 +228,11 @@ class _Oriented(_Model):
                     "not_rotation",
                     "not a rotation: max |RᵀR − I| = {error}, det = {det}; need orthonormal rows "
                     "within {tolerance} and det = +1",
-                    {"error": f"{error:.3g}", "det": f"{np.linalg.det(matrix):.6g}", "tolerance": ORIENTATION_TOLERANCE},
+                    {
+                        "error": f"{error:.3g}",
+                        "det": f"{np.linalg.det(matrix):.6g}",
+                        "tolerance": ORIENTATION_TOLERANCE,
+                    },
                 )
         return value
 
@@ -235,14 +258,16 @@ class TcpTransformModel(_Oriented):
     """The TCP as an explicit pose in the flange frame."""
 
     related_keys = ("offset_m", "tilt_deg", "length_m")
+    alternative = "a TCP is either position_m with one orientation, or offset_m, tilt_deg and length_m"
     position_m: Vec3 = Field(description="TCP origin in the flange frame (m)")
 
 
 class TcpDesignModel(_Model):
     """The TCP of the seed 001 Fig. 7 end-effector: drill axis tilted about flange x,
-    offset along flange y, tip ``length_m`` along the tilted axis."""
+    offset along flange y, tip length_m along the tilted axis."""
 
     related_keys = ("position_m", "quaternion_wxyz", "rotation_matrix", "euler_deg")
+    alternative = TcpTransformModel.alternative
     offset_m: Real = Field(description="offset l of the drill axis from the flange axis, along flange y (m)")
     tilt_deg: Real = Field(ge=-90, le=90, description="tilt θ of the drill axis about flange x (deg)")
     length_m: NonNegative = Field(description="distance from the axis base to the tip along the drill axis (m)")
@@ -266,9 +291,9 @@ class ToolModel(_Model):
 
     name: Name
     mass_kg: NonNegative = Field(default=0.0, description="mass (kg)")
-    com_m: Vec3 = Field(default=(0.0, 0.0, 0.0), description="centre of mass in the flange frame (m)")
+    com_m: Vec3 = Field(default=[0.0, 0.0, 0.0], description="centre of mass in the flange frame (m)")
     inertia_kgm2: NonNegativeVec3 = Field(
-        default=(0.0, 0.0, 0.0), description="principal moments about the centre of mass, flange axes (kg·m²)"
+        default=[0.0, 0.0, 0.0], description="principal moments about the centre of mass, flange axes (kg·m²)"
     )
     tcp: TcpModel = Field(description="TCP: position_m + orientation, or offset_m, tilt_deg, length_m")
 
@@ -368,8 +393,8 @@ class LimitsModel(_Model):
 class WrenchModel(_Model):
     """The force and moment the tool applies to the environment, moment about the TCP."""
 
-    force_n: Vec3 = Field(default=(0.0, 0.0, 0.0), description="force (N)")
-    moment_nm: Vec3 = Field(default=(0.0, 0.0, 0.0), description="moment about the TCP (N·m)")
+    force_n: Vec3 = Field(default=[0.0, 0.0, 0.0], description="force (N)")
+    moment_nm: Vec3 = Field(default=[0.0, 0.0, 0.0], description="moment about the TCP (N·m)")
     frame: Literal["tcp", "base"] = Field(description="the frame the components are written in")
 
 
@@ -395,7 +420,7 @@ class PoseModel(_PoseAttributes):
 
 
 class HolesModel(_Model):
-    """A row of ``count`` points from ``first_m``, ``pitch_m`` apart."""
+    """A row of count points from first_m, pitch_m apart."""
 
     first_m: Vec3 = Field(description="first point (m, base frame)")
     pitch_m: Vec3 = Field(description="step from one point to the next (m)")
@@ -403,7 +428,7 @@ class HolesModel(_Model):
 
 
 class GridModel(_Model):
-    """``count[1]`` rows of ``count[0]`` points: ``first_m + i pitch_m[0] + j pitch_m[1]``."""
+    """count[1] rows of count[0] points: first_m + i pitch_m[0] + j pitch_m[1], row by row."""
 
     first_m: Vec3 = Field(description="first point (m, base frame)")
     pitch_m: Annotated[list[Vec3], Field(min_length=2, max_length=2)] = Field(
@@ -416,7 +441,7 @@ class GridModel(_Model):
 
 
 class LineModel(_Model):
-    """A straight segment sampled at equal steps of at most ``spacing_m``, both ends included."""
+    """A straight segment sampled at equal steps of at most spacing_m, both ends included."""
 
     start_m: Vec3
     end_m: Vec3
@@ -424,8 +449,8 @@ class LineModel(_Model):
 
 
 class ArcModel(_Model):
-    """A circular arc about ``axis`` through ``centre_m``, from ``start_m`` by ``angle_deg``
-    (right-hand rule), sampled at equal steps of at most ``spacing_m`` of arc length."""
+    """A circular arc about axis through centre_m, from start_m by angle_deg (right-hand
+    rule), sampled at equal steps of at most spacing_m of arc length, both ends included."""
 
     centre_m: Vec3
     start_m: Vec3
@@ -459,9 +484,10 @@ class GeneratorModel(_Model):
 
 class GenerateModel(_PoseAttributes):
     """Poses made by a generator, all with this entry's orientation, kind and wrench,
-    named ``{name}-{k}`` with ``k`` counting from 1 (zero-padded)."""
+    named {name}-{k} with k counting from 1, zero-padded (hole-01 ... hole-13)."""
 
     related_keys = ("position_m",)
+    alternative = "a generate: entry takes its positions (position_m) from its generator"
     generate: GeneratorModel
     name: Name = Field(description="prefix of the generated pose names")
     segment_break_between: StrictBool = Field(
@@ -506,3 +532,52 @@ class TaskDocument(_Model):
         default=0.0, ge=-180, le=180, description="β or E1 of mode fixed and of the standard baseline (deg)"
     )
     poses: list[PoseEntry] = Field(min_length=1, description="poses and generate: entries, in path order")
+
+
+def _describe_input(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+_TYPE_MESSAGES = {
+    "finite_number": "must be a finite number: NaN and infinity are not allowed",
+    "float_type": "must be a number",
+    "int_type": "must be a whole number",
+    "bool_type": "must be true or false",
+    "string_type": "must be text",
+    "list_type": "must be a list",
+    "dict_type": "must be a mapping",
+    "model_type": "must be a mapping",
+    "model_attributes_type": "must be a mapping",
+    "union_tag_not_found": "must be a mapping",
+    "string_pattern_mismatch": "names use letters, digits, '_', '.' and '-' and start with a letter or digit",
+}
+
+
+# Error types raised by pipeline.task_models, whose messages are already complete.
+_CUSTOM_ERRORS = frozenset(
+    ("unknown_key", "null_value", "exactly_one", "not_unit", "not_rotation", "bad_step", "bad_range", "zero_vector",
+     "zero_angle")
+)  # fmt: skip
+
+
+def validation_message(error: ErrorDetails, path: tuple[str | int, ...]) -> str:
+    """A plain-language message for one pydantic error at document ``path`` (no location)."""
+    kind, ctx, given = error["type"], error.get("ctx", {}), error.get("input")
+    if kind == "too_short" and path == ("poses",):
+        return "the pose list is empty: a task needs at least one pose"
+    if kind == "too_short":
+        return f"has {ctx.get('actual_length')} items, fewer than the {ctx.get('min_length')} needed"
+    if kind == "too_long":
+        return f"has {ctx.get('actual_length')} items, more than the {ctx.get('max_length')} allowed"
+    if kind == "literal_error":
+        return f"must be one of {ctx.get('expected')} (got {_describe_input(given)})"
+    if kind in _TYPE_MESSAGES:
+        message = _TYPE_MESSAGES[kind]
+    elif kind in _CUSTOM_ERRORS:
+        return error["msg"]
+    else:
+        message = error["msg"].replace("Input should be", "must be").replace("String should", "must")
+    if isinstance(given, dict | list):
+        return message
+    return f"{message} (got {_describe_input(given)})"

@@ -11,7 +11,8 @@ poses the sampler turns the TCP about its own z axis: the pose at tool rotation
 ``docs/task-format.md``; schema: ``schemas/task.schema.json``). Every problem a
 person can cause raises :class:`~pipeline.exceptions.InputError` (or a subclass)
 naming the file, the line, the pose and the field path, e.g.
-``tasks/holes.yaml:42, pose 'hole-03', field 'poses[1].wrench.force_n[2]': ...``.
+``tasks/holes.yaml:61, pose 'hole-*', field 'poses[0].wrench.force_n[2]': must be a
+finite number ...`` (``hole-*``: the poses a ``generate:`` entry makes).
 Reachability is not checked here; the sampler reports it using :attr:`TaskPose.line`.
 """
 
@@ -40,6 +41,7 @@ from pipeline.task_models import (
     TaskDocument,
     TcpDesignModel,
     WrenchModel,
+    validation_message,
 )
 
 # Robots that pipeline.robots.get_robot does not know, resolved by name here. The
@@ -146,7 +148,8 @@ class RedundancyGrid:
         if span <= 0 or self.tool_rotation_step_rad <= 0:
             return np.array([self.tool_rotation_min_rad])
         count = int(np.floor(span / self.tool_rotation_step_rad + 1e-9)) + 1
-        return self.tool_rotation_min_rad + self.tool_rotation_step_rad * np.arange(count)
+        out: FloatArray = self.tool_rotation_min_rad + self.tool_rotation_step_rad * np.arange(count, dtype=float)
+        return out
 
 
 @dataclass(frozen=True)
@@ -226,48 +229,6 @@ def field_path(path: YamlPath) -> str:
     return out
 
 
-def _describe_input(value: object) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
-_TYPE_MESSAGES = {
-    "finite_number": "must be a finite number: NaN and infinity are not allowed",
-    "float_type": "must be a number",
-    "int_type": "must be a whole number",
-    "bool_type": "must be true or false",
-    "string_type": "must be text",
-    "list_type": "must be a list",
-    "dict_type": "must be a mapping",
-    "model_type": "must be a mapping",
-    "model_attributes_type": "must be a mapping",
-    "union_tag_not_found": "must be a mapping",
-    "string_pattern_mismatch": "names use letters, digits, '_', '.' and '-' and start with a letter or digit",
-}
-
-
-def _pydantic_message(error: ErrorDetails, path: YamlPath) -> str:
-    kind, ctx, given = error["type"], error.get("ctx", {}), error.get("input")
-    if kind == "too_short" and path == ("poses",):
-        return "the pose list is empty: a task needs at least one pose"
-    if kind in ("too_short", "too_long"):
-        bound = ctx.get("min_length", ctx.get("max_length"))
-        need = "at least" if kind == "too_short" else "at most"
-        return f"has {ctx.get('actual_length')} items; {need} {bound} allowed"
-    if kind == "literal_error":
-        return f"must be one of {ctx.get('expected')} (got {_describe_input(given)})"
-    if kind in _TYPE_MESSAGES:
-        message = _TYPE_MESSAGES[kind]
-    elif kind in ("unknown_key", "exactly_one", "not_unit", "not_rotation", "bad_step", "bad_range",
-                  "zero_vector", "zero_angle"):  # fmt: skip
-        return error["msg"]
-    else:
-        message = error["msg"].replace("Input should be", "must be").replace("String should", "must")
-    if isinstance(given, dict | list):
-        return message
-    return f"{message} (got {_describe_input(given)})"
-
-
 class _TaskBuilder:
     """Validates a :class:`YamlDocument` and converts it into a :class:`Task`."""
 
@@ -286,9 +247,16 @@ class _TaskBuilder:
         return f"{name}-*" if isinstance(entry, dict) and "generate" in entry else name
 
     def error(
-        self, message: str, path: YamlPath, *, pose: str | None = None, key: bool = False, line_path: YamlPath | None = None
+        self,
+        message: str,
+        path: YamlPath,
+        *,
+        pose: str | None = None,
+        key: bool = False,
+        line_path: YamlPath | None = None,
     ) -> InputError:
-        """An :class:`InputError` about ``path``, on the line of ``line_path`` (default ``path``)."""
+        """An :class:`InputError` about ``path``, on the line of ``line_path`` (default ``path``),
+        of its key when ``key`` is true."""
         return InputError(
             message,
             file=self.doc.source,
@@ -311,11 +279,11 @@ class _TaskBuilder:
 
     def _validation_problem(self, error: ErrorDetails) -> InputError:
         loc = tuple(p for p in error["loc"] if not (isinstance(p, str) and p.startswith("<")))
-        if error["type"] == "unknown_key":
+        if error["type"] in ("unknown_key", "null_value"):
             return self.error(error["msg"], loc + (str(error["ctx"]["key"]),), key=True)
         if error["type"] == "missing":
-            return self.error("is required but missing", loc, line_path=loc[:-1])
-        return self.error(_pydantic_message(error, loc), loc)
+            return self.error("is required but missing", loc, line_path=loc[:-1], key=True)
+        return self.error(validation_message(error, loc), loc)
 
     # -- building ----------------------------------------------------------------------
     def build(self) -> Task:
@@ -331,7 +299,7 @@ class _TaskBuilder:
         robot = self._robot(model.robot)
         planar = isinstance(robot, PlanarArm)
         poses = self._poses(model)
-        if planar:
+        if isinstance(robot, PlanarArm):
             masses, tool = self._planar_setup(model, robot, poses)
         else:
             masses, tool = self._serial_setup(model, robot)
@@ -436,7 +404,8 @@ class _TaskBuilder:
         else:
             for name in ("parameterisation", "step_deg"):
                 if getattr(spec, name) is None:
-                    raise self.error(f"redundancy.{name} is required for {model.robot}", path)
+                    message = f"is required for {model.robot}, a 7-DOF arm"
+                    raise self.error(message, path + (name,), line_path=path, key=True)
             parameterisation = Parameterisation(spec.parameterisation)
             step_rad = math.radians(spec.step_deg)  # type: ignore[arg-type]
         rotation = spec.tool_rotation
@@ -445,8 +414,10 @@ class _TaskBuilder:
             if drill is not None:
                 raise self.error(
                     f"drill poses (the first is {drill.name!r}, line {drill.line}) leave the rotation about the "
-                    "tool z axis free: give redundancy.tool_rotation {min_deg, max_deg, step_deg}",
-                    path,
+                    "tool z axis free: give its grid {min_deg, max_deg, step_deg}",
+                    path + ("tool_rotation",),
+                    line_path=path,
+                    key=True,
                 )
             return RedundancyGrid(parameterisation, step_rad, 0.0, 0.0, 0.0)
         return RedundancyGrid(
@@ -517,7 +488,7 @@ class _TaskBuilder:
         try:
             points = _generator_points(form)
         except InputError as error:
-            raise self.relocate(error, path + ("generate", form_name(form)), pose=f"{spec.name}-*") from None
+            raise self.relocate(error, path + ("generate", _form_name(form)), pose=f"{spec.name}-*") from None
         width = len(str(len(points)))
         return [
             _task_pose(
@@ -531,7 +502,7 @@ class _TaskBuilder:
         ]
 
 
-def form_name(form: object) -> str:
+def _form_name(form: object) -> str:
     """The generator key (holes, grid, line or arc) set in a validated ``generate:`` block."""
     return next(name for name in ("holes", "grid", "line", "arc") if getattr(form, name) is not None)
 
@@ -575,7 +546,7 @@ def _task_pose(
     name: str, position: FloatArray, spec: PoseModel | GenerateModel, line: int | None, segment_break: bool
 ) -> TaskPose:
     wrench_spec = spec.wrench if spec.wrench is not None else WrenchModel(frame="tcp")
-    wrench = np.concatenate([np.asarray(wrench_spec.force_n, dtype=float), np.asarray(wrench_spec.moment_nm, dtype=float)])
+    wrench = np.concatenate([np.asarray(wrench_spec.force_n, float), np.asarray(wrench_spec.moment_nm, float)])
     return TaskPose(
         name=name,
         position_m=_frozen(np.array(position, dtype=float)),

@@ -7,10 +7,11 @@
 # - orientation: seed 000 writes x = [x, .5, .975, 0, pi/2, -pi/2] without naming the
 #   angle convention. Read as KUKA's A, B, C (intrinsic Z-Y'-X'', the controller's own
 #   convention) it puts the spindle axis (TCP z) along base +y, into a wall in front of
-#   the robot, and every pose of the pass is reachable. Read as roll-pitch-yaw
-#   (extrinsic x-y-z) the wrist point lands 0.877 m from the shoulder, beyond the
-#   arm's 0.82 m reach; read as intrinsic X-Y'-Z'' the pass is out of reach at
-#   x = -0.25 m. Hence ZYX [0, 90, -90] deg.
+#   the robot, and the wrist point stays 0.72-0.76 m from the shoulder (TCP at the
+#   flange), inside the arm's 0.82 m reach. Read as roll-pitch-yaw (extrinsic x-y-z)
+#   the wrist point is 0.88-0.91 m from the shoulder, out of reach along the whole
+#   pass; read as intrinsic X-Y'-Z'' it is 0.88 m away at x = -0.25 m. Hence
+#   ZYX [0, 90, -90] deg.
 # - objective: maximise the translational stiffness along base y (seed 000 Figs. 6, 8:
 #   "stiffness along pure y translational direction"), with the joint stiffness of
 #   seed 000 Table 2 (in the iiwa14 model).

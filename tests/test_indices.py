@@ -11,6 +11,8 @@ import pytest
 from pycapacity.robot import force_polytope
 from scipy.spatial import ConvexHull
 
+from pipeline.bench import registry
+from pipeline.bench.indices import INDEX_NAMES, evaluate_batched, evaluate_loop, make_workload, max_relative_difference
 from pipeline.exceptions import UnknownNameError
 from pipeline.gravity import gravity_torques
 from pipeline.indices import (
@@ -29,7 +31,8 @@ from pipeline.indices import (
     singular_values,
     wrench_in_base,
 )
-from pipeline.indices.branches import branch_gravity_torques, branch_signs, flip_configurations
+from pipeline.ik_srs import ik_swivel
+from pipeline.indices.branches import branch_gravity_torques, branch_signs, flip, flip_configurations
 from pipeline.kinematics import chain_frames, flange_poses, tcp_jacobians
 from pipeline.robots import Tool, get_robot
 from pipeline.robots.model import tcp_from_offset_tilt
@@ -436,3 +439,71 @@ def test_branch_signs_reject_an_arm_with_offsets() -> None:
     xyz[3] = (0.02, 0.0, 0.2155)  # an elbow offset breaks the SRS structure
     with pytest.raises(ValueError, match=r"does not have the SRS flip structure"):
         branch_signs(dataclasses.replace(ARM, joint_xyz_m=tuple(xyz)))
+
+
+# ----------------------------------------------------------------------------- on the swivel IK
+
+
+def _swivel_grid(n_poses: int, n_beta: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Seeded reachable flange poses (FK of configurations within the limits) and a β grid."""
+    poses = flange_poses(ARM, _random_q(n_poses, seed))
+    return poses, np.linspace(0.0, 2.0 * math.pi, n_beta, endpoint=False)
+
+
+def test_ik_branches_at_one_swivel_angle_are_flips_of_one_configuration() -> None:
+    poses, beta = _swivel_grid(60, 24, seed=90)
+    sol = ik_swivel(ARM, poses[:, None], beta[None, :])
+    assert 0.3 < sol.valid.mean() < 1.0
+    branch = np.broadcast_to(np.arange(8), sol.valid.shape)
+    back = flip(np.where(sol.valid[..., None], sol.q, 0.0), branch)  # every branch taken to branch 0
+    first = np.argmax(sol.valid, axis=-1)
+    reference = np.take_along_axis(back, first[..., None, None], axis=-2)
+    gap = np.angle(np.exp(1j * (back - reference)))[sol.valid]
+    np.testing.assert_allclose(gap, 0.0, rtol=0, atol=1e-12)  # rad, modulo 2π
+
+
+def test_branch_structure_holds_on_ik_solutions() -> None:
+    """J differs by column signs, so C_x and σ(J) are shared; gravity is not."""
+    poses, beta = _swivel_grid(12, 6, seed=91)
+    sol = ik_swivel(ARM, poses[:, None], beta[None, :])
+    first = np.argmax(sol.valid, axis=-1)
+    has_valid = sol.valid.any(axis=-1)
+    chosen = np.take_along_axis(sol.q, first[..., None, None], axis=-2)[..., 0, :]
+    q_ref = flip(np.where(has_valid[..., None], chosen, 0.0), first)[has_valid]
+    valid = sol.valid[has_valid]
+    q_valid = sol.q[has_valid][valid]
+    jac, grav, _, _ = _reference(q_valid)  # Pinocchio, one configuration at a time
+    signs = branch_signs(ARM)
+    branch = np.nonzero(valid)[1]
+    jac_ref, _, _, _ = _reference(q_ref)
+    owner = np.nonzero(valid)[0]
+    np.testing.assert_allclose(jac, jac_ref[owner] * signs.joint_axes[branch][:, None, :], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(
+        cartesian_compliance(jac, K_Q), cartesian_compliance(jac_ref, K_Q)[owner], rtol=0, atol=1e-18
+    )  # entries ~1e-5 m/N
+    sigma = np.linalg.svd(jac, compute_uv=False)
+    np.testing.assert_allclose(sigma, np.linalg.svd(jac_ref, compute_uv=False)[owner], rtol=1e-12, atol=1e-15)
+    ours = branch_gravity_torques(ARM, MASSES, TOOL, chain_frames(ARM, q_ref), signs)[owner, branch]
+    np.testing.assert_allclose(ours, grav, rtol=0, atol=1e-11)  # N·m
+
+
+def test_indices_benchmark_agrees_with_its_loop() -> None:
+    arm = get_robot("iiwa14")
+    work = make_workload(arm, 6, 5, seed=92)
+    ours, valid = evaluate_batched(arm, MASSES, branch_signs(arm), work)
+    loop, ik_seconds = evaluate_loop(arm, MASSES, work)
+    assert valid.any() and ik_seconds > 0
+    for name in INDEX_NAMES:
+        assert ours[name].shape[:3] == valid.shape
+    assert max_relative_difference(ours, valid, loop) < 1e-9
+    # A perturbed result is caught.
+    broken = dict(ours, k_eta=np.asarray(ours["k_eta"]) * (1 + 1e-6))
+    assert max_relative_difference(broken, valid, loop) > 1e-7
+
+
+def test_indices_benchmark_quick_run() -> None:
+    result = registry()["indices"](True)
+    assert result.name == "indices" and result.unit == "configurations"
+    assert result.extra["configurations"] == 40 * 25 * 8
+    assert result.extra["max_rel_diff"] < 1e-9
+    assert result.per_second > 0 and result.baseline_per_second > 0 and result.peak_mib > 0

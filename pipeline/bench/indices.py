@@ -39,14 +39,14 @@ from pipeline.indices import (
     joint_torques_per_wrench,
     wrench_in_base,
 )
-from pipeline.indices.branches import N_BRANCHES, BranchSigns, branch_gravity_torques, branch_signs
+from pipeline.indices.branches import N_BRANCHES, BranchSigns, branch_gravity_torques, branch_signs, flip
 from pipeline.kinematics import chain_frames, flange_poses, tcp_jacobians
 from pipeline.robots import MassSet, SerialArm, Tool, get_robot
 from pipeline.robots.model import FloatArray, tcp_from_offset_tilt
 from pipeline.robots.reference import pinocchio_arm
 
 SEED = 2017
-CHUNK_CONFIGURATIONS = 131_072
+CHUNK_CONFIGURATIONS = 32_768
 # seed 001 Fig. 6: 5 kg end-effector, tool pushes 200 N along its z axis (TCP frame).
 TOOL = Tool(
     name="drill-5kg",
@@ -104,13 +104,17 @@ def evaluate_batched(
 ) -> tuple[dict[str, FloatArray], FloatArray]:
     """Every index of every configuration of ``work``, shapes ``(P, B, 8, ...)``, and ``valid``.
 
-    Indices shared by the branches (stiffness, conditioning) are broadcast views.
-    Unreachable states hold NaN.
+    Indices shared by the branches (stiffness, conditioning) are computed once per
+    (pose, β) and broadcast over the branches (read them where ``valid``); λ_sat and
+    gravity hold NaN (the joint −1) outside the joint limits.
     """
     sol = ik_swivel(arm, work.flange[:, None], work.beta[None, :])
-    q_ref = sol.q[..., 0, :]
-    reachable = np.isfinite(q_ref).all(axis=-1)
-    q_ref = np.where(reachable[..., None], q_ref, 0.0)
+    # Branch 0's frames serve all eight: take it back from the first valid branch
+    # (the IK leaves NaN where a branch leaves the joint limits).
+    first = np.argmax(sol.valid, axis=-1)
+    reachable = sol.valid.any(axis=-1)
+    chosen = np.take_along_axis(sol.q, first[..., None, None], axis=-2)[..., 0, :]
+    q_ref = flip(np.where(reachable[..., None], chosen, 0.0), first)
     frames = chain_frames(arm, q_ref)
     jac = tcp_jacobians(arm, TOOL, q_ref, frames)
     tau_g = branch_gravity_torques(arm, masses, TOOL, frames, signs)
@@ -121,17 +125,15 @@ def evaluate_batched(
     compliance = cartesian_compliance(jac, np.asarray(arm.joint_stiffness_nm_per_rad))
     k_trans, k_rot = axis_stiffness(compliance)
     cond = conditioning(jac)
-    nan = np.where(reachable, 1.0, np.nan)
-    shape = capacity.lambda_sat.shape
+    nan = np.where(sol.valid, 1.0, np.nan)
 
     def per_branch(shared: FloatArray) -> FloatArray:
-        with_nan = shared * nan.reshape(nan.shape + (1,) * (shared.ndim - nan.ndim))
-        return np.broadcast_to(with_nan[:, :, None], shape + with_nan.shape[2:])
+        return np.broadcast_to(shared[:, :, None], shared.shape[:2] + (N_BRANCHES,) + shared.shape[2:])
 
     out = {
-        "lambda_sat": capacity.lambda_sat * nan[..., None],
-        "saturating_joint": np.where(reachable[..., None], capacity.saturating_joint, -1),
-        "tau_gravity": tau_g * nan[..., None, None],
+        "lambda_sat": capacity.lambda_sat * nan,
+        "saturating_joint": np.where(sol.valid, capacity.saturating_joint, -1),
+        "tau_gravity": tau_g * nan[..., None],
         "k_trans": per_branch(k_trans),
         "k_rot": per_branch(k_rot),
         "k_eta": per_branch(directional_stiffness(compliance, work.eta[:, None, :])),
@@ -142,8 +144,11 @@ def evaluate_batched(
     return out, sol.valid
 
 
-def evaluate_loop(arm: SerialArm, masses: MassSet, work: Workload) -> dict[str, FloatArray]:
-    """The same indices one configuration at a time: Pinocchio FK, Jacobian, gravity; numpy indices."""
+def evaluate_loop(arm: SerialArm, masses: MassSet, work: Workload) -> tuple[dict[str, FloatArray], float]:
+    """The same indices one configuration at a time: Pinocchio FK, Jacobian, gravity; numpy indices.
+
+    Also returns the seconds spent in the IK calls (one per pose and β).
+    """
     ref = pinocchio_arm(arm, TOOL, masses)
     model, data, frame = ref.model, ref.model.createData(), ref.tcp_frame
     tau_max = np.asarray(arm.tau_max_nm)
@@ -160,9 +165,12 @@ def evaluate_loop(arm: SerialArm, masses: MassSet, work: Workload) -> dict[str, 
         "condition_number": np.full((n_p, n_b, N_BRANCHES), np.nan),
         "manipulability": np.full((n_p, n_b, N_BRANCHES), np.nan),
     }
+    ik_seconds = 0.0
     for p in range(n_p):
         for b in range(n_b):
+            start = time.perf_counter()
             sol = ik_swivel(arm, work.flange[p], work.beta[b])
+            ik_seconds += time.perf_counter() - start
             for k in range(N_BRANCHES):
                 q = sol.q[k]
                 if not np.all(np.isfinite(q)):
@@ -178,6 +186,7 @@ def evaluate_loop(arm: SerialArm, masses: MassSet, work: Workload) -> dict[str, 
                 lam = np.full(7, np.inf)
                 loaded = np.abs(tau_w) > 1e-12 * tau_max
                 lam[loaded] = (limit[loaded] - tau_g[loaded]) / tau_w[loaded]
+                lam[(tau_g > tau_max) | (tau_g < -tau_max)] = 0.0
                 compliance = jac @ compliance_q @ jac.T
                 sigma = np.linalg.svd(jac, compute_uv=False)
                 diagonal = np.diag(compliance)
@@ -190,20 +199,23 @@ def evaluate_loop(arm: SerialArm, masses: MassSet, work: Workload) -> dict[str, 
                 out["deflection"][p, b, k] = -compliance @ wrench
                 out["condition_number"][p, b, k] = sigma[0] / sigma[-1]
                 out["manipulability"][p, b, k] = np.prod(sigma)
-    return out
+    return out, ik_seconds
 
 
-def max_relative_difference(ours: dict[str, FloatArray], loop: dict[str, FloatArray]) -> float:
-    """Largest ``|a − b| / max(|b|, 1e-300)`` over every float index, NaN where both are NaN."""
+def max_relative_difference(ours: dict[str, FloatArray], valid: FloatArray, loop: dict[str, FloatArray]) -> float:
+    """Largest relative difference between the two versions over the valid configurations.
+
+    Relative to each value, except for vectors with mixed-size components (gravity,
+    deflection), relative to the largest component; ``inf`` when the loop found a
+    different set of configurations.
+    """
+    if not np.array_equal(valid, np.isfinite(loop["lambda_sat"])):
+        return math.inf
     worst = 0.0
     for name in INDEX_NAMES:
-        a, b = np.asarray(ours[name], dtype=float), np.asarray(loop[name], dtype=float)
-        both = np.isfinite(a) & np.isfinite(b)
-        if not np.array_equal(np.isfinite(a), np.isfinite(b)):
-            return math.inf
-        if both.any():
-            scale = np.max(np.abs(b[both])) if name in ("tau_gravity", "deflection") else np.abs(b[both])
-            worst = max(worst, float(np.max(np.abs(a[both] - b[both]) / np.maximum(scale, 1e-300))))
+        a, b = np.asarray(ours[name], dtype=float)[valid], np.asarray(loop[name], dtype=float)[valid]
+        scale = np.max(np.abs(b)) if name in ("tau_gravity", "deflection") else np.abs(b)
+        worst = max(worst, float(np.max(np.abs(a - b) / np.maximum(scale, 1e-300), initial=0.0)))
     return worst
 
 
@@ -230,25 +242,31 @@ def bench_indices(quick: bool) -> BenchResult:
     signs = branch_signs(arm)
     n_poses, n_beta = QUICK_SIZE if quick else FULL_SIZE
     work = make_workload(arm, n_poses, n_beta, SEED)
+    chunks = _chunks(work, CHUNK_CONFIGURATIONS)
     valid_count = 0
     best_lambda = 0.0
-    with measure() as ours:
-        for chunk in _chunks(work, CHUNK_CONFIGURATIONS):
+    # Timed without tracing (tracemalloc slows numpy's allocations several-fold) ...
+    with measure(trace_memory=False) as ours:
+        for chunk in chunks:
             out, valid = evaluate_batched(arm, masses, signs, chunk)
             valid_count += int(valid.sum())
-            best_lambda = max(best_lambda, float(np.nanmax(np.where(valid, out["lambda_sat"], np.nan))))
+            best_lambda = max(best_lambda, float(np.nanmax(out["lambda_sat"], initial=0.0)))
+    # ... and traced on two chunks: every chunk has the same size, so this is the peak.
+    with measure() as memory:
+        for chunk in chunks[:2]:
+            evaluate_batched(arm, masses, signs, chunk)
     base_poses, base_beta = QUICK_BASELINE if quick else FULL_BASELINE
     small = make_workload(arm, base_poses, base_beta, SEED + 1)
     start = time.perf_counter()
-    loop = evaluate_loop(arm, masses, small)
+    loop, loop_ik_seconds = evaluate_loop(arm, masses, small)
     loop_seconds = time.perf_counter() - start
-    check, _ = evaluate_batched(arm, masses, signs, small)
+    check, check_valid = evaluate_batched(arm, masses, signs, small)
     return BenchResult(
         name="indices",
         unit="configurations",
         per_second=work.configurations / ours.seconds,
         baseline_per_second=small.configurations / loop_seconds,
-        peak_mib=ours.peak_mib,
+        peak_mib=memory.peak_mib,
         description=(
             "iiwa 14, 5 kg drill pushing 200 N: swivel IK (8 branches) + gravity + λ_sat, C_x, "
             "axis and directional stiffness, deflection, condition number, manipulability"
@@ -259,6 +277,7 @@ def bench_indices(quick: bool) -> BenchResult:
             "baseline_configurations": small.configurations,
             "valid_fraction": valid_count / work.configurations,
             "best_lambda_sat": best_lambda,
-            "max_rel_diff": max_relative_difference(check, loop),
+            "baseline_ik_share": loop_ik_seconds / loop_seconds,
+            "max_rel_diff": max_relative_difference(check, check_valid, loop),
         },
     )

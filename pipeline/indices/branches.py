@@ -32,6 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pipeline.gravity import STANDARD_GRAVITY_M_S2, link_masses_and_coms
 from pipeline.kinematics import ChainFrames, chain_frames
@@ -61,14 +62,8 @@ class BranchSigns:
         return self.link_axes[..., 2]
 
 
-def flip_configurations(q: FloatArray) -> FloatArray:
-    """The eight flips of ``q[..., 7]``, shape ``(..., 8, 7)``, angles wrapped to (−π, π].
-
-    Entry b applies the flips of the set bits of b; entry 0 is ``q`` itself (wrapped).
-    """
-    q = np.asarray(q, dtype=float)
-    if q.shape[-1:] != (7,):
-        raise ValueError(f"q must have shape (..., 7), got {q.shape}")
+def _flip_tables() -> tuple[FloatArray, FloatArray]:
+    """Per branch b: the sign and the shift (rad) its flips apply to each joint, ``(8, 7)`` each."""
     shift = np.zeros((N_BRANCHES, 7))
     sign = np.ones((N_BRANCHES, 7))
     for b in range(N_BRANCHES):
@@ -77,8 +72,35 @@ def flip_configurations(q: FloatArray) -> FloatArray:
                 shift[b, first] += np.pi
                 shift[b, first + 2] += np.pi
                 sign[b, first + 1] *= -1.0
-    flipped = q[..., None, :] * sign + shift
+    return sign, shift
+
+
+_FLIP_SIGN, _FLIP_SHIFT = _flip_tables()
+
+
+def flip(q: FloatArray, branch: NDArray[np.int64] | int) -> FloatArray:
+    """Apply the flips of the set bits of ``branch`` to ``q[..., 7]``, angles wrapped to (−π, π].
+
+    ``branch`` (0–7) broadcasts with ``q``'s leading shape. The flips are involutions
+    and commute, so ``flip(q_b, b)`` takes branch b's configuration back to branch 0's.
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1:] != (7,):
+        raise ValueError(f"q must have shape (..., 7), got {q.shape}")
+    index = np.asarray(branch)
+    if not np.all((index >= 0) & (index < N_BRANCHES)):
+        raise ValueError(f"branch numbers are 0 to {N_BRANCHES - 1}, got {index}")
+    flipped = q * _FLIP_SIGN[index] + _FLIP_SHIFT[index]
     return np.pi - np.mod(np.pi - flipped, 2.0 * np.pi)
+
+
+def flip_configurations(q: FloatArray) -> FloatArray:
+    """The eight flips of ``q[..., 7]``, shape ``(..., 8, 7)``, angles wrapped to (−π, π].
+
+    Entry b applies the flips of the set bits of b; entry 0 is ``q`` itself (wrapped).
+    """
+    q = np.asarray(q, dtype=float)
+    return flip(q[..., None, :], np.arange(N_BRANCHES))
 
 
 def branch_signs(arm: SerialArm) -> BranchSigns:
@@ -121,16 +143,24 @@ def branch_gravity_torques(
     link_mass[-1] += mass[n]
     moment = mass[:n, None] * com[:n]
     moment[-1] += mass[n] * com[n]
-    rot, pos, axes = frames.rotations, frames.positions, frames.axes
-    # Σ_{i≥j} M_i (o_i − o_j): the part every branch shares.
-    suffix_point = np.flip(np.cumsum(np.flip(link_mass[:, None] * pos, axis=-2), axis=-2), axis=-2)
-    suffix_mass = np.flip(np.cumsum(np.flip(link_mass)))
-    lever = suffix_point - suffix_mass[:, None] * pos
-    shared = axes[..., 0] * lever[..., 1] - axes[..., 1] * lever[..., 0]
-    # e_z · (z_j × R_i[:, k]) h_ik for i ≥ j: the part the branch signs select.
-    cross = axes[..., :, None, 0, None] * rot[..., None, :, 1, :] - axes[..., :, None, 1, None] * rot[..., None, :, 0, :]
-    cross *= np.triu(np.ones((n, n)))[:, :, None] * moment
-    lead = cross.shape[:-3]
-    selected = cross.reshape(-1, 3 * n) @ signs.link_axes.reshape(N_BRANCHES, 3 * n).T
-    selected = np.swapaxes(selected.reshape(lead + (n, N_BRANCHES)), -1, -2)
-    return gravity_m_s2 * signs.joint_axes * (shared[..., None, :] + selected)
+    rot, pos = frames.rotations, frames.positions
+    lead = pos.shape[:-2]
+    # The lever sums L_j^(b) = Σ_{i≥j} (M_i (o_i − o_j) + R_i F_{b,i} h_i), x and y only,
+    # for every branch b and joint j in one product: the rows (x, y) of every R_i and
+    # o_i, shape (..., 2, 4n), against a constant (4n, 8n) matrix.
+    lower = np.tril(np.ones((n, n)))  # [i ≥ j], rows i, columns j
+    rotation_part = (signs.link_axes * moment)[:, :, :, None] * lower[None, :, None, :]  # (b, i, k, j)
+    rotation_part = np.moveaxis(rotation_part, 0, 2).reshape(3 * n, N_BRANCHES * n)
+    suffix_mass = lower.T @ link_mass  # M_{≥j}
+    position_part = link_mass[:, None] * lower - np.diag(suffix_mass)  # (i, j)
+    table = np.vstack([rotation_part, np.tile(position_part, (1, N_BRANCHES))])
+    rows = np.concatenate(
+        [np.swapaxes(rot[..., :2, :], -3, -2).reshape(lead + (2, 3 * n)), np.swapaxes(pos[..., :2], -1, -2)],
+        axis=-1,
+    )
+    lever = (rows.reshape(-1, 4 * n) @ table).reshape(lead + (2, N_BRANCHES, n))
+    axis_x = np.ascontiguousarray(rot[..., :, 0, 2])[..., None, :]  # contiguous: 3× faster products
+    axis_y = np.ascontiguousarray(rot[..., :, 1, 2])[..., None, :]
+    # e_z · (z_j × L_j) with z_j^(b) = s_{b,j} z_j.
+    torque_z = axis_x * lever[..., 1, :, :] - axis_y * lever[..., 0, :, :]
+    return gravity_m_s2 * signs.joint_axes * torque_z

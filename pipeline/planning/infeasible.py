@@ -163,8 +163,7 @@ def _severity(relaxation: Relaxation) -> tuple[int, float]:
 
 def _continues(problem: PathProblem, pose: int, rule: Rule, reachable: BoolArray, target: BoolArray) -> bool:
     """True when ``rule`` allows some transition from ``reachable`` into ``target``."""
-    q = problem.q
-    layer = classify(q[pose - 1][None], reachable[None], q[pose][None], target[None], rule)[0]
+    layer = classify(problem, pose, np.stack([reachable, target]), rule)[0]
     best = best_predecessor(np.where(reachable, 0.0, -np.inf), rule, layer)
     return bool(np.any((best > -np.inf) & target))
 

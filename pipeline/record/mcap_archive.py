@@ -259,7 +259,8 @@ class _Scan:
 
 
 def _records(data: bytes) -> Iterator[Any]:
-    yield from StreamReader(io.BytesIO(data), validate_crcs=True, record_size_limit=len(data)).records
+    """Every record in file order, chunks opened, chunk and data-section CRCs checked."""
+    return StreamReader(io.BytesIO(data), validate_crcs=True, record_size_limit=len(data)).records
 
 
 def _scan(path: Path) -> _Scan:
@@ -306,7 +307,7 @@ def _scan(path: Path) -> _Scan:
 
 def _schema_version(scan: _Scan, where: str) -> int:
     text = scan.metadata.get("schema_version", "")
-    if not text.isdigit():
+    if not (text.isascii() and text.isdigit()):
         raise InputError(f"metadata schema_version {text!r} is not a whole number", file=where, field="schema_version")
     version = int(text)
     if version not in SUPPORTED_SCHEMA_VERSIONS:
@@ -323,7 +324,7 @@ def _schema_version(scan: _Scan, where: str) -> int:
 
 def _pose_count(scan: _Scan, where: str) -> int:
     text = scan.metadata.get("pose_count", "")
-    if not text.isdigit() or int(text) < 1:
+    if not (text.isascii() and text.isdigit()) or int(text) < 1:
         raise InputError(f"metadata pose_count {text!r} is not a positive whole number", file=where, field="pose_count")
     return int(text)
 
@@ -351,7 +352,7 @@ def _channel_messages(scan: _Scan, spec: ChannelSpec, pose_count: int, where: st
         )
     records = sorted((m for m in scan.messages if m.channel_id == channel.id), key=lambda m: m.sequence)
     expected = pose_count if spec.per_pose else 1
-    if [m.sequence for m in records] != list(range(expected)):
+    if len(records) != expected or any(m.sequence != i for i, m in enumerate(records)):
         raise InputError(
             f"channel {spec.topic} has {len(records)} messages (sequences {[m.sequence for m in records][:10]}); "
             f"expected {expected} numbered 0..{expected - 1}",
@@ -432,7 +433,9 @@ def _heatmap(rows: list[dict[str, Any]], where: str) -> HeatMap:
             path_branch=np.array([row["path_branch"] for row in rows]),
         )
     except ValueError as error:
-        raise InputError(f"channel /plan/heatmap is inconsistent: {error}", file=where, field="/plan/heatmap") from error
+        raise InputError(
+            f"channel /plan/heatmap is inconsistent: {error}", file=where, field="/plan/heatmap"
+        ) from error
 
 
 def read_archive(path: Path) -> RunRecord:
@@ -449,13 +452,16 @@ def read_archive(path: Path) -> RunRecord:
     count = _pose_count(scan, where)
     heatmap_state = scan.metadata.get("heatmap")
     if heatmap_state not in ("present", "absent"):
-        raise InputError(f"metadata heatmap {heatmap_state!r} is not 'present' or 'absent'", file=where, field="heatmap")
+        raise InputError(
+            f"metadata heatmap {heatmap_state!r} is not 'present' or 'absent'", file=where, field="heatmap"
+        )
     got = {
         spec.topic: _channel_messages(scan, spec, count, where)
         for spec in CHANNELS
         if spec.required or heatmap_state == "present"
     }
-    (task,), (robot,), (config,), (baselines,) = (got[t] for t in ("/task", "/robot/urdf", "/plan/config", "/plan/baselines"))
+    singles = ("/task", "/robot/urdf", "/plan/config", "/plan/baselines")
+    (task,), (robot,), (config,), (baselines,) = (got[topic] for topic in singles)
     positions = [state["position"] for state in got["/robot/joint_states"]]
     if positions != [row["q_rad"] for row in got["/plan/poses"]]:
         raise InputError(

@@ -31,6 +31,9 @@ _LEFTOVER = re.compile(r"^\.(?P<name>.+)\.(?:(?P<tmp>tmp-\d+-[0-9a-f]+)|(?P<old>
 
 
 def _cannot(path: Path, error: OSError) -> OutputError:
+    for ancestor in path.parents:
+        if ancestor.exists() and not ancestor.is_dir():
+            return OutputError(f"cannot write {path}: {ancestor} is a file, not a folder")
     return OutputError(f"cannot write {path}: {error.strerror or error}")
 
 
@@ -96,7 +99,6 @@ class _Lock:
     """An exclusive, non-blocking ``flock`` on ``.<name>.lock`` beside ``target``."""
 
     def __init__(self, target: Path) -> None:
-        self.target = target
         self.path = target.with_name(f".{target.name}.lock")
         self._fd: int | None = None
 
@@ -146,12 +148,15 @@ def _clean_leftovers(parent: Path, own_name: str) -> None:
             for kind, entry in entries:
                 if kind == "lock":
                     continue
-                if kind == "old" and not final.exists():
-                    entry.rename(final)
-                elif entry.is_dir():
-                    shutil.rmtree(entry)
-                else:
-                    entry.unlink()
+                try:
+                    if kind == "old" and not final.exists():
+                        entry.rename(final)
+                    elif entry.is_dir():
+                        shutil.rmtree(entry)
+                    else:
+                        entry.unlink()
+                except FileNotFoundError:
+                    continue  # its writer finished between our listing and our lock
         finally:
             if name != own_name:
                 lock.release()

@@ -15,8 +15,8 @@ sequence timeline (pose ``i`` at ``i``), bulk series through ``send_columns``:
   with the limit 1 at ``plots/torque_usage/limit``.
 - ``heatmap/branch_<k>/index``: the heat map over (β row × pose column) of branch
   ``k``, colour-mapped (``heatmap/branch_<k>/infeasible`` greys infeasible cells),
-  with the planned path's visit to the branch in ``…/path`` and the current pose in
-  ``…/current``.
+  with the planned path's stay on the branch in ``…/path`` (runs of consecutive
+  poses) and ``…/visits`` (every visited cell), and the current pose in ``…/current``.
 
 3-D content lives in the URDF's base frame ``link_0``. :func:`make_blueprint` lays
 the views out so the recording opens ready to read.
@@ -25,7 +25,7 @@ the views out so the recording opens ready to read.
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +36,7 @@ import rerun.blueprint as rrb
 from pipeline.record.channels import BASE_FRAME
 from pipeline.record.output_dir import atomic_path
 from pipeline.record.run_record import RunRecord
+from pipeline.record.summary import normalised_summary
 from pipeline.record.urdf_frames import joint_transforms, parse_joints, quaternions_xyzw
 from pipeline.robots.model import FloatArray
 
@@ -131,7 +132,9 @@ def make_blueprint(record: RunRecord) -> rrb.Blueprint:
 
 
 def _log_robot(rec: rr.RecordingStream, record: RunRecord) -> None:
-    rec.log_file_from_contents(f"{record.robot_name}.urdf", record.urdf.encode("utf-8"), entity_path_prefix="robot", static=True)
+    rec.log_file_from_contents(
+        f"{record.robot_name}.urdf", record.urdf.encode("utf-8"), entity_path_prefix="robot", static=True
+    )
     joints = parse_joints(record.urdf)
     transforms = joint_transforms(joints, record.joint_names, record.q_rad)
     quats = quaternions_xyzw(transforms[..., :3, :3])
@@ -175,7 +178,8 @@ def _log_path(rec: rr.RecordingStream, record: RunRecord) -> None:
         ),
     )
     force, moment = record.wrench_base[:, :3], record.wrench_base[:, 3:]
-    for name, vectors, color, unit in (("force", force, (214, 39, 40), "N"), ("moment", moment, (148, 103, 189), "N·m")):
+    arrows = (("force", force, (214, 39, 40), "N"), ("moment", moment, (148, 103, 189), "N·m"))
+    for name, vectors, color, unit in arrows:
         rec.log(f"path/wrench/{name}", base, static=True)
         magnitude = np.linalg.norm(vectors, axis=-1)
         rec.send_columns(
@@ -194,18 +198,21 @@ def _series(values: Sequence[float | None]) -> FloatArray:
     return np.array([np.nan if v is None else v for v in values], dtype=float)
 
 
-def _log_scalars(rec: rr.RecordingStream, entity: str, values: FloatArray, name: str, color: tuple[int, int, int]) -> None:
+def _log_scalars(
+    rec: rr.RecordingStream, entity: str, values: FloatArray, name: str, color: tuple[int, int, int]
+) -> None:
     rec.log(entity, rr.SeriesLines(names=name, colors=color), static=True)
     rec.send_columns(entity, indexes=[_time_column(values.size)], columns=rr.Scalars.columns(scalars=values))
 
 
 def _log_plots(rec: rr.RecordingStream, record: RunRecord) -> None:
-    rows = record.summary["poses"]
+    summary = normalised_summary(record.summary)  # non-finite values become gaps (NaN)
+    rows = summary["poses"]
     kind = _objective_kind(record)
     for index, field in INDEX_FIELDS.items():
         _log_scalars(rec, f"plots/{index}/plan", _series([row[field] for row in rows]), "plan", _PLAN_COLOR)
     for name, color in BASELINE_COLORS.items():
-        _log_scalars(rec, f"plots/{kind}/{name}", _series(record.summary["baselines"][name]["values"]), name, color)
+        _log_scalars(rec, f"plots/{kind}/{name}", _series(summary["baselines"][name]["values"]), name, color)
     usage = np.abs(record.joint_torques_nm) / record.tau_max_nm
     for i, joint in enumerate(record.joint_names):
         shade = int(40 + 180 * i / max(1, len(record.joint_names) - 1))
@@ -244,12 +251,15 @@ def _log_heatmap(rec: rr.RecordingStream, record: RunRecord) -> None:
             rr.DepthImage(shown, meter=1.0, colormap="viridis", depth_range=[low, high if high > low else low + 1.0]),
             static=True,
         )
-        rec.log(f"{entity}/infeasible", rr.SegmentationImage(np.isnan(image).astype(np.uint8), draw_order=1.0), static=True)
+        mask = rr.SegmentationImage(np.isnan(image).astype(np.uint8), draw_order=1.0)
+        rec.log(f"{entity}/infeasible", mask, static=True)
         on_branch = np.flatnonzero(heatmap.path_branch == k)
         strips = _path_strips(on_branch, heatmap.path_parameter_index[on_branch])
         rec.log(f"{entity}/path", rr.LineStrips2D(strips, colors=[(255, 255, 255)], draw_order=2.0), static=True)
         visits = heatmap.path_branch == k
         points = np.column_stack([np.arange(count) + 0.5, heatmap.path_parameter_index + 0.5])[visits]
+        marks = rr.Points2D(points, radii=0.2, colors=[(255, 255, 255)], draw_order=2.0)
+        rec.log(f"{entity}/visits", marks, static=True)
         rec.send_columns(
             f"{entity}/current",
             indexes=[_time_column(count)],
@@ -269,29 +279,27 @@ def log_run(rec: rr.RecordingStream, record: RunRecord) -> None:
 
 
 @contextmanager
-def recording(record: RunRecord, rrd_path: Path | None, viewer: ViewerSink | None = None) -> Iterator[rr.RecordingStream]:
+def recording(
+    record: RunRecord, rrd_path: Path | None, viewer: ViewerSink | None = None
+) -> Iterator[rr.RecordingStream]:
     """A fresh stream whose sinks are the ``.rrd`` file ``rrd_path`` (written to a
-    temporary sibling and renamed when complete) and/or the live ``viewer``, with the
-    blueprint of ``record`` as default. Flushed and closed on exit."""
-    rec = rr.RecordingStream(APPLICATION_ID)
-    blueprint = make_blueprint(record)
-    sinks: list[rr.FileSink | rr.GrpcSink] = []
+    temporary sibling and renamed when complete) and/or the live ``viewer`` (``spawn``
+    wins over ``connect_url``), with the blueprint of ``record`` as default. Flushed and
+    closed on exit. Raises ``ValueError`` when neither a file nor a viewer is given."""
     viewer = viewer or ViewerSink()
+    if rrd_path is None and not viewer.spawn and viewer.connect_url is None:
+        raise ValueError("a recording needs an .rrd path, spawn or a connect URL")
+    rec = rr.RecordingStream(APPLICATION_ID)
+    live: list[rr.GrpcSink] = []
     if viewer.spawn:
         rr.spawn(port=viewer.port, connect=False)
-        sinks.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{viewer.port}/proxy"))
+        live.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{viewer.port}/proxy"))
     elif viewer.connect_url is not None:
-        sinks.append(rr.GrpcSink(viewer.connect_url))
-    if rrd_path is None:
-        rec.set_sinks(*sinks, default_blueprint=blueprint)
-        try:
-            yield rec
-        finally:
-            rec.flush()
-            rec.disconnect()
-        return
-    with atomic_path(Path(rrd_path)) as temporary:
-        rec.set_sinks(rr.FileSink(temporary), *sinks, default_blueprint=blueprint)
+        live.append(rr.GrpcSink(viewer.connect_url))
+    target = nullcontext(None) if rrd_path is None else atomic_path(Path(rrd_path))
+    with target as temporary:
+        files = [] if temporary is None else [rr.FileSink(temporary)]
+        rec.set_sinks(*files, *live, default_blueprint=make_blueprint(record))
         try:
             yield rec
         finally:

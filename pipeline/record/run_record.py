@@ -12,10 +12,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pipeline.robots.model import FloatArray
 
-IntArray = np.ndarray
+IntArray = NDArray[np.int64]
 
 
 def _shape_error(name: str, expected: str, got: tuple[int, ...]) -> ValueError:

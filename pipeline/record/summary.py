@@ -52,7 +52,9 @@ class PoseRow(BaseModel):
     branch: int = Field(ge=0, le=7, description="IK branch, equal to the KUKA status bits.")
     e1_rad: float = Field(description="KUKA redundancy value E1, the A3 angle (rad).")
     status: int = Field(ge=0, le=7, description="KUKA status bits: 1 overhead, 2 A4 < 0, 4 A6 <= 0.")
-    lambda_sat: Index = Field(description="Force capacity index: largest multiple of the task wrench (null: unbounded).")
+    lambda_sat: Index = Field(
+        description="Force capacity index: largest multiple of the task wrench (null: unbounded)."
+    )
     saturating_joint: int | None = Field(ge=1, le=7, description="1-based joint that saturates first (null: none).")
     stiffness_n_per_m: Index = Field(description="Translational stiffness along the task direction (N/m).")
     deflection_um: Index = Field(description="Magnitude of the TCP translation under the task wrench (µm).")

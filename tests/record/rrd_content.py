@@ -1,0 +1,40 @@
+"""Read a saved .rrd back into comparable Python values (rerun's own RRD reader)."""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import rerun as rr
+
+ROW_ID = "rerun.controls.RowId"
+
+
+def entity_rows(path: Path) -> dict[str, Counter[tuple[tuple[str, str], ...]]]:
+    """Per entity, the multiset of its rows as ``(column, repr(value))`` pairs (row ids
+    and the recording's start time left out), independent of how rows were chunked."""
+    out: dict[str, Counter[tuple[tuple[str, str], ...]]] = {}
+    for chunk in rr.chunk.RrdReader(path).stream():
+        columns = chunk.to_record_batch().to_pydict()
+        columns.pop(ROW_ID, None)
+        columns.pop("RecordingInfo:start_time", None)
+        rows = out.setdefault(chunk.entity_path, Counter())
+        for i in range(chunk.num_rows):
+            row = tuple(sorted((name, repr(values[i])) for name, values in columns.items() if values[i] is not None))
+            if row:
+                rows[row] += 1
+    return out
+
+
+def column(path: Path, entity: str, name: str) -> list[tuple[Any, Any]]:
+    """``(pose, value)`` of every row of ``entity`` that has component column ``name``."""
+    out = []
+    for chunk in rr.chunk.RrdReader(path).stream():
+        if chunk.entity_path != entity:
+            continue
+        columns = chunk.to_record_batch().to_pydict()
+        if name in columns:
+            poses = columns.get("pose", [None] * chunk.num_rows)
+            out.extend((pose, value) for pose, value in zip(poses, columns[name], strict=True) if value is not None)
+    return sorted(out, key=lambda item: -1 if item[0] is None else item[0])

@@ -1,0 +1,63 @@
+"""Canonical JSON: non-finite floats become null with a reason; bytes are stable."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.record.json_codec import canonical_bytes, decode, json_ready
+
+
+def test_non_finite_floats_are_nulled_with_reasons_in_their_object() -> None:
+    value = {
+        "a": math.inf,
+        "b": [1.0, -math.inf, math.nan],
+        "inner": {"c": np.float64(np.nan), "d": np.int64(3)},
+        "rows": [{"x": math.inf}, {"x": 1.5}],
+    }
+    out = json_ready(value)
+    assert out["a"] is None and out["b"] == [1.0, None, None]
+    assert out["null_reasons"] == {"a": "inf", "b/1": "-inf", "b/2": "nan"}
+    assert out["inner"] == {"c": None, "d": 3, "null_reasons": {"c": "nan"}}
+    assert out["rows"] == [{"x": None, "null_reasons": {"x": "inf"}}, {"x": 1.5}]
+    assert type(out["inner"]["d"]) is int
+
+
+def test_json_ready_is_idempotent_and_keeps_existing_reasons() -> None:
+    once = json_ready({"a": math.inf, "m": np.arange(3.0)})
+    assert json_ready(once) == once
+    assert once["m"] == [0.0, 1.0, 2.0]
+
+
+def test_numpy_arrays_and_nested_lists_get_index_paths() -> None:
+    out = json_ready({"grid": np.array([[1.0, np.inf], [np.nan, 2.0]])})
+    assert out["grid"] == [[1.0, None], [None, 2.0]]
+    assert out["null_reasons"] == {"grid/0/1": "inf", "grid/1/0": "nan"}
+
+
+def test_non_finite_outside_an_object_and_unknown_types_are_refused() -> None:
+    with pytest.raises(ValueError, match="non-finite floats outside any JSON object"):
+        json_ready([1.0, math.nan])
+    with pytest.raises(TypeError, match="set at 'bad' is not JSON-ready"):
+        json_ready({"bad": {1, 2}})
+    with pytest.raises(TypeError, match="keys must be strings"):
+        json_ready({1: 2.0})
+
+
+def test_canonical_bytes_sort_keys_and_round_trip_floats_exactly() -> None:
+    rng = np.random.default_rng(3)
+    values = rng.normal(size=50).tolist()
+    doc = {"z": values, "a": {"y": 1, "b": "µm"}}
+    compact = canonical_bytes(doc)
+    assert compact.startswith(b'{"a":{"b":"\xc2\xb5m","y":1},"z":[')
+    assert decode(compact)["z"] == values  # shortest repr round-trips bit for bit
+    indented = canonical_bytes(doc, indent=2)
+    assert indented.endswith(b"}\n") and decode(indented) == doc
+    assert canonical_bytes(json_ready(doc)) == canonical_bytes(json_ready(dict(reversed(list(doc.items())))))
+
+
+def test_decode_refuses_nan_literals() -> None:
+    with pytest.raises(ValueError, match="non-standard JSON number NaN"):
+        decode(b'{"x": NaN}')

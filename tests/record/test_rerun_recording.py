@@ -1,0 +1,112 @@
+"""The rerun recording: expected entities, animated joints, series values, blueprint."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rerun as rr
+
+from pipeline.record.rerun_recording import make_blueprint, write_recording
+from pipeline.record.run_record import RunRecord
+from pipeline.record.urdf_frames import joint_transforms, parse_joints
+
+from .conftest import JOINT_NAMES, build_record
+from .rrd_content import column, entity_rows
+
+pytestmark = pytest.mark.filterwarnings("error")  # rerun reports bad data as warnings
+
+
+def expected_entities(record: RunRecord) -> set[str]:
+    """The entities a recording of ``record`` must hold."""
+    links = [*(f"link_{i}" for i in range(1, 8)), "tool"]
+    entities = {f"/robot/iiwa14/visual_geometries/{link}/visual_0" for link in links}
+    entities |= {f"/robot/joints/{name}" for name in JOINT_NAMES}
+    parts = ("line", "targets", "tcp", "tcp_transform", "wrench/force", "wrench/moment")
+    entities |= {f"/path/{part}" for part in parts}
+    entities |= {f"/plots/{index}/plan" for index in ("lambda_sat", "stiffness", "condition_number")}
+    baselines = ("standard", "best_constant", "grid_optimum", "refined", "upper_bound")
+    entities |= {f"/plots/lambda_sat/{name}" for name in baselines}
+    entities |= {f"/plots/torque_usage/A{i}" for i in range(1, 8)} | {"/plots/torque_usage/limit"}
+    if record.heatmap is not None:
+        for k in range(8):
+            entities |= {f"/heatmap/branch_{k}/{part}" for part in ("index", "infeasible", "path", "visits", "current")}
+    return entities
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory: pytest.TempPathFactory) -> tuple[RunRecord, Path]:
+    """A record and its saved recording."""
+    record = build_record()
+    path = write_recording(record, tmp_path_factory.mktemp("rrd") / "plan.rrd")
+    assert path is not None
+    return record, path
+
+
+def test_the_recording_holds_every_expected_entity(saved: tuple[RunRecord, Path]) -> None:
+    record, path = saved
+    entities = set(entity_rows(path))
+    assert expected_entities(record) <= entities
+    assert sorted(p.name for p in path.parent.iterdir()) == ["plan.rrd"]  # no temporary left
+
+
+def test_the_recording_carries_its_blueprint(saved: tuple[RunRecord, Path]) -> None:
+    _, path = saved
+    reader = rr.chunk.RrdReader(path)
+    assert [s.application_id for s in reader.blueprints()] == ["plan"]
+    assert [s.application_id for s in reader.recordings()] == ["plan"]
+
+
+def test_joint_transforms_animate_the_urdf_frames(saved: tuple[RunRecord, Path]) -> None:
+    record, path = saved
+    transforms = joint_transforms(parse_joints(record.urdf), record.joint_names, record.q_rad)
+    for j, name in enumerate(JOINT_NAMES):
+        translations = column(path, f"/robot/joints/{name}", "Transform3D:translation")
+        assert [pose for pose, _ in translations] == list(range(record.pose_count))
+        # Tolerance: rerun stores float32 (relative 6e-8 of lengths below 0.25 m).
+        np.testing.assert_allclose([v[0] for _, v in translations], transforms[:, j, :3, 3], atol=1e-7)
+        frames = column(path, f"/robot/joints/{name}", "Transform3D:child_frame")
+        assert {tuple(v) for _, v in frames} == {(f"link_{j + 1}",)}
+
+
+def test_series_follow_the_summary_with_gaps_for_non_finite_values(saved: tuple[RunRecord, Path]) -> None:
+    record, path = saved
+    lam = [v[0] for _, v in column(path, "/plots/lambda_sat/plan", "Scalars:scalars")]
+    assert np.isnan(lam[1])  # λ_sat unbounded at pose 1: a gap, not an infinite axis
+    expected = [row["lambda_sat"] for row in record.summary["poses"]]
+    np.testing.assert_array_equal(np.delete(lam, 1), np.delete(expected, 1))
+    usage = [v[0] for _, v in column(path, "/plots/torque_usage/A3", "Scalars:scalars")]
+    np.testing.assert_allclose(usage, np.abs(record.joint_torques_nm[:, 2]) / record.tau_max_nm[2], rtol=1e-15)
+
+
+def test_the_heat_map_masks_infeasible_cells_and_marks_the_path(saved: tuple[RunRecord, Path]) -> None:
+    record, path = saved
+    heatmap = record.heatmap
+    assert heatmap is not None
+    ((_, (mask,)),) = column(path, "/heatmap/branch_5/infeasible", "SegmentationImage:buffer")
+    ((_, (form,)),) = column(path, "/heatmap/branch_5/infeasible", "SegmentationImage:format")
+    assert (form["height"], form["width"]) == (heatmap.parameter_rad.size, record.pose_count)
+    grid = np.array(mask, dtype=np.uint8).reshape(form["height"], form["width"])
+    np.testing.assert_array_equal(grid, np.isnan(heatmap.values[:, :, 5].T))
+    rows = column(path, "/heatmap/branch_5/current", "Points2D:positions")
+    assert [pose for pose, _ in rows] == list(range(record.pose_count))  # empty rows clear the marker
+    current = [(pose, value) for pose, value in rows if value]
+    visits = np.flatnonzero(heatmap.path_branch == 5)
+    assert visits.size > 0
+    assert [pose for pose, _ in current] == visits.tolist()
+    np.testing.assert_allclose(
+        [v[0] for _, v in current], np.column_stack([visits + 0.5, heatmap.path_parameter_index[visits] + 0.5])
+    )
+
+
+def test_a_record_without_heat_map_and_another_objective(tmp_path: Path) -> None:
+    record = build_record(with_heatmap=False)
+    record.summary["objective"]["kind"] = "stiffness"
+    path = write_recording(record, tmp_path / "plan.rrd")
+    assert path is not None
+    entities = set(entity_rows(path))
+    assert not any(e.startswith("/heatmap") for e in entities)
+    assert "/plots/stiffness/standard" in entities and "/plots/lambda_sat/standard" not in entities
+    blueprint = make_blueprint(record)
+    assert isinstance(blueprint, rr.blueprint.Blueprint)

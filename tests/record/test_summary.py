@@ -1,0 +1,59 @@
+"""summary.json: validated against its models, null with reasons, byte-stable."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+from pydantic import ValidationError
+
+from pipeline.record.run_record import RunRecord
+from pipeline.record.summary import normalised_summary, summary_bytes, write_summary
+
+from .conftest import build_record
+
+
+def test_summary_json_is_sorted_indented_and_free_of_non_finite_numbers(record: RunRecord, tmp_path: Path) -> None:
+    path = write_summary(tmp_path / "summary.json", record.summary)
+    text = path.read_text(encoding="utf-8")
+    assert "Infinity" not in text and "NaN" not in text
+    document = json.loads(text)
+    assert list(document) == sorted(document)
+    assert text == json.dumps(document, sort_keys=True, indent=2, ensure_ascii=False) + "\n"
+    unbounded = document["poses"][1]
+    assert unbounded["lambda_sat"] is None and unbounded["null_reasons"] == {"lambda_sat": "inf"}
+    assert document["poses"][2]["null_reasons"] == {"condition_number": "inf"}
+    assert document["baselines"]["standard"]["null_reasons"] == {"values/5": "nan"}
+    assert document["poses"][0]["q_rad"] == record.summary["poses"][0]["q_rad"]  # floats exact
+
+
+def test_the_same_plan_gives_byte_identical_summaries() -> None:
+    assert summary_bytes(build_record(seed=4).summary) == summary_bytes(build_record(seed=4).summary)
+    assert summary_bytes(build_record(seed=4).summary) != summary_bytes(build_record(seed=5).summary)
+
+
+def test_normalising_twice_changes_nothing(record: RunRecord) -> None:
+    once = normalised_summary(record.summary)
+    assert normalised_summary(once) == once
+
+
+@pytest.mark.parametrize(
+    ("edit", "location"),
+    [
+        (lambda s: s["poses"][0].pop("beta_rad"), "poses.0.beta_rad"),
+        (lambda s: s["poses"][0].__setitem__("q_rad", [0.0] * 6), "poses.0.q_rad"),
+        (lambda s: s["poses"][0].__setitem__("branch", 8), "poses.0.branch"),
+        (lambda s: s["poses"][0].__setitem__("position_m", [0.0, float("nan"), 0.0]), "poses.0.position_m.1"),
+        (lambda s: s["baselines"].pop("refined"), "baselines.refined"),
+        (lambda s: s.__setitem__("extra", 1), "extra"),
+        (lambda s: s["objective"].pop("kind"), "objective.kind"),
+    ],
+)
+def test_a_malformed_summary_names_the_bad_field(record: RunRecord, edit: object, location: str) -> None:
+    summary = copy.deepcopy(record.summary)
+    edit(summary)  # type: ignore[operator]
+    with pytest.raises(ValidationError) as caught:
+        normalised_summary(summary)
+    assert location in {".".join(map(str, e["loc"])) for e in caught.value.errors()}
