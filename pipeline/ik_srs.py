@@ -70,12 +70,12 @@ REFERENCE_OUTER_RAD = math.radians(10.0)
 REFERENCE_INNER_RAD = math.radians(5.0)
 FALLBACK_AXIS = (-1.0, 0.0, 0.0)
 
-_Z_AXIS_LAYOUT = np.array([[0, 0, 1], [0, 1, 0], [0, 0, 1], [0, -1, 0], [0, 0, 1], [0, 1, 0], [0, 0, 1]], float)
+_AXES_AT_ZERO = np.array([[0, 0, 1], [0, 1, 0], [0, 0, 1], [0, -1, 0], [0, 0, 1], [0, 1, 0], [0, 0, 1]], float)
 _LAYOUT_TOL = 1e-12
 
 
 @dataclass(frozen=True)
-class SRSGeometry:
+class _Geometry:
     """The SRS lengths of an arm (m) and its joint ranges ``|q_i| <= q_max[i]`` (rad)."""
 
     d_bs: float
@@ -85,10 +85,10 @@ class SRSGeometry:
     q_max: tuple[float, ...]
 
 
-_GEOMETRIES: dict[tuple[object, ...], SRSGeometry] = {}
+_GEOMETRIES: dict[tuple[object, ...], _Geometry] = {}
 
 
-def srs_geometry(arm: SerialArm) -> SRSGeometry:
+def _geometry(arm: SerialArm) -> _Geometry:
     """Check that ``arm`` has the iiwa's SRS layout and return its lengths.
 
     The layout (axes z, y, z, −y, z, y, z at q = 0, every joint origin on the base z
@@ -98,28 +98,29 @@ def srs_geometry(arm: SerialArm) -> SRSGeometry:
     key = (arm.joint_xyz_m, arm.joint_rpy_rad, arm.flange_offset_m, arm.q_max_rad)
     geometry = _GEOMETRIES.get(key)
     if geometry is None:
-        geometry = _GEOMETRIES[key] = _srs_geometry(arm)
+        geometry = _GEOMETRIES[key] = _check_layout(arm)
     return geometry
 
 
-def _srs_geometry(arm: SerialArm) -> SRSGeometry:
+def _check_layout(arm: SerialArm) -> _Geometry:
     if arm.n_joints != 7:
         raise InputError(f"{arm.name} has {arm.n_joints} joints; the SRS inverse kinematics needs 7", field="arm")
     frames = chain_frames(arm, np.zeros(7))
     pos = frames.positions
     layout_ok = (
-        np.abs(frames.axes - _Z_AXIS_LAYOUT).max() <= _LAYOUT_TOL
+        np.abs(frames.axes - _AXES_AT_ZERO).max() <= _LAYOUT_TOL
         and np.abs(pos[:, :2]).max() <= _LAYOUT_TOL
         and np.abs(frames.rotations[2] - np.eye(3)).max() <= _LAYOUT_TOL
         and np.abs(frames.rotations[6] - np.eye(3)).max() <= _LAYOUT_TOL
     )
     if not layout_ok:
         raise InputError(
-            f"{arm.name} does not have the iiwa SRS layout (axes z, y, z, -y, z, y, z through the base z axis at q = 0)",
+            f"{arm.name} does not have the iiwa SRS layout "
+            "(axes z, y, z, -y, z, y, z through the base z axis at q = 0)",
             field="arm",
         )
     z = pos[:, 2]
-    return SRSGeometry(
+    return _Geometry(
         d_bs=float(z[1]),
         d_se=float(z[3] - z[1]),
         d_ew=float(z[5] - z[3]),
@@ -133,9 +134,10 @@ class IKSolutions:
     """The 8 closed-form branches at each redundancy value.
 
     ``q`` (``(..., 8, 7)``, rad) holds NaN wherever ``valid`` is False.
-    ``reachable`` (``(...)``) says the wrist point is within the arm's reach;
-    ``within_limits`` and ``valid`` (``(..., 8)``) are ``reachable`` and inside every
-    joint range (``|q_i| <= q_max_i``; NaN fails it, so valid entries are finite).
+    ``reachable`` (``(...)``) says the wrist point is within the arm's reach.
+    ``within_limits`` (``(..., 8)``): the branch has a solution and every joint is in its
+    range, ``|q_i| <= q_max_i``. ``valid`` = reachable & within limits & finite, which
+    here is the same array: a solution exists only for a reachable pose, and it is finite.
     Singularity flags (thresholds :data:`SINGULAR_SIN`, :data:`SHOULDER_SINGULAR_M`):
     ``wrist_singular`` (``(..., 8)``, |sin q6| small), ``shoulder_singular`` (``(...)``,
     wrist point near axis 1), ``elbow_singular`` (``(...)``, arm stretched or folded,
@@ -158,8 +160,9 @@ class SelfMotion:
     With ``K[..., 0] + K[..., 1] cos β + K[..., 2] sin β`` for ``K`` = ``shoulder``
     (``(..., 3, 3, 3)``) one gets the shoulder rotation ``Rz(q1) Ry(q2) Rz(q3)`` of the
     branches with bit1 = 0 (its columns are ``[−h, −d × r, e]``: e the upper-arm
-    direction, d the elbow direction of eq. (4)), and with ``K`` = ``wrist`` the wrist
-    rotation ``Rz(q5) Ry(q6) Rz(q7) = R_4ᵀ R_F`` of the same branches. ``elbow`` is
+    direction, d the elbow direction of eq. (4), h the unit vector normal to e in the
+    S-E-W plane pointing toward SW), and with ``K`` = ``wrist`` the wrist rotation
+    ``Rz(q5) Ry(q6) Rz(q7) = R_4ᵀ R_F`` of the same branches (R_4: link 4's rotation). ``elbow`` is
     ``|q4|`` (rad), ``wrist_point`` W (m, base frame), ``reachable`` as in
     :class:`IKSolutions`. Leading shape ``(...)`` is the poses'.
     """
@@ -236,7 +239,7 @@ def _lead_shape(poses: FloatArray, parameter: FloatArray, name: str) -> tuple[in
         ) from None
 
 
-def _wrist_geometry(geo: SRSGeometry, poses: FloatArray) -> _WristGeometry:
+def _wrist_geometry(geo: _Geometry, poses: FloatArray) -> _WristGeometry:
     finite = np.isfinite(poses).all(axis=(-1, -2))
     poses = np.where(finite[..., None, None], poses, np.eye(4))
     rotation = poses[..., :3, :3]
@@ -255,7 +258,7 @@ def _wrist_geometry(geo: SRSGeometry, poses: FloatArray) -> _WristGeometry:
 
 def self_motions(arm: SerialArm, flange_poses: FloatArray) -> SelfMotion:
     """The closed-form self-motion (:class:`SelfMotion`) of flange poses ``(..., 4, 4)`` (m, base frame)."""
-    geo = srs_geometry(arm)
+    geo = _geometry(arm)
     wg = _wrist_geometry(geo, _check_poses(flange_poses))
     length = wg.length[..., None]
     r = np.where(length > 0.0, wg.shoulder_wrist / np.where(length > 0.0, length, 1.0), np.array([0.0, 0.0, 1.0]))
@@ -289,7 +292,13 @@ def self_motions(arm: SerialArm, flange_poses: FloatArray) -> SelfMotion:
 
 
 def _zyz(
-    m00: FloatArray, m10: FloatArray, m01: FloatArray, m11: FloatArray, m02: FloatArray, m12: FloatArray, m22: FloatArray
+    m00: FloatArray,
+    m10: FloatArray,
+    m01: FloatArray,
+    m11: FloatArray,
+    m02: FloatArray,
+    m12: FloatArray,
+    m22: FloatArray,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Angles ``(a, b, c)``, ``b`` in [0, π], with ``Rz(a) Ry(b) Rz(c) = M`` (entries of M given).
 
@@ -313,7 +322,7 @@ def _zyz(
 
 
 def _flip(angle: FloatArray) -> FloatArray:
-    """``angle + π`` represented in (−π, π] for ``angle`` in (−π, π]."""
+    """``angle + π`` represented in (−π, π] for ``angle`` in [−π, π]."""
     out: FloatArray = np.where(angle > 0.0, angle - math.pi, angle + math.pi)
     return out
 
@@ -457,14 +466,13 @@ def ik_swivel(arm: SerialArm, flange_poses: FloatArray, beta: FloatArray) -> IKS
     )
 
 
-def _rot_z(angle: FloatArray) -> FloatArray:
-    c, s, zero, one = np.cos(angle), np.sin(angle), np.zeros_like(angle), np.ones_like(angle)
-    return np.stack([np.stack([c, -s, zero], -1), np.stack([s, c, zero], -1), np.stack([zero, zero, one], -1)], -2)
+def _turn_rows(rows: list[FloatArray], i: int, j: int, angle: FloatArray) -> None:
+    """Left-multiply the matrix with ``rows`` by the rotation ``angle`` in its (i, j) plane.
 
-
-def _rot_y(angle: FloatArray) -> FloatArray:
-    c, s, zero, one = np.cos(angle), np.sin(angle), np.zeros_like(angle), np.ones_like(angle)
-    return np.stack([np.stack([c, zero, s], -1), np.stack([zero, one, zero], -1), np.stack([-s, zero, c], -1)], -2)
+    (i, j) = (0, 1) is ``Rz(angle)``, (2, 0) is ``Ry(angle)``; each row is ``(..., 3)``.
+    """
+    c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
+    rows[i], rows[j] = c * rows[i] - s * rows[j], s * rows[i] + c * rows[j]
 
 
 def _wrap(angle: FloatArray) -> FloatArray:
@@ -487,7 +495,7 @@ def ik_e1(arm: SerialArm, flange_poses: FloatArray, e1: FloatArray) -> IKSolutio
     A reachable pose has no solution at an E1 with ``|d_ew sin q4 sin E1|`` above the
     wrist point's distance to axis 1: all branches are then invalid (NaN).
     """
-    geo = srs_geometry(arm)
+    geo = _geometry(arm)
     poses = _check_poses(flange_poses)
     e1 = np.asarray(e1, dtype=float)
     lead = _lead_shape(poses, e1, "e1")
@@ -501,21 +509,24 @@ def ik_e1(arm: SerialArm, flange_poses: FloatArray, e1: FloatArray) -> IKSolutio
     v_z = np.broadcast_to(geo.d_se + geo.d_ew * wg.cos4[..., None], v_x.shape)
     phi = np.arctan2(-v_x, v_z)
     sw_x, sw_y = wg.shoulder_wrist[..., 0], wg.shoulder_wrist[..., 1]
-    horizontal = np.hypot(sw_x, sw_y)[..., None]
-    feasible = np.abs(v_y) <= horizontal + REACH_TOL_M
+    rho = np.hypot(sw_x, sw_y)[..., None]
+    feasible = np.abs(v_y) <= rho + REACH_TOL_M
     # |x| of the wrist point in A1's frame; γ from it and (W − S)_z stays exact near γ = 0 or π.
-    x_abs = np.sqrt(np.maximum((horizontal - v_y) * (horizontal + v_y), 0.0))
+    x_abs = np.sqrt(np.maximum((rho - v_y) * (rho + v_y), 0.0))
     gamma = np.arctan2(x_abs, wg.shoulder_wrist[..., 2, None])
     q2 = _wrap(phi[..., None] + sign * gamma[..., None])
     x_a1 = sign * x_abs[..., None]
-    on_axis = horizontal[..., None] <= DEGENERATE
+    on_axis = rho[..., None] <= DEGENERATE
     q1 = _wrap(np.arctan2(sw_y, sw_x)[..., None, None] - np.arctan2(v_y[..., None], x_a1))
     q1 = np.where(on_axis, 0.0, q1)
     q4 = np.broadcast_to((np.arctan2(wg.sin4, wg.cos4)[..., None] * sign)[..., None], q1.shape)
     q3 = np.broadcast_to(e1_b[..., None], q1.shape)
-    elbow = _rot_z(q1) @ _rot_y(q2) @ _rot_z(q3) @ _rot_y(-q4)
-    m = np.swapaxes(elbow, -1, -2) @ wg.rotation[..., None, None, :, :]
-    q5, q6, q7 = _zyz(m[..., 0, 0], m[..., 1, 0], m[..., 0, 1], m[..., 1, 1], m[..., 0, 2], m[..., 1, 2], m[..., 2, 2])
+    # Wrist rotation M = R_4ᵀ R_F = Ry(q4) Rz(−q3) Ry(−q2) Rz(−q1) R_F, row by row.
+    rows = [wg.rotation[..., None, None, k, :] for k in range(3)]
+    for (i, j), angle in (((0, 1), -q1), ((2, 0), -q2), ((0, 1), -q3), ((2, 0), q4)):
+        _turn_rows(rows, i, j, angle)
+    m0, m1, m2 = rows
+    q5, q6, q7 = _zyz(m0[..., 0], m1[..., 0], m0[..., 1], m1[..., 1], m0[..., 2], m1[..., 2], m2[..., 2])
     wrist = np.stack([np.stack([q5, q6, q7], -1), np.stack([_flip(q5), -q6, _flip(q7)], -1)], axis=-4)
     arm_q = np.stack([q1, q2, q3, q4], -1)[..., None, :, :, :]
     q = np.concatenate([np.broadcast_to(arm_q, wrist.shape[:-1] + (4,)), wrist], axis=-1)
@@ -526,7 +537,7 @@ def ik_e1(arm: SerialArm, flange_poses: FloatArray, e1: FloatArray) -> IKSolutio
     valid = exists & np.all(np.abs(q) <= np.asarray(geo.q_max), axis=-1)
     q = np.where(valid[..., None], q, np.nan)
     reachable = np.broadcast_to(wg.reachable, lead)
-    sin6 = np.broadcast_to(np.hypot(m[..., 0, 2], m[..., 1, 2])[..., None, :, :], wrist.shape[:-1])
+    sin6 = np.broadcast_to(np.hypot(m0[..., 2], m1[..., 2])[..., None, :, :], wrist.shape[:-1])
     horizontal = np.hypot(wg.wrist_point[..., 0], wg.wrist_point[..., 1])
     return IKSolutions(
         q=q,
@@ -563,7 +574,7 @@ def swivel_angles(arm: SerialArm, q: FloatArray) -> FloatArray:
     (α the shoulder angle of the S-E-W triangle). This holds for the stretched arm too,
     where it gives the β of the convention in the module docstring.
     """
-    geo = srs_geometry(arm)
+    geo = _geometry(arm)
     frames = chain_frames(arm, _check_q(q))
     sw = frames.positions[..., 5, :] - frames.positions[..., 1, :]
     length = np.linalg.norm(sw, axis=-1, keepdims=True)
@@ -584,7 +595,7 @@ def kuka_status(arm: SerialArm, q: FloatArray) -> IntArray:
     (link 1, which turns with q1 about base z); bit 1 = 1 when A4 < 0; bit 2 = 1 when
     A6 <= 0. Together with E1 = q3 it selects one branch of :func:`ik_e1`.
     """
-    srs_geometry(arm)
+    _geometry(arm)
     frames = chain_frames(arm, _check_q(q))
     x_a1 = np.sum((frames.positions[..., 5, :] - frames.positions[..., 0, :]) * frames.rotations[..., 0, :, 0], -1)
     q = np.asarray(q)

@@ -9,8 +9,8 @@ all 8 branches share the same critical β: a pivot joint reaches ``±q_max`` onl
 its point crosses the line through the origin at angle ``±q_max``
 (``y cos q_max ∓ x sin q_max = 0``; both lines also vanish where the point passes
 through the origin, the only place the angle jumps), a hinge joint only where
-``cos q = cos q_max``; q4 is constant. Each of these ten functions
-``a + b cos β + c sin β`` has at most two roots in closed form; the ≤ 20 roots cut the
+``cos q = cos q_max``; q4 is constant. Each of these functions
+``a + b cos β + c sin β`` has at most two roots in closed form; the roots cut the
 circle into arcs on each of which every branch is either feasible or not, decided by
 the IK at the arc's midpoint. Boundaries are therefore exact to round-off (about 1e-8
 rad where a joint touches its limit tangentially).
@@ -55,10 +55,23 @@ class BetaArcTable:
         return [(float(a), float(b)) for a, b in zip(lo[keep], hi[keep], strict=True)]
 
 
+def _lines(x: FloatArray, y: FloatArray, angles: list[float]) -> list[FloatArray]:
+    """Coefficients of ``y cos θ − x sin θ`` (zero where (x, y) lies on the line at θ) for each θ."""
+    return [y * math.cos(theta) - x * math.sin(theta) for theta in angles]
+
+
 def _critical_functions(motion: SelfMotion) -> FloatArray:
-    """Coefficients ``(a, b, c)`` of the ten critical functions, shape ``(..., 10, 3)``."""
+    """Coefficients ``(a, b, c)`` of the critical functions, shape ``(..., n, 3)``.
+
+    Besides the hinge and pivot functions of the module docstring, a pair that is
+    singular along the whole self-motion (stretched arm with the wrist point on axis 1,
+    or with the flange axis along the arm) follows the even split of
+    :mod:`pipeline.ik_srs`, ``q = ψ/2`` or ``ψ/2 + π`` with ψ the polar angle of
+    ``(M_00, M_10)``: it reaches ``±q_max`` where ψ = ±2 q_max and jumps where ψ = π.
+    Extra roots only cut the circle finer, so these are always included.
+    """
     sh, wr, q_max = motion.shoulder, motion.wrist, motion.q_max
-    hinge = [
+    functions = [
         sh[..., :, 2, 2] - np.array([math.cos(q_max[1]), 0.0, 0.0]),
         wr[..., :, 2, 2] - np.array([math.cos(q_max[5]), 0.0, 0.0]),
     ]
@@ -68,11 +81,12 @@ def _critical_functions(motion: SelfMotion) -> FloatArray:
         (wr[..., :, 0, 2], wr[..., :, 1, 2], q_max[4]),
         (-wr[..., :, 2, 0], wr[..., :, 2, 1], q_max[6]),
     ]
-    lines = []
     for x, y, limit in points:
-        c, s = math.cos(limit), math.sin(limit)
-        lines += [y * c - x * s, y * c + x * s]
-    return np.stack(hinge + lines, axis=-2)
+        functions += _lines(x, y, [limit, -limit])
+    for k, limits in ((sh, (q_max[0], q_max[2])), (wr, (q_max[4], q_max[6]))):
+        doubled = sorted({2.0 * sign * m for m in limits for sign in (1.0, -1.0)})
+        functions += _lines(k[..., :, 0, 0], k[..., :, 1, 0], doubled + [math.pi])
+    return np.stack(functions, axis=-2)
 
 
 def _roots(coefficients: FloatArray) -> FloatArray:

@@ -3,84 +3,86 @@
 For every pose of a task the sampler solves the inverse kinematics exactly at every
 grid point — tool rotation ``a`` about the TCP z axis (drill poses only), redundancy
 parameter ``b`` (swivel angle β or joint-3 angle E1) and the 8 branches ``k`` — and
-evaluates every index there. Arrays have shape ``(P, A, B, K)`` (``(P, A, B, K, 7)``
-for joint vectors). Poses are processed in chunks so peak memory stays bounded.
+evaluates every index there. Grid arrays have shape ``(P, A, B, K)`` (``(P, A, B, K, 7)``
+for joint vectors). States are processed in chunks so peak memory stays bounded.
 
-Non-drill poses (mill, contact) constrain all six TCP DOF: they are evaluated at
-rotation 0 and valid only at the grid column ``a0`` whose rotation is closest to 0.
+Non-drill poses (mill, contact) constrain all six TCP DOF: they are evaluated at tool
+rotation 0 and are valid only in the grid column ``a0`` whose rotation is closest to 0.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
 from pipeline.exceptions import UnreachablePoseError
 from pipeline.gravity import gravity_torques
 from pipeline.ik_srs import ik_e1, ik_swivel
-from pipeline.indices import (
-    cartesian_compliance,
-    condition_number,
-    deflection,
-    directional_stiffness,
-    force_capacity,
-    wrench_in_base,
-)
+from pipeline.indices import cartesian_compliance, condition_number, deflection, directional_stiffness, force_capacity
 from pipeline.kinematics import chain_frames, tcp_jacobians
 from pipeline.robots.model import FloatArray
-from pipeline.tasks import Parameterisation, PoseKind, Task, TaskPose
+from pipeline.tasks import Parameterisation, PoseKind, Task, WrenchFrame
 
 N_BRANCHES = 8
-# Above this condition number a configuration is flagged singular (σ_max/σ_min of J).
+# Above this condition number (σ_max/σ_min of the TCP Jacobian) a configuration is
+# flagged singular.
 SINGULAR_CONDITION_NUMBER = 1e6
-_CHUNK_CONFIGURATIONS = 400_000
+CHUNK_STATES = 25_000  # (pose, rotation, parameter) states per chunk, × 8 branches
 
 
 @dataclass(frozen=True)
-class SampledGrid:
-    """Everything known about every grid state of a task.
+class TaskArrays:
+    """A task's poses stacked for vectorised evaluation (base frame, SI)."""
 
-    ``valid`` = reachable, finite and inside joint limits (constraints of the objective
-    are applied later, by the planner's problem builder). Index arrays hold NaN where
-    the state is not valid. ``saturating_joint`` is 0-based, −1 when none.
-    """
-
-    parameter_rad: FloatArray  # (B,) β or E1 values
-    tool_rotation_rad: FloatArray  # (A,)
-    q: FloatArray  # (P, A, B, K, 7)
-    valid: np.ndarray  # (P, A, B, K) bool
-    reachable: np.ndarray  # (P, A, B) bool
-    singular: np.ndarray  # (P, A, B, K) bool
-    lambda_sat: FloatArray  # (P, A, B, K)
-    saturating_joint: np.ndarray  # (P, A, B, K) int
-    gravity_infeasible: np.ndarray  # (P, A, B, K) bool
-    stiffness_n_per_m: FloatArray  # (P, A, B, K) along each pose's η
-    condition_number: FloatArray  # (P, A, B, K)
-    deflection_m: FloatArray  # (P, A, B, K) |translation| under the task wrench
-
-    @property
-    def shape(self) -> tuple[int, int, int, int]:
-        """``(P, A, B, K)``."""
-        return self.valid.shape  # type: ignore[return-value]
+    tcp: FloatArray  # (P, 4, 4) TCP poses at tool rotation 0
+    wrench: FloatArray  # (P, 6) as written in the task
+    wrench_in_tcp: np.ndarray  # (P,) bool: the wrench is expressed in the TCP frame
+    drill: np.ndarray  # (P,) bool: the tool rotation is free
+    eta: FloatArray  # (P, 3) stiffness direction, NaN where the default applies
 
 
-def stiffness_direction(task: Task, pose: TaskPose, tcp_rotation: FloatArray, wrench_base: FloatArray) -> FloatArray:
-    """Unit direction η (base frame) along which a pose's stiffness is reported.
-
-    The pose's own direction, else the objective's, else the task force's direction,
-    else the TCP z axis. Shapes: ``tcp_rotation (A, 3, 3)``, ``wrench_base (A, 6)``;
-    returns ``(A, 3)``.
-    """
-    count = tcp_rotation.shape[0]
-    for given in (pose.stiffness_direction, task.objective.stiffness_direction):
+def task_arrays(task: Task) -> TaskArrays:
+    """Stack the poses of ``task``."""
+    default = task.objective.stiffness_direction
+    eta = np.full((len(task.poses), 3), np.nan)
+    for p, pose in enumerate(task.poses):
+        given = pose.stiffness_direction if pose.stiffness_direction is not None else default
         if given is not None:
-            return np.broadcast_to(given / np.linalg.norm(given), (count, 3)).copy()
-    force = wrench_base[:, :3]
-    norm = np.linalg.norm(force, axis=-1, keepdims=True)
-    axis = tcp_rotation[:, :, 2]
-    return np.where(norm > 0, force / np.where(norm > 0, norm, 1.0), axis)
+            eta[p] = np.asarray(given) / np.linalg.norm(given)
+    return TaskArrays(
+        tcp=np.stack([pose.matrix for pose in task.poses]),
+        wrench=np.stack([np.asarray(pose.wrench, dtype=float) for pose in task.poses]),
+        wrench_in_tcp=np.array([pose.wrench_frame is WrenchFrame.TCP for pose in task.poses]),
+        drill=np.array([pose.kind is PoseKind.DRILL for pose in task.poses]),
+        eta=eta,
+    )
+
+
+@dataclass(frozen=True)
+class StateEvaluation:
+    """Indices of N states (pose, tool rotation, parameter) × 8 branches.
+
+    Shapes ``(N, 8)`` unless stated. Index arrays hold NaN where ``valid`` is False.
+    ``saturating_joint`` is 0-based, −1 when none. ``torque_nm`` is ``τ_g + Jᵀ w``
+    under the task wrench itself (λ = 1).
+    """
+
+    q: FloatArray  # (N, 8, 7)
+    valid: np.ndarray
+    reachable: np.ndarray  # (N,)
+    singular: np.ndarray
+    lambda_sat: FloatArray
+    lambda_joint: FloatArray  # (N, 8, 7)
+    saturating_joint: np.ndarray
+    gravity_infeasible: np.ndarray
+    stiffness_n_per_m: FloatArray
+    condition_number: FloatArray
+    deflection_m: FloatArray
+    torque_nm: FloatArray  # (N, 8, 7)
+    tcp: FloatArray  # (N, 4, 4) TCP target at the state's tool rotation
+    wrench_base: FloatArray  # (N, 6)
 
 
 def _rotations_about_z(angles: FloatArray) -> FloatArray:
@@ -91,87 +93,136 @@ def _rotations_about_z(angles: FloatArray) -> FloatArray:
     return out
 
 
-def pose_targets(task: Task, pose: TaskPose, rotations: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """TCP and flange targets (base frame) of ``pose`` turned by ``rotations`` (rad) about TCP z.
+def evaluate_states(
+    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
+) -> StateEvaluation:
+    """Solve the IK and every index at N states given as ``(N,)`` arrays.
 
-    Returns ``(tcp (A, 4, 4), flange (A, 4, 4))``.
+    The tool rotation (rad, about the TCP z axis) of non-drill poses is taken as 0
+    whatever is passed; ``parameter`` is β or E1 (rad) per the task's parameterisation.
     """
-    tcp = pose.matrix @ _rotations_about_z(rotations)
-    flange = tcp @ np.linalg.inv(task.tool.tcp_matrix)
-    return tcp, flange
+    robot, tool = task.robot, task.tool
+    pose_index = np.asarray(pose_index, dtype=np.int64)
+    rotation = np.where(arrays.drill[pose_index], np.asarray(tool_rotation, dtype=float), 0.0)
+    tcp = arrays.tcp[pose_index] @ _rotations_about_z(rotation)
+    flange = tcp @ np.linalg.inv(tool.tcp_matrix)
+    solve = ik_e1 if task.redundancy.parameterisation is Parameterisation.E1 else ik_swivel
+    sol = solve(robot, flange, np.asarray(parameter, dtype=float))
+    q = sol.q
+    rot = tcp[:, :3, :3]
+    wrench = arrays.wrench[pose_index]
+    rotated = np.concatenate([rot @ wrench[:, :3, None], rot @ wrench[:, 3:, None]], axis=1)[..., 0]
+    wrench_base = np.where(arrays.wrench_in_tcp[pose_index, None], rotated, wrench)
+    eta = arrays.eta[pose_index]
+    force = wrench_base[:, :3]
+    norm = np.linalg.norm(force, axis=-1, keepdims=True)
+    fallback = np.where(norm > 0, force / np.where(norm > 0, norm, 1.0), rot[:, :, 2])
+    eta = np.where(np.isnan(eta), fallback, eta)
+
+    finite = np.isfinite(q).all(axis=-1)
+    q_eval = np.where(finite[..., None], q, 0.0)
+    frames = chain_frames(robot, q_eval)
+    jac = tcp_jacobians(robot, tool, q_eval, frames)
+    tau_g = gravity_torques(robot, task.masses, tool, q_eval, frames)
+    tau_max = np.asarray(robot.tau_max_nm)
+    w = wrench_base[:, None, :]
+    cap = force_capacity(jac, tau_g, -tau_max, tau_max, w)
+    cond = condition_number(jac)
+    nan = np.where(finite, 1.0, np.nan)
+    stiffness = np.full(finite.shape, np.nan)
+    shift = np.full(finite.shape, np.nan)
+    if robot.joint_stiffness_nm_per_rad is not None:
+        compliance = cartesian_compliance(jac, np.asarray(robot.joint_stiffness_nm_per_rad))
+        stiffness = directional_stiffness(compliance, eta[:, None, :]) * nan
+        shift = np.linalg.norm(deflection(compliance, w)[..., :3], axis=-1) * nan
+    singular = sol.wrist_singular | sol.shoulder_singular[..., None] | sol.elbow_singular[..., None]
+    return StateEvaluation(
+        q=q,
+        valid=sol.valid & finite,
+        reachable=sol.reachable,
+        singular=(singular | (cond > SINGULAR_CONDITION_NUMBER)) & finite,
+        lambda_sat=cap.lambda_sat * nan,
+        lambda_joint=cap.lambda_joint * nan[..., None],
+        saturating_joint=np.where(finite, cap.saturating_joint, -1),
+        gravity_infeasible=cap.gravity_infeasible & finite,
+        stiffness_n_per_m=stiffness,
+        condition_number=cond * nan,
+        deflection_m=shift,
+        torque_nm=(tau_g + cap.tau_wrench) * nan[..., None],
+        tcp=tcp,
+        wrench_base=wrench_base,
+    )
+
+
+@dataclass(frozen=True)
+class SampledGrid:
+    """Every index at every grid state of a task, shape ``(P, A, B, K)`` unless stated.
+
+    ``valid`` = reachable, finite and inside joint limits (the objective's
+    constraints are applied later, when the path problem is built).
+    """
+
+    parameter_rad: FloatArray  # (B,) β or E1 values
+    tool_rotation_rad: FloatArray  # (A,)
+    q: FloatArray  # (P, A, B, K, 7)
+    valid: np.ndarray
+    reachable: np.ndarray  # (P, A, B)
+    singular: np.ndarray
+    lambda_sat: FloatArray
+    saturating_joint: np.ndarray
+    gravity_infeasible: np.ndarray
+    stiffness_n_per_m: FloatArray
+    condition_number: FloatArray
+    deflection_m: FloatArray
+
+    @property
+    def shape(self) -> tuple[int, int, int, int]:
+        """``(P, A, B, K)``."""
+        p, a, b, k = self.valid.shape
+        return p, a, b, k
+
+
+_GRID_FIELDS = tuple(f.name for f in fields(SampledGrid) if f.name not in ("parameter_rad", "tool_rotation_rad"))
+
+
+def grid_rotations(task: Task) -> FloatArray:
+    """The tool rotations (rad) sampled: the task's grid, or ``[0]`` with no drill pose."""
+    if not any(p.kind is PoseKind.DRILL for p in task.poses):
+        return np.array([0.0])
+    return task.redundancy.tool_rotation_values()
 
 
 def sample_task(task: Task, progress: Callable[[int, int], None] | None = None) -> SampledGrid:
     """Sample every pose of ``task`` over its redundancy grid.
 
-    ``progress(done, total)`` is called after each chunk of poses. Raises
+    ``progress(done, total)`` is called after each chunk of states. Raises
     :class:`UnreachablePoseError` naming the first pose that is out of reach or has
     no joint-limit-feasible configuration anywhere on the grid.
     """
-    robot, tool = task.robot, task.tool
     params = task.redundancy.parameter_values()
-    rotations = task.redundancy.tool_rotation_values()
-    if not any(p.kind is PoseKind.DRILL for p in task.poses):
-        rotations = np.array([0.0])
-    n_p, n_a, n_b, n_j = len(task.poses), rotations.size, params.size, robot.n_joints
+    rotations = grid_rotations(task)
+    arrays = task_arrays(task)
+    n_p, n_a, n_b = len(task.poses), rotations.size, params.size
     a0 = int(np.argmin(np.abs(rotations)))
-    shape = (n_p, n_a, n_b, N_BRANCHES)
-    out = {
-        "q": np.full(shape + (n_j,), np.nan),
-        "valid": np.zeros(shape, dtype=bool),
-        "reachable": np.zeros(shape[:3], dtype=bool),
-        "singular": np.zeros(shape, dtype=bool),
-        "lambda_sat": np.full(shape, np.nan),
-        "saturating_joint": np.full(shape, -1, dtype=np.int64),
-        "gravity_infeasible": np.zeros(shape, dtype=bool),
-        "stiffness_n_per_m": np.full(shape, np.nan),
-        "condition_number": np.full(shape, np.nan),
-        "deflection_m": np.full(shape, np.nan),
-    }
-    solve = ik_e1 if task.redundancy.parameterisation is Parameterisation.E1 else ik_swivel
-    tau_max = np.asarray(robot.tau_max_nm)
-    stiffness = robot.joint_stiffness_nm_per_rad
-    per_pose = n_a * n_b * N_BRANCHES
-    chunk = max(1, _CHUNK_CONFIGURATIONS // per_pose)
-    for start in range(0, n_p, chunk):
-        stop = min(n_p, start + chunk)
-        for p in range(start, stop):
-            pose = task.poses[p]
-            drill = pose.kind is PoseKind.DRILL
-            pose_rot = rotations if drill else np.zeros(1)
-            columns = slice(None) if drill else slice(a0, a0 + 1)
-            tcp, flange = pose_targets(task, pose, pose_rot)
-            sol = solve(robot, flange[:, None], params[None, :])
-            q = sol.q  # (A', B, K, 7)
-            wrench = wrench_in_base(tcp[:, :3, :3], pose.wrench, pose.wrench_frame.value)  # (A', 6)
-            eta = stiffness_direction(task, pose, tcp[:, :3, :3], wrench)
-            finite = np.isfinite(q).all(axis=-1)
-            q_eval = np.where(finite[..., None], q, 0.0)
-            frames = chain_frames(robot, q_eval)
-            jac = tcp_jacobians(robot, tool, q_eval, frames)
-            tau_g = gravity_torques(robot, task.masses, tool, q_eval, frames)
-            w = wrench[:, None, None, :]
-            cap = force_capacity(jac, tau_g, -tau_max, tau_max, w)
-            cond = condition_number(jac)
-            nan = np.where(finite, 1.0, np.nan)
-            out["q"][p, columns] = q
-            out["valid"][p, columns] = sol.valid
-            out["reachable"][p, columns] = sol.reachable
-            singular = sol.wrist_singular | sol.shoulder_singular[..., None] | sol.elbow_singular[..., None]
-            out["singular"][p, columns] = (singular | (cond > SINGULAR_CONDITION_NUMBER)) & finite
-            out["lambda_sat"][p, columns] = cap.lambda_sat * nan
-            out["saturating_joint"][p, columns] = np.where(finite, cap.saturating_joint, -1)
-            out["gravity_infeasible"][p, columns] = cap.gravity_infeasible & finite
-            out["condition_number"][p, columns] = cond * nan
-            if stiffness is not None:
-                compliance = cartesian_compliance(jac, np.asarray(stiffness))
-                out["stiffness_n_per_m"][p, columns] = directional_stiffness(compliance, eta[:, None, None, :]) * nan
-                shift = deflection(compliance, w)[..., :3]
-                out["deflection_m"][p, columns] = np.linalg.norm(shift, axis=-1) * nan
+    p_idx, a_idx, b_idx = (g.ravel() for g in np.meshgrid(np.arange(n_p), np.arange(n_a), np.arange(n_b), indexing="ij"))
+    total = p_idx.size
+    flat: dict[str, np.ndarray] = {}
+    for start in range(0, total, CHUNK_STATES):
+        rows = slice(start, min(total, start + CHUNK_STATES))
+        ev = evaluate_states(task, arrays, p_idx[rows], rotations[a_idx[rows]], params[b_idx[rows]])
+        keep = arrays.drill[p_idx[rows]] | (a_idx[rows] == a0)
+        for name in _GRID_FIELDS:
+            value = getattr(ev, name)
+            if name not in flat:
+                flat[name] = np.empty((total,) + value.shape[1:], dtype=value.dtype)
+            if name in ("valid", "reachable"):
+                value = value & (keep if value.ndim == 1 else keep[:, None])
+            flat[name][rows] = value
         if progress is not None:
-            progress(stop, n_p)
-    _check_every_pose_feasible(task, out["reachable"], out["valid"])
-    return SampledGrid(parameter_rad=params, tool_rotation_rad=rotations, **out)
+            progress(rows.stop, total)
+    grid = {name: value.reshape((n_p, n_a, n_b) + value.shape[1:]) for name, value in flat.items()}
+    _check_every_pose_feasible(task, grid["reachable"], grid["valid"])
+    return SampledGrid(parameter_rad=params, tool_rotation_rad=rotations, **grid)
 
 
 def _check_every_pose_feasible(task: Task, reachable: np.ndarray, valid: np.ndarray) -> None:
@@ -181,7 +232,7 @@ def _check_every_pose_feasible(task: Task, reachable: np.ndarray, valid: np.ndar
     for p, pose in enumerate(task.poses):
         if valid[p].any():
             continue
-        flange = pose_targets(task, pose, np.zeros(1))[1][0]
+        flange = pose.matrix @ np.linalg.inv(task.tool.tcp_matrix)
         wrist = flange[:3, 3] - robot.d_wf * flange[:3, 2]
         distance = float(np.linalg.norm(wrist - shoulder))
         if not reachable[p].any():
@@ -195,3 +246,38 @@ def _check_every_pose_feasible(task: Task, reachable: np.ndarray, valid: np.ndar
                 f"(wrist point {distance:.4f} m from the shoulder, reach {reach:.3f} m)"
             )
         raise UnreachablePoseError(message, file=task.source, line=pose.line, pose=pose.name, field="position_m")
+
+
+@dataclass(frozen=True)
+class PoseLandscape:
+    """Best and worst of each index over a pose's valid grid states (NaN when none)."""
+
+    feasible_fraction: float
+    lambda_sat: tuple[float, float]  # (worst, best)
+    stiffness_n_per_m: tuple[float, float]
+    condition_number: tuple[float, float]  # (worst = largest, best = smallest)
+
+
+def landscapes(grid: SampledGrid) -> list[PoseLandscape]:
+    """The per-pose landscape ``plan sample`` prints before planning."""
+    out = []
+    for p in range(grid.shape[0]):
+        valid = grid.valid[p]
+
+        def span(values: FloatArray, larger_is_better: bool) -> tuple[float, float]:
+            picked = values[p][valid]
+            picked = picked[~np.isnan(picked)]
+            if picked.size == 0:
+                return float("nan"), float("nan")
+            lo, hi = float(picked.min()), float(picked.max())
+            return (lo, hi) if larger_is_better else (hi, lo)
+
+        out.append(
+            PoseLandscape(
+                feasible_fraction=float(valid.mean()),
+                lambda_sat=span(grid.lambda_sat, True),
+                stiffness_n_per_m=span(grid.stiffness_n_per_m, True),
+                condition_number=span(grid.condition_number, False),
+            )
+        )
+    return out

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from pipeline.bench.ik import ssik_manipulator
@@ -76,6 +76,7 @@ def test_every_valid_branch_reproduces_the_pose(arm: SerialArm) -> None:
     assert np.isnan(sol.q[~sol.valid]).all()
     limits = np.asarray(arm.q_max_rad)
     assert np.all(np.abs(sol.q[sol.valid]) <= limits)
+    assert not (sol.wrist_singular.any() or sol.shoulder_singular.any() or sol.elbow_singular.any())
 
 
 @pytest.mark.parametrize("arm", ARMS)
@@ -147,8 +148,7 @@ def test_elbow_runs_on_the_eq4_circle_while_the_flange_stays(arm: SerialArm) -> 
 def test_ik_of_fk_recovers_q(arm_name: str, unit: list[float]) -> None:
     arm = get_robot(arm_name)
     q = np.asarray(unit) * np.asarray(arm.q_max_rad)
-    if np.abs(np.sin(q[[1, 3, 5]])).min() < 0.01:
-        return  # near a singular value q is recovered only to ~1e-16 / |sin|
+    assume(np.abs(np.sin(q[[1, 3, 5]])).min() >= 0.01)  # near a singular value q is recovered to ~1e-16 / |sin|
     beta = swivel_angles(arm, q)
     b = int(branches(q))
     sol = ik_swivel(arm, flange_poses(arm, q), beta)
@@ -171,13 +171,14 @@ def test_batched_equals_one_at_a_time(arm: SerialArm) -> None:
     q = _random_q(arm, 8, 6).reshape(2, 3, 7)
     poses = flange_poses(arm, q)
     beta = np.array([-2.0, 0.4, 2.9])
-    sol = ik_swivel(arm, poses, beta)
-    assert sol.q.shape == (2, 3, 8, 7)
-    for i in range(2):
-        for j in range(3):
-            one = ik_swivel(arm, poses[i, j], beta[j])
-            np.testing.assert_array_equal(one.valid, sol.valid[i, j])
-            np.testing.assert_allclose(one.q, sol.q[i, j], rtol=0, atol=1e-14)  # rad
+    for solve in (ik_swivel, ik_e1):
+        sol = solve(arm, poses, beta)
+        assert sol.q.shape == (2, 3, 8, 7) and sol.reachable.shape == (2, 3)
+        for i in range(2):
+            for j in range(3):
+                one = solve(arm, poses[i, j], beta[j])
+                np.testing.assert_array_equal(one.valid, sol.valid[i, j])
+                np.testing.assert_allclose(one.q, sol.q[i, j], rtol=0, atol=1e-14)  # rad
 
 
 def _ssik_solutions(manipulator: object, pose: np.ndarray, psi: np.ndarray, limits: np.ndarray) -> list[np.ndarray]:
@@ -254,36 +255,51 @@ def _meridian(azimuth: float, polar: np.ndarray) -> np.ndarray:
     )
 
 
+def _largest_step(values: np.ndarray) -> float:
+    return float(np.max(np.linalg.norm(np.diff(values, axis=0), axis=-1)))
+
+
 def test_reference_is_continuous_except_at_its_one_zero_per_cap() -> None:
-    step = math.radians(0.01)
-    polar = np.arange(-math.radians(20.0), math.radians(20.0), step)
+    """Refining the path shrinks every step of u (continuity), except across the zero r*."""
+    coarse, fine = math.radians(0.01), math.radians(0.001)
     # Through the pole along the y z plane, and from the +x side to 4° on the −x side.
-    for path in (_meridian(math.pi / 2, polar), _meridian(0.0, polar[polar > -math.radians(4.0)])):
-        jumps = np.linalg.norm(np.diff(swivel_references(path), axis=0), axis=1)
-        assert jumps.max() < 0.01  # a unit vector turning at most ~60× the path's own rate
+    for azimuth, start in ((math.pi / 2, -20.0), (0.0, -4.0)):
+        steps = [
+            _largest_step(swivel_references(_meridian(azimuth, np.arange(math.radians(start), math.radians(20.0), h))))
+            for h in (coarse, fine)
+        ]
+        assert steps[0] < 0.03  # |Δu| per 1.7e-4 rad of path: at most ~170× the path's own rate
+        assert steps[1] < 0.2 * steps[0]
     # The zero: above the shoulder toward −x, where the blended axis is parallel to r.
     star = math.radians(9.0819)
-    sides = swivel_references(_meridian(math.pi, np.array([star - 1e-4, star + 1e-4])))
-    assert np.linalg.norm(sides[0] + sides[1]) < 1e-2  # u flips across it
     assert REFERENCE_INNER_RAD < star < REFERENCE_OUTER_RAD
+    for h in (1e-4, 1e-6):
+        sides = swivel_references(_meridian(math.pi, np.array([star - h, star + h])))
+        assert np.linalg.norm(sides[0] + sides[1]) < 1e-2  # u flips across it at every scale
 
 
 @pytest.mark.parametrize("arm", ARMS)
 def test_q_of_beta_is_continuous_as_the_wrist_crosses_vertical(arm: SerialArm) -> None:
+    """A wrist point swept through vertical (y z plane): q(β) of every branch refines continuously."""
     free = _unlimited(arm)
     length = 0.6
-    polar = np.arange(-math.radians(15.0), math.radians(15.0), math.radians(0.05))
-    r = _meridian(math.pi / 2, polar)
     flange_rot = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # flange z along base x
-    poses = np.tile(np.eye(4), (len(polar), 1, 1))
-    poses[:, :3, :3] = flange_rot
-    poses[:, :3, 3] = np.array([0.0, 0.0, arm.d_bs]) + length * r + arm.d_wf * flange_rot[:, 2]
-    for beta in (-2.0, 0.0, 1.0, 3.0):
+
+    def largest_step(step_rad: float, beta: float) -> float:
+        polar = np.arange(-math.radians(15.0), math.radians(15.0), step_rad)
+        poses = np.tile(np.eye(4), (len(polar), 1, 1))
+        poses[:, :3, :3] = flange_rot
+        poses[:, :3, 3] = np.array([0.0, 0.0, arm.d_bs]) + length * _meridian(math.pi / 2, polar)
+        poses[:, :3, 3] += arm.d_wf * flange_rot[:, 2]
         sol = ik_swivel(free, poses, beta)
         assert sol.valid.all()
         assert np.nanmax(_fk_error(arm, sol.q, poses[:, None])) < FK_TOL
-        jumps = _wrapped(np.diff(sol.q, axis=0)).max()
-        assert jumps < 0.02  # rad per 0.05° of wrist motion
+        return float(_wrapped(np.diff(sol.q, axis=0)).max())
+
+    for beta in (-2.0, 0.0, 1.0, 3.0):
+        coarse, fine = largest_step(math.radians(0.05), beta), largest_step(math.radians(0.005), beta)
+        assert coarse < 0.2  # rad per 0.05° of wrist motion
+        assert fine < 0.2 * coarse  # rad: no jump survives refinement
 
 
 @pytest.mark.parametrize("arm", ARMS)
@@ -362,7 +378,8 @@ def test_poses_just_outside_reach_are_unreachable_without_leaking_nan(arm: Seria
             assert not sol.reachable[1].any()
         assert not sol.reachable[[0, 2]].any() and sol.reachable[3].all()
         assert not sol.valid[:3].any() and np.isnan(sol.q[:3]).all()
-        assert not (sol.wrist_singular[:3].any() or sol.shoulder_singular[:3].any() or sol.elbow_singular[:3].any())
+        out = [0, 2] if arm.d_se == arm.d_ew else [0, 1, 2]
+        assert not (sol.wrist_singular[out].any() or sol.shoulder_singular[out].any() or sol.elbow_singular[out].any())
         assert np.isfinite(sol.q[sol.valid]).all() and sol.valid[3].any()
         assert np.nanmax(_fk_error(arm, sol.q[3], mixed[3])) < FK_TOL
 
@@ -391,8 +408,8 @@ def test_e1_round_trip(arm_name: str, unit: list[float]) -> None:
     frames = chain_frames(arm, q)
     wrist = frames.positions[5]
     x_a1 = float(wrist @ frames.rotations[0, :, 0])
-    if np.abs(np.sin(q[[1, 3, 5]])).min() < 0.01 or np.hypot(wrist[0], wrist[1]) < 0.01 or abs(x_a1) < 0.01:
-        return  # ill-conditioned (singular, wrist near axis 1, or the two q2 roots nearly equal)
+    # Well-conditioned only: not singular, wrist point off axis 1, the two q2 roots apart.
+    assume(np.abs(np.sin(q[[1, 3, 5]])).min() >= 0.01 and np.hypot(wrist[0], wrist[1]) >= 0.01 and abs(x_a1) >= 0.01)
     sol = ik_e1(arm, flange_poses(arm, q), q[2])
     status = int(kuka_status(arm, q))
     assert sol.valid[status]

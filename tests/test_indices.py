@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
+import glob
 import math
+import os
 
 import numpy as np
 import pinocchio as pin
@@ -12,7 +15,14 @@ from pycapacity.robot import force_polytope
 from scipy.spatial import ConvexHull
 
 from pipeline.bench import registry
-from pipeline.bench.indices import INDEX_NAMES, evaluate_batched, evaluate_loop, make_workload, max_relative_difference
+from pipeline.bench.indices import (
+    INDEX_NAMES,
+    evaluate_batched,
+    evaluate_loop,
+    make_workload,
+    max_relative_difference,
+    single_blas_thread,
+)
 from pipeline.exceptions import UnknownNameError
 from pipeline.gravity import gravity_torques
 from pipeline.indices import (
@@ -233,7 +243,9 @@ def test_force_capacity_batches_and_broadcasts() -> None:
     jac, grav, rot, _ = _reference(q)
     w = wrench_in_base(rot, _random_wrench_tcp(24, seed=51), "tcp")
     flat = force_capacity(jac, grav, -TAU_MAX, TAU_MAX, w)
-    shaped = force_capacity(jac.reshape(2, 3, 4, 6, 7), grav.reshape(2, 3, 4, 7), -TAU_MAX, TAU_MAX, w.reshape(2, 3, 4, 6))
+    shaped = force_capacity(
+        jac.reshape(2, 3, 4, 6, 7), grav.reshape(2, 3, 4, 7), -TAU_MAX, TAU_MAX, w.reshape(2, 3, 4, 6)
+    )
     assert shaped.lambda_sat.shape == (2, 3, 4) and shaped.lambda_joint.shape == (2, 3, 4, 7)
     np.testing.assert_array_equal(shaped.lambda_sat.ravel(), flat.lambda_sat)
     for k in range(24):
@@ -337,6 +349,10 @@ def test_condition_number_and_manipulability_match_svd() -> None:
     np.testing.assert_allclose(manipulability(jac[well]), det, rtol=1e-9)
     # The sample exercises both the Gram path and the SVD fallback.
     assert 0 < np.sum(ours.condition_number > GRAM_CONDITION_LIMIT) < 2000
+    # Any leading shape, the fallback included.
+    shaped = conditioning(jac.reshape(4, 5, 100, 6, 7))
+    np.testing.assert_array_equal(shaped.singular_values.reshape(2000, 6), ours.singular_values)
+    np.testing.assert_array_equal(shaped.manipulability.ravel(), ours.manipulability)
 
 
 @pytest.mark.parametrize(
@@ -507,3 +523,13 @@ def test_indices_benchmark_quick_run() -> None:
     assert result.extra["configurations"] == 40 * 25 * 8
     assert result.extra["max_rel_diff"] < 1e-9
     assert result.per_second > 0 and result.baseline_per_second > 0 and result.peak_mib > 0
+
+
+def test_single_blas_thread_pins_and_restores_openblas() -> None:
+    site = os.path.dirname(os.path.dirname(np.__file__))
+    (library,) = glob.glob(os.path.join(site, "numpy.libs", "libscipy_openblas64_*.so"))
+    threads = ctypes.CDLL(library).scipy_openblas_get_num_threads64_
+    before = threads()
+    with single_blas_thread() as pinned:
+        assert pinned and threads() == 1
+    assert threads() == before

@@ -17,6 +17,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
+from threadpoolctl import threadpool_limits
+
 from pipeline.exceptions import UnknownNameError
 
 
@@ -109,3 +111,14 @@ def measure(trace_memory: bool = True) -> Iterator[Measurement]:
         if trace_memory:
             out.peak_mib = tracemalloc.get_traced_memory()[1] / 2**20
             tracemalloc.stop()
+
+
+@contextmanager
+def single_blas_thread() -> Iterator[bool]:
+    """Run the block with BLAS held to one thread; yields whether a BLAS was found.
+
+    The batched pipeline multiplies many small matrices: BLAS threads bring no speed
+    there, and on a shared 2-core machine their spin-waiting halves the throughput.
+    """
+    with threadpool_limits(limits=1, user_api="blas") as limits:
+        yield bool(limits.get_original_num_threads().get("blas"))

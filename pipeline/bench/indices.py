@@ -16,6 +16,11 @@ at a time — the IK one pose and one β at a time (8 solutions per call), Pinoc
 for forward kinematics, the Jacobian and gravity, numpy for the indices — timed
 on a few thousand configurations in the same process. Both are checked against
 each other on the baseline's configurations (``max_rel_diff``).
+
+Both run with numpy's OpenBLAS held to one thread (:func:`single_blas_thread`);
+ours is also timed with BLAS's default threads (``per_second_default_blas_threads``).
+Timing runs without :mod:`tracemalloc`, which slows numpy's allocations several-fold;
+the peak memory is traced on two chunks, all chunks being the same size.
 """
 
 from __future__ import annotations
@@ -26,10 +31,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
-from pipeline.bench import BenchResult, benchmark, measure
+from pipeline.bench import BenchResult, benchmark, measure, single_blas_thread
 from pipeline.ik_srs import ik_swivel
 from pipeline.indices import (
+    DEFAULT_ZERO_TOLERANCE,
     axis_stiffness,
     cartesian_compliance,
     conditioning,
@@ -46,7 +53,7 @@ from pipeline.robots.model import FloatArray, tcp_from_offset_tilt
 from pipeline.robots.reference import pinocchio_arm
 
 SEED = 2017
-CHUNK_CONFIGURATIONS = 32_768
+CHUNK_CONFIGURATIONS = 16_384
 # seed 001 Fig. 6: 5 kg end-effector, tool pushes 200 N along its z axis (TCP frame).
 TOOL = Tool(
     name="drill-5kg",
@@ -101,7 +108,7 @@ def make_workload(arm: SerialArm, n_poses: int, n_beta: int, seed: int) -> Workl
 
 def evaluate_batched(
     arm: SerialArm, masses: MassSet, signs: BranchSigns, work: Workload
-) -> tuple[dict[str, FloatArray], FloatArray]:
+) -> tuple[dict[str, FloatArray], NDArray[np.bool_]]:
     """Every index of every configuration of ``work``, shapes ``(P, B, 8, ...)``, and ``valid``.
 
     Indices shared by the branches (stiffness, conditioning) are computed once per
@@ -112,9 +119,9 @@ def evaluate_batched(
     # Branch 0's frames serve all eight: take it back from the first valid branch
     # (the IK leaves NaN where a branch leaves the joint limits).
     first = np.argmax(sol.valid, axis=-1)
-    reachable = sol.valid.any(axis=-1)
+    any_valid = sol.valid.any(axis=-1)
     chosen = np.take_along_axis(sol.q, first[..., None, None], axis=-2)[..., 0, :]
-    q_ref = flip(np.where(reachable[..., None], chosen, 0.0), first)
+    q_ref = flip(np.where(any_valid[..., None], chosen, 0.0), first)
     frames = chain_frames(arm, q_ref)
     jac = tcp_jacobians(arm, TOOL, q_ref, frames)
     tau_g = branch_gravity_torques(arm, masses, TOOL, frames, signs)
@@ -184,7 +191,7 @@ def evaluate_loop(arm: SerialArm, masses: MassSet, work: Workload) -> tuple[dict
                 tau_w = jac.T @ wrench
                 limit = np.where(tau_w > 0, tau_max, -tau_max)
                 lam = np.full(7, np.inf)
-                loaded = np.abs(tau_w) > 1e-12 * tau_max
+                loaded = np.abs(tau_w) > DEFAULT_ZERO_TOLERANCE * tau_max
                 lam[loaded] = (limit[loaded] - tau_g[loaded]) / tau_w[loaded]
                 lam[(tau_g > tau_max) | (tau_g < -tau_max)] = 0.0
                 compliance = jac @ compliance_q @ jac.T
@@ -202,7 +209,9 @@ def evaluate_loop(arm: SerialArm, masses: MassSet, work: Workload) -> tuple[dict
     return out, ik_seconds
 
 
-def max_relative_difference(ours: dict[str, FloatArray], valid: FloatArray, loop: dict[str, FloatArray]) -> float:
+def max_relative_difference(
+    ours: dict[str, FloatArray], valid: NDArray[np.bool_], loop: dict[str, FloatArray]
+) -> float:
     """Largest relative difference between the two versions over the valid configurations.
 
     Relative to each value, except for vectors with mixed-size components (gravity,
@@ -217,6 +226,17 @@ def max_relative_difference(ours: dict[str, FloatArray], valid: FloatArray, loop
         scale = np.max(np.abs(b)) if name in ("tau_gravity", "deflection") else np.abs(b)
         worst = max(worst, float(np.max(np.abs(a - b) / np.maximum(scale, 1e-300), initial=0.0)))
     return worst
+
+
+def _run_batched(arm: SerialArm, masses: MassSet, signs: BranchSigns, chunks: list[Workload]) -> tuple[int, float]:
+    """Evaluate every chunk; returns the number of valid configurations and the best λ_sat."""
+    valid_count = 0
+    best_lambda = 0.0
+    for chunk in chunks:
+        out, valid = evaluate_batched(arm, masses, signs, chunk)
+        valid_count += int(valid.sum())
+        best_lambda = max(best_lambda, float(np.nanmax(out["lambda_sat"], initial=0.0)))
+    return valid_count, best_lambda
 
 
 def _chunks(work: Workload, chunk_configurations: int) -> list[Workload]:
@@ -243,23 +263,21 @@ def bench_indices(quick: bool) -> BenchResult:
     n_poses, n_beta = QUICK_SIZE if quick else FULL_SIZE
     work = make_workload(arm, n_poses, n_beta, SEED)
     chunks = _chunks(work, CHUNK_CONFIGURATIONS)
-    valid_count = 0
-    best_lambda = 0.0
-    # Timed without tracing (tracemalloc slows numpy's allocations several-fold) ...
-    with measure(trace_memory=False) as ours:
-        for chunk in chunks:
-            out, valid = evaluate_batched(arm, masses, signs, chunk)
-            valid_count += int(valid.sum())
-            best_lambda = max(best_lambda, float(np.nanmax(out["lambda_sat"], initial=0.0)))
+    # Timed without tracing (tracemalloc slows numpy's allocations several-fold), once
+    # with BLAS on one thread (the figure) and once with its default threads ...
+    with single_blas_thread() as pinned, measure(trace_memory=False) as ours:
+        valid_count, best_lambda = _run_batched(arm, masses, signs, chunks)
+    with measure(trace_memory=False) as threaded:
+        _run_batched(arm, masses, signs, chunks)
     # ... and traced on two chunks: every chunk has the same size, so this is the peak.
     with measure() as memory:
-        for chunk in chunks[:2]:
-            evaluate_batched(arm, masses, signs, chunk)
+        _run_batched(arm, masses, signs, chunks[:2])
     base_poses, base_beta = QUICK_BASELINE if quick else FULL_BASELINE
     small = make_workload(arm, base_poses, base_beta, SEED + 1)
-    start = time.perf_counter()
-    loop, loop_ik_seconds = evaluate_loop(arm, masses, small)
-    loop_seconds = time.perf_counter() - start
+    with single_blas_thread():
+        start = time.perf_counter()
+        loop, loop_ik_seconds = evaluate_loop(arm, masses, small)
+        loop_seconds = time.perf_counter() - start
     check, check_valid = evaluate_batched(arm, masses, signs, small)
     return BenchResult(
         name="indices",
@@ -274,6 +292,8 @@ def bench_indices(quick: bool) -> BenchResult:
         extra={
             "configurations": work.configurations,
             "seconds": ours.seconds,
+            "blas_single_thread": pinned,
+            "per_second_default_blas_threads": work.configurations / threaded.seconds,
             "baseline_configurations": small.configurations,
             "valid_fraction": valid_count / work.configurations,
             "best_lambda_sat": best_lambda,

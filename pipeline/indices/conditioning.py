@@ -8,7 +8,7 @@ Singular values come from the symmetric eigenvalues of the Gram matrix ``J Jᵀ`
 well conditioned: an eigenvalue of ``J Jᵀ`` is accurate to a few ``ε λ_max``, so
 ``σ_min`` is accurate to about ``ε κ²`` relative (measured: at most ``1.25 ε κ²`` on
 200,000 random iiwa 14 Jacobians). Wherever ``κ`` exceeds
-:data:`GRAM_CONDITION_LIMIT` (300, where ``ε κ² ≈ 2e-11``) the singular values are
+:data:`GRAM_CONDITION_LIMIT` (1000, where ``1.25 ε κ² ≈ 3e-10``) the singular values are
 recomputed with a true SVD, which stays accurate up to singular configurations.
 
 The linear rows of a ``[linear; angular]`` Jacobian are in m/rad and the angular
@@ -33,7 +33,7 @@ from scipy.optimize import minimize_scalar
 
 from pipeline.robots.model import FloatArray
 
-GRAM_CONDITION_LIMIT = 300.0
+GRAM_CONDITION_LIMIT = 1000.0
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ class Conditioning:
 def singular_values(jacobian: FloatArray) -> FloatArray:
     """Singular values of ``jacobian[..., m, n]`` (m ≤ n), descending, shape ``(..., m)``.
 
-    Accurate to about ``2e-11`` relative while ``κ ≤ GRAM_CONDITION_LIMIT`` and to
+    Accurate to ``3e-10`` relative or better while ``κ ≤ GRAM_CONDITION_LIMIT`` and to
     SVD accuracy (``≈ ε σ_max`` absolute) beyond.
     """
     jacobian = np.asarray(jacobian, dtype=float)

@@ -13,11 +13,12 @@ with ``τ_w = Jᵀ w``, and ``λ_sat = min_i λ_i``. The wrench may have any dim
 of shape ``(..., m, n)`` mapping joint rates to the matching task velocities.
 
 Exact zero: ``τ_w,i`` counts as zero when ``|τ_w,i| ≤ ε · max(|τ_min,i|, |τ_max,i|)``,
-``ε = zero_tolerance`` (default ``1e-12``): a joint whose torque changes by less
-than a millionth of a millionth of its limit per unit of λ is not loaded, which is
-the same as saying that any λ_i beyond about ``1/ε`` is reported as ``+∞``. The
-round-off of ``Jᵀ w`` (about ``1e-16 · |J| |w|``) is far below this threshold for any
-wrench of physical size, so the threshold catches exact structural zeros (a joint
+``ε = zero_tolerance`` (default ``1e-12``): a joint whose torque changes by at most
+ε times its limit per unit of λ counts as unloaded, ``λ_i = +∞`` (a multiple of
+order ``1/ε = 1e12`` would be needed to move it by its own limit). The round-off of
+``Jᵀ w`` (about ``1e-16 · |J| |w|``) stays below this threshold for any wrench below
+about 1e4 times the torque limits per metre of lever, and a real load of physical
+size stays far above it, so the threshold catches exact structural zeros (a joint
 axis through the line of a force) and nothing else.
 
 Gravity alone: when ``τ_g`` already lies outside the limits of some joint (strictly),
@@ -46,7 +47,8 @@ class ForceCapacity:
     (dimensionless, ``+inf`` when unloaded, 0 when gravity alone is infeasible).
     ``saturating_joint[S]``: 0-based index of the first joint to saturate (the
     lowest index among ties), −1 when λ_sat is ``+inf``.
-    ``lambda_joint[S, n]``: the per-joint λ_i (``+inf`` where ``τ_w,i`` is zero).
+    ``lambda_joint[S, n]``: the per-joint λ_i (``+inf`` where ``τ_w,i`` is zero, 0 where
+    gravity alone puts the joint outside its limits).
     ``gravity_infeasible[S]``: gravity alone puts some joint outside its limits.
     ``unloaded[S]``: the wrench loads no joint (every ``τ_w,i`` is zero).
     ``tau_wrench[S, n]``: ``Jᵀ w`` (N·m), the torque per unit of λ.
@@ -120,14 +122,17 @@ def force_capacity_from_torques(
         raise ValueError(f"zero_tolerance must be non-negative, got {zero_tolerance}")
     tau_w, tau_g = np.broadcast_arrays(tau_w, tau_g)
     zero = np.abs(tau_w) <= zero_tolerance * np.maximum(np.abs(low), np.abs(high))
-    headroom = np.where(tau_w > 0.0, high - tau_g, low - tau_g)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lam = headroom / tau_w
     outside = (tau_g > high) | (tau_g < low)
-    lam = np.where(zero, np.inf, lam)
+    # Headroom towards the limit τ_w pushes to, divided by τ_w (in place, one buffer).
+    lam = np.where(tau_w > 0.0, high, low)
+    lam -= tau_g
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam /= tau_w
+    np.copyto(lam, np.inf, where=zero)
     # Inside the limits the headroom has the sign of τ_w, so λ_i ≥ 0; the maximum
     # only turns the −0.0 of a joint sitting on its lower limit into 0.0.
-    lam = np.where(outside, 0.0, np.maximum(lam, 0.0))
+    np.maximum(lam, 0.0, out=lam)
+    np.copyto(lam, 0.0, where=outside)
     joint = np.argmin(lam, axis=-1)
     lam_sat = np.take_along_axis(lam, joint[..., None], axis=-1)[..., 0]
     unbounded = np.isinf(lam_sat)

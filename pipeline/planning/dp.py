@@ -29,7 +29,7 @@ from pipeline.planning.infeasible import explain
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
 from pipeline.planning.result import GridPlan, Timings
-from pipeline.planning.steps import best_predecessor, least_motion, least_motion_predecessor
+from pipeline.planning.steps import PredecessorFinder, best_predecessor, least_motion
 from pipeline.planning.transitions import JointStepLayer, classify
 
 # Joint-angle elements (states × joints × poses) classified per chunk of poses.
@@ -141,9 +141,13 @@ def _least_motion_path(problem: PathProblem, transitions: _Transitions, scores: 
     for pose in range(1, poses):
         least = least_motion(motion[pose - 1], transitions.rules[pose - 1], transitions.layer(pose), problem)
         motion[pose] = np.where(scores(pose) >= bottleneck, least, np.inf)
-    path = np.empty((poses, 3), dtype=np.int64)
-    path[-1] = np.unravel_index(int(np.argmin(motion[-1])), problem.state_shape)
+    finders: dict[Rule, PredecessorFinder] = {}
+    state = np.unravel_index(int(np.argmin(motion[-1])), problem.state_shape)
+    path = [(int(state[0]), int(state[1]), int(state[2]))]
     for pose in range(poses - 1, 0, -1):
-        target = (int(path[pose, 0]), int(path[pose, 1]), int(path[pose, 2]))
-        path[pose - 1] = least_motion_predecessor(problem, transitions.rules[pose - 1], motion[pose - 1], pose, target)
-    return path
+        rule = transitions.rules[pose - 1]
+        if rule not in finders:
+            finders[rule] = PredecessorFinder(problem, rule)
+        finder = finders[rule]
+        path.append(finder(motion[pose - 1], pose, path[-1]))
+    return np.array(path[::-1], dtype=np.int64)

@@ -27,7 +27,7 @@ the total motion of a path sums it over every transition, segment breaks include
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,12 +43,15 @@ IntArray = NDArray[np.int64]
 ANGLE_STEP_TOLERANCE_RAD = 1e-9
 # Largest deviation of a grid from uniform spacing that is accepted (rad).
 GRID_TOLERANCE_RAD = 1e-9
+# Largest joint angle accepted (rad): far beyond any joint range, and small enough for
+# the float32 joint-step screening of pipeline.planning.transitions to stay tight.
+MAX_JOINT_ANGLE_RAD = 1e3
 # Poses per chunk when checking the joint-angle array, to bound temporary memory.
 _VALIDATION_POSES_PER_CHUNK = 8
 
 
-def _error(message: str, field: str) -> InputError:
-    return InputError(message, field=field)
+def _error(message: str, name: str) -> InputError:
+    return InputError(message, field=name)
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +67,7 @@ class PathProblem:
     ``tool_rotation_rad`` (A,) a uniform ascending grid (A = 1 for 6-DOF poses).
     ``segment_break[p]`` frees the transition into pose ``p`` from every limit.
     ``branch_change_cost_rad`` is the motion charged for a branch change.
+    ``joint_bound_rad`` (computed) is the largest ``|q_i|`` over valid states.
     """
 
     values: FloatArray
@@ -78,6 +82,7 @@ class PathProblem:
     allow_branch_change: bool
     segment_break: BoolArray
     branch_change_cost_rad: float = math.pi
+    joint_bound_rad: float = field(init=False, repr=False)  # max |q| over valid states (rad)
 
     def __post_init__(self) -> None:
         values = np.asarray(self.values, dtype=np.float64)
@@ -87,7 +92,7 @@ class PathProblem:
         valid = np.asarray(self.valid, dtype=bool)
         if valid.shape != values.shape:
             raise _error(f"valid must have shape {values.shape}, got {valid.shape}", "valid")
-        q = np.asarray(self.q, dtype=np.float64)
+        q = np.ascontiguousarray(self.q, dtype=np.float64)  # no copy when it already is
         if q.ndim != 5 or q.shape[:4] != values.shape or q.shape[4] < 1:
             raise _error(f"q must have shape {values.shape + ('n',)}, got {q.shape}", "q")
         parameter = np.asarray(self.parameter_rad, dtype=np.float64)
@@ -117,10 +122,15 @@ class PathProblem:
             raise _error(f"segment_break must have shape ({poses},), got {segment_break.shape}", "segment_break")
         if not np.all(np.isfinite(values[valid])):
             raise _error("values must be finite at every valid state", "values")
+        bound = 0.0
         for start in range(0, poses, _VALIDATION_POSES_PER_CHUNK):
             chunk = slice(start, start + _VALIDATION_POSES_PER_CHUNK)
-            if not np.all(np.isfinite(q[chunk][valid[chunk]])):
-                raise _error("q must be finite at every valid state", "q")
+            inside = q[chunk][valid[chunk]]
+            largest = float(np.abs(inside).max()) if inside.size else 0.0
+            if not largest <= MAX_JOINT_ANGLE_RAD:  # also catches NaN
+                raise _error(f"q must be finite and within ±{MAX_JOINT_ANGLE_RAD:g} rad at every valid state", "q")
+            bound = max(bound, largest)
+        object.__setattr__(self, "joint_bound_rad", bound)
         object.__setattr__(self, "values", values)
         object.__setattr__(self, "maximise", bool(self.maximise))
         object.__setattr__(self, "valid", valid)

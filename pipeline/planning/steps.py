@@ -8,8 +8,8 @@ listed edges of mixed windows, nothing elsewhere.
 
 * :func:`best_predecessor`: ``max`` of the previous bottleneck values (−inf: none).
 * :func:`least_motion`: ``min`` of previous motion + transition motion (inf: none).
-* :func:`least_motion_predecessor`: the predecessor one target's least motion comes
-  from, found by checking each of its edges; ties go to the smallest flat index.
+* :class:`PredecessorFinder`: the predecessor one target's least motion comes from,
+  found by checking each of its edges; ties go to the smallest flat index.
 """
 
 from __future__ import annotations
@@ -63,30 +63,46 @@ def least_motion(previous: FloatArray, rule: Rule, layer: JointStepLayer, proble
     return least
 
 
-def least_motion_predecessor(
-    problem: PathProblem,
-    rule: Rule,
-    previous: FloatArray,
-    pose: int,
-    target: tuple[int, int, int],
-) -> tuple[int, int, int]:
-    """The allowed predecessor at ``pose − 1`` of least ``previous + motion`` into ``target``.
+class PredecessorFinder:
+    """Finds, for one target at a time, its allowed predecessor of least ``previous + motion``.
 
     Every edge of the target's windows is checked (joint step included); states with
-    ``previous = inf`` are excluded. Ties go to the smallest flat index.
+    ``previous = inf`` are excluded; ties go to the smallest flat index. The window
+    offsets and their motion are prepared once per rule.
     """
-    rotations, parameters, branches = problem.state_shape
-    a, b, k = target
-    da = np.arange(max(0, a - rule.tool_radius), min(rotations, a + rule.tool_radius + 1), dtype=np.int64)
-    db = (b + parameter_offsets(parameters, rule.parameter_radius)) % parameters
-    dk = np.arange(branches, dtype=np.int64) if rule.branch_any else np.array([k], dtype=np.int64)
-    grid = np.stack([g.ravel() for g in np.meshgrid(da, db, dk, indexing="ij")], axis=-1)
-    flat = (grid[:, 0] * parameters + grid[:, 1]) * branches + grid[:, 2]
-    order = np.argsort(flat)
-    grid, flat = grid[order], flat[order]
-    total = previous.reshape(-1)[flat] + problem.motion_rad(grid, np.array(target))
-    if rule.checks_joints:
-        step = np.abs(problem.q[pose, a, b, k] - problem.q[pose - 1, grid[:, 0], grid[:, 1], grid[:, 2]]).max(axis=-1)
-        total = np.where(step <= rule.joint_limit_rad, total, np.inf)
-    best = int(np.argmin(total))
-    return int(grid[best, 0]), int(grid[best, 1]), int(grid[best, 2])
+
+    def __init__(self, problem: PathProblem, rule: Rule) -> None:
+        rotations, parameters, branches = problem.state_shape
+        self.problem = problem
+        self.rule = rule
+        da = np.arange(-rule.tool_radius, rule.tool_radius + 1, dtype=np.int64)
+        db = parameter_offsets(parameters, rule.parameter_radius)
+        dk = np.arange(branches, dtype=np.int64) if rule.branch_any else np.zeros(1, dtype=np.int64)
+        grid = [g.ravel() for g in np.meshgrid(da, db, dk, indexing="ij")]
+        self.da, self.db, self.dk = grid
+        periodic = np.minimum(np.abs(self.db) % parameters, parameters - np.abs(self.db) % parameters)
+        self.motion = periodic * problem.parameter_spacing_rad + np.abs(self.da) * problem.tool_rotation_spacing_rad
+
+    def __call__(self, previous: FloatArray, pose: int, target: tuple[int, int, int]) -> tuple[int, int, int]:
+        """The predecessor at ``pose − 1`` of ``target`` = (a, b, k) at ``pose``."""
+        problem, rule = self.problem, self.rule
+        rotations, parameters, branches = problem.state_shape
+        a, b, k = target
+        src_a = a + self.da
+        inside = (src_a >= 0) & (src_a < rotations)
+        src_a = src_a[inside]
+        src_b = (b + self.db[inside]) % parameters
+        motion = self.motion[inside]
+        if rule.branch_any:
+            src_k = self.dk[inside]
+            motion = motion + problem.branch_change_cost_rad * (src_k != k)
+        else:
+            src_k = np.full(src_a.size, k, dtype=np.int64)
+        flat = (src_a * parameters + src_b) * branches + src_k
+        total = previous.reshape(-1)[flat] + motion
+        if rule.checks_joints:
+            sources = problem.q[pose - 1].reshape(-1, problem.n_joints)[flat]
+            step = np.abs(sources - problem.q[pose, a, b, k]).max(axis=1)
+            total[~(step <= rule.joint_limit_rad)] = np.inf
+        best = int(flat[total == total.min()].min())
+        return best // (parameters * branches), (best // branches) % parameters, best % branches
