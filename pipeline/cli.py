@@ -10,6 +10,7 @@ import json
 import math
 import sys
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from contextlib import contextmanager
 from typing import Annotated
 
@@ -105,3 +106,131 @@ def bench(
     console.print(table)
 
 
+
+
+TaskPath = Annotated[Path, typer.Argument(help="Task file (YAML); degrees at this edge, see docs/task-format.md.")]
+QuietOption = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")]
+
+
+@contextmanager
+def _progress(quiet: bool, label: str) -> Iterator[Callable[[int, int], None] | None]:
+    """A rich progress bar on a terminal; nothing when quiet or not a terminal."""
+    if quiet or not console.is_terminal:
+        yield None
+        return
+    from rich.progress import BarColumn, Progress, TaskProgressColumn, TimeElapsedColumn
+
+    with Progress("[progress.description]{task.description}", BarColumn(), TaskProgressColumn(), TimeElapsedColumn(), console=console, transient=True) as bar:
+        job = bar.add_task(label, total=None)
+
+        def update(done: int, total: int) -> None:
+            bar.update(job, completed=done, total=total)
+
+        yield update
+
+
+def _fmt(value: float | None, spec: str = ".3g") -> str:
+    if value is None or not math.isfinite(value):
+        return "∞" if value == math.inf else "—"
+    return format(value, spec)
+
+
+@app.command()
+def sample(task_file: TaskPath, quiet: QuietOption = False) -> None:
+    """Sample a task's redundancy and print each pose's landscape before planning."""
+    from pipeline.sampling import landscapes, sample_task
+    from pipeline.tasks import load_task
+
+    with _user_errors():
+        task = load_task(task_file)
+        with _progress(quiet, "sampling") as progress:
+            grid = sample_task(task, progress)
+    p, a, b, k = grid.shape
+    table = Table(title=f"{task.name}: {p} poses × {a} tool rotations × {b} {task.redundancy.parameterisation.value} values × {k} branches")
+    for column in ("pose", "feasible", "λ_sat worst … best", "stiffness N/m worst … best", "cond. worst … best"):
+        table.add_column(column, justify="right")
+    for pose, land in zip(task.poses, landscapes(grid), strict=True):
+        table.add_row(
+            pose.name,
+            f"{100 * land.feasible_fraction:.1f} %",
+            f"{_fmt(land.lambda_sat[0])} … {_fmt(land.lambda_sat[1])}",
+            f"{_fmt(land.stiffness_n_per_m[0], '.4g')} … {_fmt(land.stiffness_n_per_m[1], '.4g')}",
+            f"{_fmt(land.condition_number[0])} … {_fmt(land.condition_number[1])}",
+        )
+    console.print(table)
+
+
+@app.command()
+def run(
+    task_file: TaskPath,
+    out: Annotated[Path | None, typer.Option(help="Run folder (default outputs/<task>/<UTC timestamp>/).")] = None,
+    force: Annotated[bool, typer.Option(help="Replace an existing run folder given with --out.")] = False,
+    spawn: Annotated[bool, typer.Option(help="Also stream the recording to a newly spawned rerun viewer.")] = False,
+    connect: Annotated[str | None, typer.Option(help="Also stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy.")] = None,
+    quiet: QuietOption = False,
+) -> None:
+    """Plan a task and write plan.rrd, plan.mcap and summary.json to a new run folder.
+
+    Exit codes: 0 planned, 2 bad input or unwritable output, 3 infeasible.
+    """
+    from pipeline.record import ViewerSink, write_run
+    from pipeline.run import plan_task, record_of
+    from pipeline.tasks import load_task
+
+    with _user_errors():
+        task = load_task(task_file)
+        with _progress(quiet, "sampling") as progress:
+            planned = plan_task(task, progress)
+        planned.plan.raise_if_infeasible()
+        record = record_of(planned)
+        viewer = ViewerSink(spawn=spawn, connect_url=connect) if spawn or connect else None
+        files = write_run(record, out, force=force, viewer=viewer)
+    _print_plan(record.summary, planned.seconds)
+    console.print(f"wrote {files.folder}/ (plan.rrd, plan.mcap, summary.json)")
+
+
+def _print_plan(summary: dict[str, object], seconds: dict[str, float]) -> None:
+    poses = summary["poses"]
+    table = Table(title="plan")
+    for column in ("pose", "β (deg)", "tool rot. (deg)", "branch", "E1 (deg)", "status", "λ_sat", "sat. joint", "stiffness (N/m)", "deflection (µm)", "cond."):
+        table.add_column(column, justify="right")
+    for row in poses:  # type: ignore[attr-defined]
+        table.add_row(
+            row["name"], f"{math.degrees(row['beta_rad']):.1f}", f"{math.degrees(row['tool_rotation_rad']):.1f}",
+            str(row["branch"]), f"{math.degrees(row['e1_rad']):.1f}", str(row["status"]),
+            _fmt(row["lambda_sat"], ".4g"), f"A{row['saturating_joint']}" if row["saturating_joint"] else "—",
+            _fmt(row["stiffness_n_per_m"], ".4g"), _fmt(row["deflection_um"], ".1f"), _fmt(row["condition_number"], ".3g"),
+        )
+    console.print(table)
+    baselines = summary["baselines"]
+    objective = summary["objective"]
+    table = Table(title=f"worst {objective['index']} along the path ({objective['sense']})")  # type: ignore[index]
+    for column in ("strategy", "worst", "gain of the plan"):
+        table.add_column(column, justify="right")
+    gains = baselines["gain_percent"]  # type: ignore[index]
+    for name in ("standard", "best_constant", "grid_optimum", "refined", "upper_bound"):
+        gain = gains.get(name)
+        table.add_row(name, _fmt(baselines[name]["worst"], ".4g"), "—" if gain is None or not math.isfinite(gain) else f"{gain:+.1f} %")  # type: ignore[index]
+    console.print(table)
+    console.print(", ".join(f"{stage} {value:.2f} s" for stage, value in seconds.items()))
+
+
+@app.command()
+def replay(
+    archive: Annotated[Path, typer.Argument(help="A plan.mcap archive written by plan run.")],
+    out: Annotated[Path | None, typer.Option(help="Where to write the recording (.rrd).")] = None,
+    spawn: Annotated[bool, typer.Option(help="Stream to a newly spawned rerun viewer.")] = False,
+    connect: Annotated[str | None, typer.Option(help="Stream to a running viewer.")] = None,
+) -> None:
+    """Re-create the rerun recording of a run from its MCAP archive alone (no re-planning)."""
+    from pipeline.record import ViewerSink, replay_archive
+
+    with _user_errors():
+        if out is None and not spawn and connect is None:
+            from pipeline.exceptions import InputError
+
+            raise InputError("give --out FILE.rrd, --spawn or --connect", field="--out")
+        viewer = ViewerSink(spawn=spawn, connect_url=connect) if spawn or connect else None
+        written = replay_archive(archive, out, viewer)
+    if written is not None:
+        console.print(f"wrote {written}")

@@ -49,7 +49,10 @@ def synthetic_problem(
     shape = (poses, rotations, parameters, branches)
     # Per branch and joint: offset, amplitude in β, phase, drift per pose, tool coupling.
     offset = rng.uniform(-1.5, 1.5, (branches, _JOINTS))
-    amplitude = rng.uniform(0.2, 1.4, (branches, _JOINTS))
+    # Slopes dq/dβ up to 1.2 rad/rad, as the iiwa's joints 3 and 5 reach near singular
+    # swivel angles; joint 4 (the elbow) hardly depends on β.
+    amplitude = rng.uniform(0.05, 1.2, (branches, _JOINTS))
+    amplitude[:, 3] *= 0.05
     phase = rng.uniform(-math.pi, math.pi, (branches, _JOINTS))
     drift = rng.uniform(-0.01, 0.01, _JOINTS)
     coupling = rng.uniform(-0.5, 0.5, _JOINTS)

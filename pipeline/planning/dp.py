@@ -6,21 +6,21 @@ The objective is lexicographic:
    minimised for a minimised one), exactly optimal on the grid;
 2. among bottleneck-optimal paths, the least total motion (:mod:`pipeline.planning.problem`);
 3. ties resolved deterministically: the last state with the smallest flat index
-   ``(a·B + b)·K + k``, each predecessor the smallest index among the least-motion ones
-   as the recursion evaluates them.
+   ``(a·B + b)·K + k``, each predecessor as the recursion meets it (windows in a fixed
+   order, targets resolved edge by edge: the smallest flat index).
 
 Pass 1 computes ``f_p(s) = min(score_p(s), max_{s' → s allowed} f_{p−1}(s'))`` (score =
 value, negated for a minimised index, −inf where not valid); the bottleneck is
 ``V* = max f_{P−1}``. The bottleneck-optimal paths are exactly the allowed paths through
 states with score ≥ V*, so pass 2 is a least-motion recursion restricted to them, with
-back-pointers. Both passes aggregate over the joint-step structure of
-:mod:`pipeline.planning.transitions`, computed once per transition in chunks of poses.
+back-pointers. Both passes aggregate each transition with
+:mod:`pipeline.planning.steps` (windows, joint step checked exactly).
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -29,44 +29,7 @@ from pipeline.planning.infeasible import explain
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
 from pipeline.planning.result import GridPlan, Timings
-from pipeline.planning.steps import PredecessorFinder, best_predecessor, least_motion
-from pipeline.planning.transitions import JointStepLayer, classify
-
-# Joint-angle elements (states × joints × poses) classified per chunk of poses.
-_CLASSIFY_ELEMENTS_PER_CHUNK = 1 << 17
-
-
-@dataclass
-class _Transitions:
-    """Rules and lazily computed joint-step structure of every transition."""
-
-    problem: PathProblem
-    valid: BoolArray
-    rules: tuple[Rule, ...]  # rules[p - 1] governs the transition into pose p
-    layers: list[JointStepLayer | None] = field(default_factory=list)
-    seconds: float = 0.0
-
-    def __post_init__(self) -> None:
-        self.layers = [None] * self.problem.n_poses
-
-    def layer(self, pose: int) -> JointStepLayer:
-        """The structure of the transition into ``pose``, classifying a chunk when needed."""
-        cached = self.layers[pose]
-        if cached is not None:
-            return cached
-        start = time.perf_counter()
-        problem = self.problem
-        per_pose = problem.n_states * problem.n_joints
-        end = pose + 1
-        limit = pose + max(1, _CLASSIFY_ELEMENTS_PER_CHUNK // per_pose)
-        rule = self.rules[pose - 1]
-        while end < min(limit, problem.n_poses) and self.rules[end - 1] == rule:
-            end += 1
-        chunk = classify(problem, pose, self.valid[pose - 1 : end], rule)
-        self.layers[pose:end] = chunk
-        self.seconds += time.perf_counter() - start
-        return chunk[0]
-
+from pipeline.planning.steps import WindowEdges, best_predecessor, least_motion
 
 @dataclass(frozen=True)
 class _Scores:
@@ -106,48 +69,48 @@ def solve(problem: PathProblem, mode: Mode | None = None, *, restrict: BoolArray
     start = time.perf_counter()
     valid = plan_valid(problem, mode, restrict)
     poses = problem.n_poses
-
     scores = _Scores(problem, valid)
     rules = tuple(transition_rule(problem, mode, p) for p in range(1, poses))
-    transitions = _Transitions(problem, valid, rules)
+    edges: dict[Rule, WindowEdges] = {rule: WindowEdges(problem, rule) for rule in set(rules)}
     best = scores(0)
     for pose in range(poses):
         if pose:
-            reached = np.minimum(scores(pose), best_predecessor(best, rules[pose - 1], transitions.layer(pose)))
-        else:
-            reached = best
-        if not np.any(reached > -np.inf):
+            rule = rules[pose - 1]
+            score = scores(pose)
+            best = np.minimum(score, best_predecessor(previous, rule, problem, pose, score > -np.inf, edges[rule]))
+        if best.max() == -np.inf:
             base = problem.valid if restrict is None else problem.valid & restrict
-            explanation = explain(problem, mode, valid, base, pose, best > -np.inf if pose else None)
+            explanation = explain(problem, mode, valid, base, pose, previous > -np.inf if pose else None)
             elapsed = time.perf_counter() - start
-            return GridPlan.infeasible(problem, mode, explanation, Timings(transitions.seconds, elapsed, 0.0, elapsed))
-        best = reached
+            return GridPlan.infeasible(problem, mode, explanation, Timings(elapsed, 0.0, elapsed))
+        previous = best
     bottleneck = float(best.max())
     bottleneck_s = time.perf_counter() - start
-    path = _least_motion_path(problem, transitions, scores, bottleneck)
+    path = _least_motion_path(problem, rules, edges, scores, bottleneck)
     total = time.perf_counter() - start
-    return GridPlan.from_path(problem, mode, path, Timings(transitions.seconds, bottleneck_s, total - bottleneck_s, total))
+    return GridPlan.from_path(problem, mode, path, Timings(bottleneck_s, total - bottleneck_s, total))
 
 
-def _least_motion_path(problem: PathProblem, transitions: _Transitions, scores: _Scores, bottleneck: float) -> IntArray:
-    """Pass 2: least-motion path through the states whose score reaches ``bottleneck``.
-
-    The forward pass keeps every pose's least motion; the backtracking then checks the
-    edges of one state per pose to find its predecessor.
-    """
-    poses = problem.n_poses
-    motion = np.empty((poses,) + problem.state_shape)
-    motion[0] = np.where(scores(0) >= bottleneck, 0.0, np.inf)
+def _least_motion_path(
+    problem: PathProblem,
+    rules: tuple[Rule, ...],
+    edges: dict[Rule, WindowEdges],
+    scores: _Scores,
+    bottleneck: float,
+) -> IntArray:
+    """Pass 2: least-motion path through the states whose score reaches ``bottleneck``."""
+    poses, states = problem.n_poses, problem.n_states
+    pointer_type = np.uint16 if states <= np.iinfo(np.uint16).max else np.uint32
+    pointers = np.zeros((poses, states), dtype=pointer_type)
+    motion = np.where(scores(0) >= bottleneck, 0.0, np.inf)
     for pose in range(1, poses):
-        least = least_motion(motion[pose - 1], transitions.rules[pose - 1], transitions.layer(pose), problem)
-        motion[pose] = np.where(scores(pose) >= bottleneck, least, np.inf)
-    finders: dict[Rule, PredecessorFinder] = {}
-    state = np.unravel_index(int(np.argmin(motion[-1])), problem.state_shape)
-    path = [(int(state[0]), int(state[1]), int(state[2]))]
+        keep = scores(pose) >= bottleneck
+        rule = rules[pose - 1]
+        least, origin = least_motion(motion, rule, problem, pose, keep, edges[rule])
+        motion = np.where(keep, least, np.inf)
+        pointers[pose] = origin.reshape(-1)
+    flat = np.empty(poses, dtype=np.int64)
+    flat[-1] = int(np.argmin(motion))
     for pose in range(poses - 1, 0, -1):
-        rule = transitions.rules[pose - 1]
-        if rule not in finders:
-            finders[rule] = PredecessorFinder(problem, rule)
-        finder = finders[rule]
-        path.append(finder(motion[pose - 1], pose, path[-1]))
-    return np.array(path[::-1], dtype=np.int64)
+        flat[pose - 1] = pointers[pose, flat[pose]]
+    return np.stack(np.unravel_index(flat, problem.state_shape), axis=-1).astype(np.int64)

@@ -18,7 +18,6 @@ import numpy as np
 
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
-from pipeline.planning.transitions import parameter_offsets
 
 
 _NO_SOURCE = np.iinfo(np.int64).max
@@ -47,12 +46,17 @@ def _aligned(x: np.ndarray, da: int, db: int, fill: float | int) -> np.ndarray:
     return out
 
 
+def _parameter_offsets(parameters: int, radius: int) -> range:
+    """Distinct index offsets of a periodic window of ``radius`` steps (mod B)."""
+    return range(parameters) if 2 * radius + 1 >= parameters else range(-radius, radius + 1)
+
+
 def _edges(problem: PathProblem, rule: Rule) -> Iterator[tuple[int, int, int | None]]:
     """Every window offset ``(da, db)`` with its source branch (``None``: the target's own)."""
     rotations, parameters, branches = problem.state_shape
     tool = min(rule.tool_radius, rotations - 1)
     for da in range(-tool, tool + 1):
-        for db in parameter_offsets(parameters, rule.parameter_radius):
+        for db in _parameter_offsets(parameters, rule.parameter_radius):
             if rule.branch_any:
                 for source_branch in range(branches):
                     yield da, int(db), source_branch

@@ -21,8 +21,7 @@ from pipeline.exceptions import InfeasiblePlanError
 from pipeline.planning.edgewise import least_joint_step
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import BoolArray, PathProblem
-from pipeline.planning.steps import best_predecessor
-from pipeline.planning.transitions import classify
+from pipeline.planning.steps import WindowEdges, best_predecessor
 
 
 class Limit(str, Enum):
@@ -163,8 +162,8 @@ def _severity(relaxation: Relaxation) -> tuple[int, float]:
 
 def _continues(problem: PathProblem, pose: int, rule: Rule, reachable: BoolArray, target: BoolArray) -> bool:
     """True when ``rule`` allows some transition from ``reachable`` into ``target``."""
-    layer = classify(problem, pose, np.stack([reachable, target]), rule)[0]
-    best = best_predecessor(np.where(reachable, 0.0, -np.inf), rule, layer)
+    previous = np.where(reachable, 0.0, -np.inf)
+    best = best_predecessor(previous, rule, problem, pose, target, WindowEdges(problem, rule))
     return bool(np.any((best > -np.inf) & target))
 
 

@@ -22,9 +22,8 @@ class Status(str, Enum):
 
 @dataclass(frozen=True)
 class Timings:
-    """Wall times (s): joint-step classification (included in the two passes), passes, total."""
+    """Wall times (s) of the bottleneck pass, the least-motion pass with backtracking, and in total."""
 
-    classification_s: float
     bottleneck_s: float
     tie_break_s: float
     total_s: float

@@ -36,7 +36,7 @@ import rerun.blueprint as rrb
 from pipeline.record.channels import BASE_FRAME
 from pipeline.record.output_dir import atomic_path
 from pipeline.record.run_record import RunRecord
-from pipeline.record.summary import normalised_summary
+from pipeline.record.summary import BASELINE_NAMES, normalised_summary
 from pipeline.record.urdf_frames import joint_transforms, parse_joints, quaternions_xyzw
 from pipeline.robots.model import FloatArray
 
@@ -45,13 +45,13 @@ TIMELINE = "pose"
 TCP_FRAME = "planned_tcp"
 INDEX_FIELDS = {"lambda_sat": "lambda_sat", "stiffness": "stiffness_n_per_m", "condition_number": "condition_number"}
 INDEX_TITLES = {"lambda_sat": "λ_sat", "stiffness": "stiffness (N/m)", "condition_number": "condition number"}
-BASELINE_COLORS = {
-    "standard": (230, 85, 13),
-    "best_constant": (140, 140, 140),
-    "grid_optimum": (49, 130, 189),
-    "refined": (49, 163, 84),
-    "upper_bound": (117, 107, 177),
-}
+BASELINE_COLORS = dict(
+    zip(
+        BASELINE_NAMES,
+        ((230, 85, 13), (140, 140, 140), (49, 130, 189), (49, 163, 84), (117, 107, 177)),
+        strict=True,
+    )
+)
 _PLAN_COLOR = (0, 0, 0)
 _ARROW_LENGTH_M = 0.25  # the largest force (and moment) along the path is drawn this long
 _INFEASIBLE_GREY = (90, 90, 90, 255)
@@ -119,7 +119,7 @@ def make_blueprint(record: RunRecord) -> rrb.Blueprint:
         rrb.Horizontal(
             rrb.Spatial3DView(
                 origin="/",
-                contents=["+ /robot/**", "+ /path/**"],
+                contents=["+ /robot/**", "+ /path/**", "+ /tf_static"],
                 name=f"{record.robot_name}: {record.task_name}",
                 spatial_information=rrb.SpatialInformation(target_frame=BASE_FRAME),
             ),

@@ -73,6 +73,15 @@ class BaselineSeries(BaseModel):
     null_reasons: NullReasons
 
 
+class GainPercent(BaseModel):
+    """Gain of the plan's worst value over each baseline's, percent, keyed by baseline name."""
+
+    model_config = ConfigDict(extra="allow", strict=True, allow_inf_nan=False, title="pipeline.GainPercent")
+
+    __pydantic_extra__: dict[str, float | None] = Field(init=False)
+    null_reasons: NullReasons
+
+
 class Baselines(BaseModel):
     """The plan against its baselines on the objective index."""
 
@@ -83,9 +92,7 @@ class Baselines(BaseModel):
     grid_optimum: BaselineSeries = Field(description="The optimum over the sampled grid (dynamic programming).")
     refined: BaselineSeries = Field(description="The grid optimum after convex refinement: the plan.")
     upper_bound: BaselineSeries = Field(description="Best value of every pose taken on its own.")
-    gain_percent: dict[str, float | None] = Field(
-        description="Gain of the plan's worst value over a baseline's, percent, keyed by baseline name."
-    )
+    gain_percent: GainPercent = Field(description="Positive: the plan is better (null: undefined).")
     null_reasons: NullReasons
 
 

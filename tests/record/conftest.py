@@ -17,6 +17,7 @@ import pytest
 from pipeline.gravity import gravity_torques
 from pipeline.kinematics import tcp_jacobians, tcp_poses
 from pipeline.record.run_record import HeatMap, RunRecord
+from pipeline.record.summary import BASELINE_NAMES
 from pipeline.record.urdf_frames import quaternions_xyzw
 from pipeline.robots.iiwa import IIWA14
 from pipeline.robots.model import Tool
@@ -68,10 +69,9 @@ def build_record(seed: int = 7, poses: int = 6, with_heatmap: bool = True) -> Ru
                 "singular": [p == 2, False, False],
             }
         )
-    names = ("standard", "best_constant", "grid_optimum", "refined", "upper_bound")
-    baselines: dict[str, object] = {name: _baseline(rng, poses) for name in names}
+    baselines: dict[str, object] = {name: _baseline(rng, poses) for name in BASELINE_NAMES}
     baselines["standard"]["values"][poses - 1] = math.nan  # type: ignore[index]
-    baselines["gain_percent"] = {"standard": 41.5, "best_constant": 12.25, "grid_optimum": 0.5}
+    baselines["gain_percent"] = {"standard": 41.5, "best_constant": 12.25, "grid_optimum": math.nan}
     summary = {
         "poses": rows,
         "baselines": baselines,

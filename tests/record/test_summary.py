@@ -26,6 +26,8 @@ def test_summary_json_is_sorted_indented_and_free_of_non_finite_numbers(record: 
     assert unbounded["lambda_sat"] is None and unbounded["null_reasons"] == {"lambda_sat": "inf"}
     assert document["poses"][2]["null_reasons"] == {"condition_number": "inf"}
     assert document["baselines"]["standard"]["null_reasons"] == {"values/5": "nan"}
+    gains = document["baselines"]["gain_percent"]
+    assert gains["grid_optimum"] is None and gains["null_reasons"] == {"grid_optimum": "nan"}
     assert document["poses"][0]["q_rad"] == record.summary["poses"][0]["q_rad"]  # floats exact
 
 

@@ -1,0 +1,96 @@
+"""From a task and its sampled grid to the planner's arrays-only :class:`PathProblem`.
+
+The objective's index becomes the state values; the task's constraints (λ_sat floor,
+condition-number ceiling, stiffness floor) and static feasibility (gravity alone must
+not saturate a joint) mask states. An unbounded λ_sat (the wrench loads no joint) is
+given the finite stand-in :data:`LAMBDA_UNBOUNDED` so the planner sees finite values;
+reports show it as unbounded.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.planning import Mode, PathProblem
+from pipeline.robots.model import FloatArray
+from pipeline.sampling import SampledGrid
+from pipeline.tasks import ObjectiveKind, PlanMode, Task
+
+LAMBDA_UNBOUNDED = 1e12
+
+_INDEX_OF = {
+    ObjectiveKind.LAMBDA_SAT: "lambda_sat",
+    ObjectiveKind.STIFFNESS: "stiffness_n_per_m",
+    ObjectiveKind.CONDITION_NUMBER: "condition_number",
+}
+
+
+def index_name(kind: ObjectiveKind) -> str:
+    """The :class:`SampledGrid` field holding the index of objective ``kind``."""
+    return _INDEX_OF[kind]
+
+
+def maximises(kind: ObjectiveKind) -> bool:
+    """True for indices whose worst value is maximised (λ_sat, stiffness)."""
+    return kind is not ObjectiveKind.CONDITION_NUMBER
+
+
+def index_values(grid: SampledGrid, kind: ObjectiveKind) -> FloatArray:
+    """The grid's values of index ``kind`` with an unbounded λ_sat made finite."""
+    values = np.asarray(getattr(grid, index_name(kind)), dtype=float)
+    return np.where(np.isposinf(values), LAMBDA_UNBOUNDED, values) if kind is ObjectiveKind.LAMBDA_SAT else values
+
+
+def constraint_mask(task: Task, grid: SampledGrid) -> np.ndarray:
+    """States ``(P, A, B, K)`` that are valid, statically feasible and meet every constraint."""
+    objective = task.objective
+    mask = grid.valid & ~grid.gravity_infeasible
+    with np.errstate(invalid="ignore"):
+        if objective.lambda_sat_min is not None:
+            mask &= grid.lambda_sat >= objective.lambda_sat_min
+        if objective.condition_number_max is not None:
+            mask &= grid.condition_number <= objective.condition_number_max
+        if objective.stiffness_min_n_per_m is not None:
+            mask &= grid.stiffness_n_per_m >= objective.stiffness_min_n_per_m
+    return mask
+
+
+def build_problem(task: Task, grid: SampledGrid, kind: ObjectiveKind | None = None) -> PathProblem:
+    """The path problem of ``task`` on ``grid`` for objective ``kind`` (default the task's)."""
+    kind = task.objective.kind if kind is None else kind
+    values = index_values(grid, kind)
+    valid = constraint_mask(task, grid) & np.isfinite(values)
+    limits = task.limits
+    return PathProblem(
+        values=np.where(valid, values, np.nan),
+        maximise=maximises(kind),
+        valid=valid,
+        q=np.where(valid[..., None], grid.q, 0.0),
+        parameter_rad=grid.parameter_rad,
+        tool_rotation_rad=grid.tool_rotation_rad,
+        max_parameter_step_rad=limits.max_parameter_step_rad,
+        max_tool_rotation_step_rad=limits.max_tool_rotation_step_rad,
+        max_joint_step_rad=limits.max_joint_step_rad,
+        allow_branch_change=limits.allow_branch_change,
+        segment_break=np.array([pose.segment_break for pose in task.poses], dtype=bool),
+    )
+
+
+def zero_rotation_index(grid: SampledGrid) -> int:
+    """The tool-rotation column closest to 0 rad."""
+    return int(np.argmin(np.abs(grid.tool_rotation_rad)))
+
+
+def fixed_parameter_index(task: Task, grid: SampledGrid) -> int:
+    """The grid column of the task's fixed β/E1 (the standard scenario), nearest on the circle."""
+    gap = np.angle(np.exp(1j * (grid.parameter_rad - task.fixed_value_rad)))
+    return int(np.argmin(np.abs(gap)))
+
+
+def task_mode(task: Task, grid: SampledGrid) -> Mode:
+    """The planner mode the task asks for."""
+    if task.mode is PlanMode.VARYING:
+        return Mode.varying()
+    if task.mode is PlanMode.FIXED:
+        return Mode.fixed(fixed_parameter_index(task, grid))
+    return Mode.constant()
