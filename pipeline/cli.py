@@ -30,8 +30,9 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     add_completion=False,
 )
-console = Console()
-error_console = Console(stderr=True)
+# Wide tables when the output is a file or a CI log, where rich would assume 80 columns.
+console = Console(width=None if sys.stdout.isatty() else 150)
+error_console = Console(stderr=True, width=None if sys.stderr.isatty() else 150)
 
 
 @contextmanager
@@ -174,11 +175,12 @@ def run(
     Exit codes: 0 planned, 2 bad input or unwritable output, 3 infeasible.
     """
     from pipeline.record import ViewerSink, write_run
-    from pipeline.run import plan_task, record_of
+    from pipeline.run import plan_task, record_of, require_serial_arm
     from pipeline.tasks import load_task
 
     with _user_errors():
         task = load_task(task_file)
+        require_serial_arm(task)
         with _progress(quiet, "sampling") as progress:
             planned = plan_task(task, progress)
         planned.plan.raise_if_infeasible()

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from pipeline import __version__
+from pipeline.exceptions import InputError
 from pipeline.path_problem import (
     build_problem,
     fixed_parameter_index,
@@ -37,6 +38,7 @@ from pipeline.report import (
     series,
     tool_document,
 )
+from pipeline.robots.model import SerialArm
 from pipeline.sampling import SampledGrid, TaskArrays, sample_task, task_arrays
 from pipeline.tasks import Task
 
@@ -60,6 +62,20 @@ class PlannedTask:
     def maximise(self) -> bool:
         """True when the objective's worst value is maximised."""
         return self.problem.maximise
+
+
+def require_serial_arm(task: Task) -> None:
+    """Raise :class:`InputError` for tasks ``plan run`` cannot record (the planar seed arm).
+
+    The planar arm of seed 001 Fig. 3 is sampled (``plan sample``) and reproduced in
+    tests; its plans have no URDF, 7-joint rows or controller conventions to record.
+    """
+    if not isinstance(task.robot, SerialArm):
+        raise InputError(
+            f"robot {task.robot.name!r} is a planar seed model: use plan sample to see its landscape; "
+            "plan run records 7-DOF arms only",
+            file=task.source, field="robot",
+        )
 
 
 def _realise_grid_plan(task: Task, arrays: TaskArrays, grid: SampledGrid, plan: GridPlan) -> Realised:

@@ -18,11 +18,14 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from pipeline.exceptions import UnreachablePoseError
+from pipeline.grid import SampledGrid
 from pipeline.gravity import gravity_torques
 from pipeline.ik_srs import ik_e1, ik_swivel
 from pipeline.indices import cartesian_compliance, condition_number, deflection, directional_stiffness, force_capacity
 from pipeline.kinematics import chain_frames, tcp_jacobians
 from pipeline.robots.model import FloatArray
+from pipeline.robots.planar3 import PlanarArm
+from pipeline.sampling_planar import sample_planar_task
 from pipeline.tasks import Parameterisation, PoseKind, Task, WrenchFrame
 
 N_BRANCHES = 8
@@ -154,34 +157,6 @@ def evaluate_states(
     )
 
 
-@dataclass(frozen=True)
-class SampledGrid:
-    """Every index at every grid state of a task, shape ``(P, A, B, K)`` unless stated.
-
-    ``valid`` = reachable, finite and inside joint limits (the objective's
-    constraints are applied later, when the path problem is built).
-    """
-
-    parameter_rad: FloatArray  # (B,) β or E1 values
-    tool_rotation_rad: FloatArray  # (A,)
-    q: FloatArray  # (P, A, B, K, 7)
-    valid: np.ndarray
-    reachable: np.ndarray  # (P, A, B)
-    singular: np.ndarray
-    lambda_sat: FloatArray
-    saturating_joint: np.ndarray
-    gravity_infeasible: np.ndarray
-    stiffness_n_per_m: FloatArray
-    condition_number: FloatArray
-    deflection_m: FloatArray
-
-    @property
-    def shape(self) -> tuple[int, int, int, int]:
-        """``(P, A, B, K)``."""
-        p, a, b, k = self.valid.shape
-        return p, a, b, k
-
-
 _GRID_FIELDS = tuple(f.name for f in fields(SampledGrid) if f.name not in ("parameter_rad", "tool_rotation_rad"))
 
 
@@ -199,6 +174,8 @@ def sample_task(task: Task, progress: Callable[[int, int], None] | None = None) 
     :class:`UnreachablePoseError` naming the first pose that is out of reach or has
     no joint-limit-feasible configuration anywhere on the grid.
     """
+    if isinstance(task.robot, PlanarArm):
+        return sample_planar_task(task)
     params = task.redundancy.parameter_values()
     rotations = grid_rotations(task)
     arrays = task_arrays(task)

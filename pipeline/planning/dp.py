@@ -14,7 +14,9 @@ value, negated for a minimised index, −inf where not valid); the bottleneck is
 ``V* = max f_{P−1}``. The bottleneck-optimal paths are exactly the allowed paths through
 states with score ≥ V*, so pass 2 is a least-motion recursion restricted to them, with
 back-pointers. Both passes aggregate each transition with
-:mod:`pipeline.planning.steps` (windows, joint step checked exactly).
+:mod:`pipeline.planning.steps` over the joint-step structure of
+:mod:`pipeline.planning.transitions`, computed once per transition in chunks of poses
+and kept for pass 2.
 """
 
 from __future__ import annotations
@@ -29,7 +31,41 @@ from pipeline.planning.infeasible import explain
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
 from pipeline.planning.result import GridPlan, Timings
-from pipeline.planning.steps import WindowEdges, best_predecessor, least_motion
+
+# Joint-angle elements (poses × states × joints) classified per chunk: small enough to
+# stay in cache, large enough to amortise the per-call overhead.
+_CLASSIFY_ELEMENTS = 1 << 17
+from pipeline.planning.steps import best_predecessor, least_motion
+from pipeline.planning.transitions import JointStepLayer, classify
+from pipeline.planning.window_edges import WindowEdges
+
+@dataclass
+class _Transitions:
+    """Rules, window edges and lazily computed joint-step structure of every transition."""
+
+    problem: PathProblem
+    valid: BoolArray
+    rules: tuple[Rule, ...]  # rules[p - 1] governs the transition into pose p
+
+    def __post_init__(self) -> None:
+        self.edges = {rule: WindowEdges(self.problem, rule) for rule in set(self.rules)}
+        self.layers: list[JointStepLayer | None] = [None] * self.problem.n_poses
+
+    def layer(self, pose: int) -> JointStepLayer:
+        """The structure of the transition into ``pose``, classifying a chunk when needed."""
+        cached = self.layers[pose]
+        if cached is not None:
+            return cached
+        problem = self.problem
+        rule = self.rules[pose - 1]
+        end = pose + 1
+        limit = min(problem.n_poses, pose + max(1, _CLASSIFY_ELEMENTS // (problem.n_states * problem.n_joints)))
+        while end < limit and self.rules[end - 1] == rule:
+            end += 1
+        chunk = classify(problem, pose, self.valid[pose - 1 : end], rule, self.edges[rule])
+        self.layers[pose:end] = chunk
+        return chunk[0]
+
 
 @dataclass(frozen=True)
 class _Scores:
@@ -70,14 +106,13 @@ def solve(problem: PathProblem, mode: Mode | None = None, *, restrict: BoolArray
     valid = plan_valid(problem, mode, restrict)
     poses = problem.n_poses
     scores = _Scores(problem, valid)
-    rules = tuple(transition_rule(problem, mode, p) for p in range(1, poses))
-    edges: dict[Rule, WindowEdges] = {rule: WindowEdges(problem, rule) for rule in set(rules)}
+    transitions = _Transitions(problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, poses)))
     best = scores(0)
     for pose in range(poses):
         if pose:
-            rule = rules[pose - 1]
-            score = scores(pose)
-            best = np.minimum(score, best_predecessor(previous, rule, problem, pose, score > -np.inf, edges[rule]))
+            rule = transitions.rules[pose - 1]
+            candidate = best_predecessor(previous, rule, transitions.layer(pose), transitions.edges[rule])
+            best = np.minimum(scores(pose), candidate)
         if best.max() == -np.inf:
             base = problem.valid if restrict is None else problem.valid & restrict
             explanation = explain(problem, mode, valid, base, pose, previous > -np.inf if pose else None)
@@ -86,29 +121,24 @@ def solve(problem: PathProblem, mode: Mode | None = None, *, restrict: BoolArray
         previous = best
     bottleneck = float(best.max())
     bottleneck_s = time.perf_counter() - start
-    path = _least_motion_path(problem, rules, edges, scores, bottleneck)
+    path = _least_motion_path(problem, transitions, scores, bottleneck)
     total = time.perf_counter() - start
     return GridPlan.from_path(problem, mode, path, Timings(bottleneck_s, total - bottleneck_s, total))
 
 
-def _least_motion_path(
-    problem: PathProblem,
-    rules: tuple[Rule, ...],
-    edges: dict[Rule, WindowEdges],
-    scores: _Scores,
-    bottleneck: float,
-) -> IntArray:
+def _least_motion_path(problem: PathProblem, transitions: _Transitions, scores: _Scores, bottleneck: float) -> IntArray:
     """Pass 2: least-motion path through the states whose score reaches ``bottleneck``."""
     poses, states = problem.n_poses, problem.n_states
     pointer_type = np.uint16 if states <= np.iinfo(np.uint16).max else np.uint32
     pointers = np.zeros((poses, states), dtype=pointer_type)
     motion = np.where(scores(0) >= bottleneck, 0.0, np.inf)
     for pose in range(1, poses):
+        rule = transitions.rules[pose - 1]
+        least, origin = least_motion(motion, rule, transitions.layer(pose), transitions.edges[rule], problem)
         keep = scores(pose) >= bottleneck
-        rule = rules[pose - 1]
-        least, origin = least_motion(motion, rule, problem, pose, keep, edges[rule])
         motion = np.where(keep, least, np.inf)
         pointers[pose] = origin.reshape(-1)
+        transitions.layers[pose] = None  # no longer needed
     flat = np.empty(poses, dtype=np.int64)
     flat[-1] = int(np.argmin(motion))
     for pose in range(poses - 1, 0, -1):

@@ -21,7 +21,9 @@ from pipeline.exceptions import InfeasiblePlanError
 from pipeline.planning.edgewise import least_joint_step
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import BoolArray, PathProblem
-from pipeline.planning.steps import WindowEdges, best_predecessor
+from pipeline.planning.steps import best_predecessor
+from pipeline.planning.transitions import classify
+from pipeline.planning.window_edges import WindowEdges
 
 
 class Limit(str, Enum):
@@ -162,8 +164,9 @@ def _severity(relaxation: Relaxation) -> tuple[int, float]:
 
 def _continues(problem: PathProblem, pose: int, rule: Rule, reachable: BoolArray, target: BoolArray) -> bool:
     """True when ``rule`` allows some transition from ``reachable`` into ``target``."""
-    previous = np.where(reachable, 0.0, -np.inf)
-    best = best_predecessor(previous, rule, problem, pose, target, WindowEdges(problem, rule))
+    edges = WindowEdges(problem, rule)
+    layer = classify(problem, pose, np.stack([reachable, target]), rule, edges)[0]
+    best = best_predecessor(np.where(reachable, 0.0, -np.inf), rule, layer, edges)
     return bool(np.any((best > -np.inf) & target))
 
 

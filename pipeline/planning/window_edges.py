@@ -39,6 +39,12 @@ class WindowEdges:
         self.da, self.db, self.dk = (g.ravel() for g in grid)
         zero = np.zeros_like(self.da)
         self.offset_motion = problem.motion_rad(np.stack([self.da, self.db, zero], axis=-1), np.zeros(3, np.int64))
+        # Lookup tables by target a and b: source a (clipped onto the grid), on-grid flag, source b.
+        tool = np.arange(rotations)[:, None] + self.da
+        self._inside = (tool >= 0) & (tool < rotations)
+        self._source_a = np.where(self._inside, tool, 0) * (parameters * branches)
+        self._source_b = ((np.arange(parameters)[:, None] + self.db) % parameters) * branches
+        self._source_k = self.dk if rule.branch_any else None
 
     @property
     def count(self) -> int:
@@ -47,19 +53,19 @@ class WindowEdges:
 
     def sources(self, targets: IntArray) -> tuple[IntArray, BoolArray]:
         """Flat sources ``(F, E)`` of flat ``targets`` (F,) and whether each lies on the grid."""
-        rotations, parameters, branches = self.problem.state_shape
+        _, parameters, branches = self.problem.state_shape
         a, rest = np.divmod(targets, parameters * branches)
         b, k = np.divmod(rest, branches)
-        src_a = a[:, None] + self.da
-        inside = (src_a >= 0) & (src_a < rotations)
-        src_b = (b[:, None] + self.db) % parameters
-        src_k = self.dk if self.rule.branch_any else k[:, None]
-        return (np.clip(src_a, 0, rotations - 1) * parameters + src_b) * branches + src_k, inside
+        sources = self._source_a[a] + self._source_b[b]
+        sources += k[:, None] if self._source_k is None else self._source_k
+        return sources, self._inside[a]
 
     def motion(self, targets: IntArray, sources: IntArray) -> FloatArray:
         """Motion (rad) of the edges ``sources`` (F, E) → ``targets`` (F,)."""
+        if not self.rule.branch_any:
+            return np.broadcast_to(self.offset_motion, sources.shape)
         branches = self.problem.state_shape[2]
-        change = (sources % branches) != (targets % branches)[:, None]
+        change = self.dk != (targets % branches)[:, None]
         out: FloatArray = self.offset_motion + self.problem.branch_change_cost_rad * change
         return out
 

@@ -1,0 +1,103 @@
+"""Benchmarks of the task pipeline: ``sampling`` (tasks/holes.yaml at 1° β, 5° tool
+rotation) and ``run_holes`` (``plan run tasks/holes.yaml`` end to end, in process).
+
+The baseline of both is the same sampler evaluated one state (pose, tool rotation, β;
+its 8 branches) at a time in a Python loop, timed on a few hundred states and
+extrapolated to the whole grid; planning and recording are the same in both.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.bench import BenchResult, benchmark, measure, single_blas_thread
+from pipeline.sampling import N_BRANCHES, evaluate_states, grid_rotations, sample_task, task_arrays
+from pipeline.tasks import RedundancyGrid, Task, load_task
+
+HOLES = Path(__file__).resolve().parents[2] / "tasks" / "holes.yaml"
+_LOOP_STATES = 300
+
+
+def _holes(step_deg: float | None, rotation_step_deg: float | None, poses: int | None) -> Task:
+    task = load_task(HOLES)
+    red = task.redundancy
+    grid = RedundancyGrid(
+        parameterisation=red.parameterisation,
+        step_rad=math.radians(step_deg) if step_deg else red.step_rad,
+        tool_rotation_min_rad=red.tool_rotation_min_rad,
+        tool_rotation_max_rad=red.tool_rotation_max_rad,
+        tool_rotation_step_rad=math.radians(rotation_step_deg) if rotation_step_deg else red.tool_rotation_step_rad,
+    )
+    return dataclasses.replace(task, redundancy=grid, poses=task.poses[:poses] if poses else task.poses)
+
+
+def _loop_seconds_per_state(task: Task, states: int) -> float:
+    """Seconds per state of the sampler called one state at a time."""
+    arrays = task_arrays(task)
+    params = task.redundancy.parameter_values()
+    rotations = grid_rotations(task)
+    rng = np.random.default_rng(0)
+    picks = zip(
+        rng.integers(len(task.poses), size=states), rng.choice(rotations, states), rng.choice(params, states), strict=True
+    )
+    start = time.perf_counter()
+    for p, a, b in picks:
+        evaluate_states(task, arrays, np.array([p]), np.array([a]), np.array([b]))
+    return (time.perf_counter() - start) / states
+
+
+@benchmark("sampling")
+def bench_sampling(quick: bool) -> BenchResult:
+    """Configurations per second of sampling tasks/holes.yaml at 1° β and 5° tool rotation."""
+    task = _holes(5.0, 30.0, 2) if quick else _holes(1.0, 5.0, None)
+    with single_blas_thread():
+        with measure(trace_memory=False) as ours:
+            grid = sample_task(task)
+        with measure() as traced:  # tracing slows numpy: peak memory from a second run
+            sample_task(task)
+        per_state = _loop_seconds_per_state(task, 30 if quick else _LOOP_STATES)
+    configurations = grid.valid.size
+    return BenchResult(
+        name="sampling",
+        unit="configurations",
+        per_second=configurations / ours.seconds,
+        baseline_per_second=N_BRANCHES / per_state,
+        peak_mib=traced.peak_mib,
+        description="tasks/holes.yaml: closed-form IK over tool rotation × β × 8 branches and every index, "
+        "against the same sampler called one (pose, rotation, β) state at a time",
+        extra={"grid_shape": list(grid.shape), "seconds": ours.seconds, "valid_fraction": float(grid.valid.mean())},
+    )
+
+
+@benchmark("run_holes")
+def bench_run_holes(quick: bool) -> BenchResult:
+    """``plan run tasks/holes.yaml`` end to end (load, sample, plan, record), runs per second."""
+    from pipeline.record import write_run
+    from pipeline.run import plan_task, record_of
+
+    task = _holes(None, None, 3 if quick else None)
+    with single_blas_thread(), tempfile.TemporaryDirectory() as folder:
+        with measure(trace_memory=False) as ours:
+            planned = plan_task(task)
+            write_run(record_of(planned), Path(folder) / "run")
+        with measure() as traced:  # peak memory of a second, traced run
+            plan_task(task)
+        per_state = _loop_seconds_per_state(task, 30 if quick else _LOOP_STATES)
+    states = planned.grid.valid.size // N_BRANCHES
+    baseline_seconds = ours.seconds - planned.seconds["sampling"] + states * per_state
+    return BenchResult(
+        name="run_holes",
+        unit="runs",
+        per_second=1.0 / ours.seconds,
+        baseline_per_second=1.0 / baseline_seconds,
+        peak_mib=traced.peak_mib,
+        description="plan run tasks/holes.yaml in process at its default resolution, against the same run "
+        "with the sampler called one state at a time (extrapolated)",
+        extra={"seconds": ours.seconds, **{f"{k}_seconds": v for k, v in planned.seconds.items()}, "grid_shape": list(planned.grid.shape)},
+    )

@@ -1,0 +1,148 @@
+"""Exact joint-step structure of the transitions between consecutive poses.
+
+For a target state ``t`` and a source branch ``k'``, the window of predecessors is
+every valid source ``(a', b', k')`` inside the rule's tool and parameter windows. With
+``W⁺_i`` and ``W⁻_i`` the largest and smallest ``q_i`` over that window,
+
+    max over the window of max_i |q_i(t) − q_i(s)| = max_i max(W⁺_i − q_i(t), q_i(t) − W⁻_i),
+
+because rounded subtraction is monotone in each argument and maxima select elements.
+The windowed extrema cost ``O(log window)`` array operations
+(:mod:`pipeline.planning.windows`), vectorised over a chunk of poses, and sort every
+(target, source branch) pair into: every edge passes the joint-step limit (``all_ok``),
+none does (for some joint the whole window lies beyond the limit on one side), or
+mixed. Targets with a mixed pair are resolved edge by edge over all their
+:class:`~pipeline.planning.window_edges.WindowEdges`.
+
+The screening runs in float32 (half the memory traffic) with a proven margin. For
+float64 angles ``x, y`` with ``|x|, |y| ≤ Q`` (``Q`` = ``joint_bound_rad``), the float32
+difference of their float32 roundings differs from the float64 difference by at most
+``4·Q·2⁻²⁴·(1 + 2⁻²⁴) + 2·Q·2⁻⁵³ < 5·Q·2⁻²⁴ = m``; float32 rounding is monotone, so the
+float32 window extremum is the rounding of the float64 one. Hence a float32 extremum
+``≤ L − m`` proves every float64 edge ``≤ L``, and one ``< −L − m`` proves every edge
+``< −L``. Edges of mixed targets are screened the same way, and those within ``m`` of
+the limit are checked in float64. The result therefore agrees exactly with checking
+every edge in float64. Thresholds are float64 scalars so that comparisons run in
+float64.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.planning.modes import Rule
+from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
+from pipeline.planning.window_edges import WindowEdges, _largest_step
+from pipeline.planning.windows import window_extrema
+
+# Candidate edges of mixed targets screened at once (bounds temporary memory).
+_EDGES_PER_BATCH = 1 << 16
+
+
+@dataclass(frozen=True, eq=False)
+class JointStepLayer:
+    """The joint-step structure of the transition into one pose.
+
+    ``all_ok`` is ``None`` when every window edge passes the joint step; otherwise
+    ``(A, B, K)`` (same-branch rules) or ``(A, B, K, K')`` (target branch, then source
+    branch), True where every edge of that window passes and False where none does.
+    ``mixed`` (M,) lists the flat targets resolved edge by edge instead, ``passing``
+    ``(M, E)`` which of their window edges pass (grid and joint step).
+    """
+
+    all_ok: BoolArray | None
+    mixed: IntArray
+    passing: BoolArray
+
+
+UNCHECKED = JointStepLayer(None, np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=bool))
+
+
+def screening_margin(problem: PathProblem) -> float:
+    """The float32 screening margin m = 5·Q·2⁻²⁴ (rad), plus the float32 subnormal spacing."""
+    return 5.0 * problem.joint_bound_rad * 2.0**-24 + 2.0**-149
+
+
+def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: WindowEdges) -> list[JointStepLayer]:
+    """Joint-step structure of the transitions into poses ``pose … pose + m − 1``.
+
+    ``ok`` ``(m + 1, A, B, K)`` marks the states of poses ``pose − 1 … pose + m − 1`` that
+    take part, as sources of the next pose and as targets of the previous one
+    (invalid states never may; narrower masks, such as the reachable states, may be
+    used). ``edges`` belongs to ``rule``.
+    """
+    count = ok.shape[0] - 1
+    if not rule.checks_joints:
+        return [UNCHECKED] * count
+    margin = screening_margin(problem)
+    sure_pass = np.float64(rule.joint_limit_rad - margin)
+    sure_fail = np.float64(-rule.joint_limit_rad - margin)
+    absent = np.where(ok, np.float32(0.0), np.float32(np.nan))  # adding it marks the absent states
+    block = np.empty((problem.n_joints,) + ok.shape, dtype=np.float32)
+    np.add(np.moveaxis(problem.q[pose - 1 : pose + count], -1, 0), absent, out=block)
+    source, target = block[:, :-1], block[:, 1:]
+    w_high, w_low = window_extrema(source, rule.parameter_radius, 3, True)
+    w_high = window_extrema(w_high, rule.tool_radius, 2, False)[0]
+    w_low = window_extrema(w_low, rule.tool_radius, 2, False)[1]
+    target_ok = ok[1:]
+    branches = ok.shape[3]
+    picks = [slice(k, k + 1) for k in range(branches)] if rule.branch_any else [slice(None)]
+    all_ok = np.zeros(target_ok.shape + ((branches,) if rule.branch_any else ()), dtype=bool)
+    mixed = np.zeros(target_ok.shape, dtype=bool)
+    for k, pick in enumerate(picks):
+        up = w_high[..., pick] - target  # per joint: max over the window of q_i(s) − q_i(t)
+        down = target - w_low[..., pick]  # per joint: max over the window of q_i(t) − q_i(s)
+        every = np.maximum(up, down).max(axis=0) <= sure_pass  # NaN (no source) fails
+        nothing = np.minimum(up, down).min(axis=0) < sure_fail
+        all_ok[(Ellipsis, k) if rule.branch_any else (Ellipsis,)] = every & target_ok
+        mixed |= target_ok & ~every & ~nothing
+    layer_of, targets = np.divmod(np.flatnonzero(mixed), problem.n_states)
+    passing = _mixed_passing(problem, pose, block, layer_of, targets, edges, margin)
+    bounds = np.searchsorted(layer_of, np.arange(count + 1))
+    return [
+        JointStepLayer(all_ok[i], targets[lo:hi], passing[lo:hi])
+        for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:], strict=True))
+    ]
+
+
+def _mixed_passing(
+    problem: PathProblem,
+    pose: int,
+    block: FloatArray,
+    layer_of: IntArray,
+    targets: IntArray,
+    edges: WindowEdges,
+    margin: float,
+) -> BoolArray:
+    """Which window edges ``(M, E)`` of the mixed ``targets`` pass, exactly.
+
+    Screened on the float32 ``block`` (n, m + 1, A, B, K), where absent sources are NaN
+    and fail, with ``margin``; edges within the margin of the limit are checked in
+    float64 on ``problem.q``.
+    """
+    joints, poses = block.shape[:2]
+    states = problem.n_states
+    limit = edges.rule.joint_limit_rad
+    sure_pass, maybe_pass = np.float64(limit - margin), np.float64(limit + margin)
+    columns = block.reshape(joints, poses * states)
+    out = np.zeros((targets.size, edges.count), dtype=bool)
+    batch = max(1, _EDGES_PER_BATCH // edges.count)
+    for start in range(0, targets.size, batch):
+        part = slice(start, start + batch)
+        sources, inside = edges.sources(targets[part])
+        q_source = np.take(columns, (sources + (layer_of[part] * states)[:, None]).T, axis=1)  # (n, E, F)
+        q_target = np.take(columns, (layer_of[part] + 1) * states + targets[part], axis=1)  # (n, F)
+        step = np.abs(q_source - q_target[:, None, :]).max(axis=0).T  # (F, E); NaN for absent sources
+        sure = inside & (step <= sure_pass)
+        close = np.nonzero(inside & ~sure & (step <= maybe_pass))
+        if close[0].size:
+            rows = close[0] + start
+            q_rows = problem.q.reshape(-1, joints)  # a view: PathProblem keeps q C-contiguous
+            source_pose = pose - 1 + layer_of[rows]
+            exact_source = np.take(q_rows, source_pose * states + sources[close], axis=0)
+            exact_target = np.take(q_rows, (source_pose + 1) * states + targets[rows], axis=0)
+            sure[close] = _largest_step(exact_target, exact_source) <= limit
+        out[part] = sure
+    return out

@@ -1,0 +1,121 @@
+"""Sampling: every valid state reaches its pose; no valid state is missed; errors name the pose."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.exceptions import UnreachablePoseError
+from pipeline.kinematics import tcp_poses
+from pipeline.redundancy_arcs import beta_arc_table
+from pipeline.sampling import evaluate_states, landscapes, sample_task, task_arrays
+from pipeline import sampling
+from pipeline.tasks import RedundancyGrid, Task, load_task, parse_task
+
+TASKS = Path(__file__).resolve().parents[1] / "tasks"
+
+
+def _coarse(task: Task, step_deg: float, rotation_step_deg: float, poses: int) -> Task:
+    red = task.redundancy
+    grid = RedundancyGrid(
+        red.parameterisation, math.radians(step_deg), red.tool_rotation_min_rad, red.tool_rotation_max_rad,
+        math.radians(rotation_step_deg),
+    )
+    return dataclasses.replace(task, redundancy=grid, poses=task.poses[:poses])
+
+
+@pytest.fixture(scope="module")
+def holes() -> Task:
+    return _coarse(load_task(TASKS / "holes.yaml"), 5.0, 30.0, 3)
+
+
+@pytest.fixture(scope="module")
+def holes_grid(holes: Task):
+    return sample_task(holes)
+
+
+def test_every_valid_state_reaches_its_pose_within_limits(holes: Task, holes_grid) -> None:
+    grid = holes_grid
+    p, a, b, k = np.nonzero(grid.valid)
+    q = grid.q[p, a, b, k]
+    assert q.shape[0] > 1000
+    reached = tcp_poses(holes.robot, holes.tool, q)
+    rot = grid.tool_rotation_rad[a]
+    c, s = np.cos(rot), np.sin(rot)
+    turn = np.zeros((rot.size, 4, 4))
+    turn[:, 0, 0], turn[:, 0, 1], turn[:, 1, 0], turn[:, 1, 1] = c, -s, s, c
+    turn[:, 2, 2] = turn[:, 3, 3] = 1.0
+    target = np.stack([pose.matrix for pose in holes.poses])[p] @ turn
+    np.testing.assert_allclose(reached, target, rtol=0, atol=1e-9)  # m and rotation entries
+    assert np.all(np.abs(q) <= np.asarray(holes.robot.q_max_rad) + 1e-12)  # rad
+
+
+def test_no_valid_state_is_missed_against_the_exact_arcs(holes: Task, holes_grid) -> None:
+    # Independent check: the feasible β arcs (roots of the joint-limit functions,
+    # bracketed and bisected) say which grid β are inside the limits for each branch.
+    grid = holes_grid
+    tcp = np.stack([pose.matrix for pose in holes.poses])[:, None] @ _turns(grid.tool_rotation_rad)
+    flange = tcp @ np.linalg.inv(holes.tool.tcp_matrix)
+    table = beta_arc_table(holes.robot, flange)  # lo, hi (P, A, 8, M)
+    beta = grid.parameter_rad[None, None, :, None, None]
+    lo, hi = table.lo[:, :, None], table.hi[:, :, None]
+    with np.errstate(invalid="ignore"):
+        inside = ((beta >= lo) & (beta <= hi)).any(axis=-1)
+        near = ((np.abs(beta - lo) < 1e-6) | (np.abs(beta - hi) < 1e-6)).any(axis=-1)
+    decided = ~near
+    np.testing.assert_array_equal(grid.valid[decided], inside[decided])
+    assert decided.mean() > 0.99
+
+
+def _turns(angles: np.ndarray) -> np.ndarray:
+    c, s = np.cos(angles), np.sin(angles)
+    out = np.zeros(angles.shape + (4, 4))
+    out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = c, -s, s, c
+    out[..., 2, 2] = out[..., 3, 3] = 1.0
+    return out
+
+
+def test_chunking_does_not_change_the_grid(holes: Task, holes_grid, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(sampling, "CHUNK_STATES", 97)
+    small = sample_task(holes)
+    for name in ("q", "lambda_sat", "stiffness_n_per_m", "condition_number", "deflection_m"):
+        np.testing.assert_array_equal(getattr(small, name), getattr(holes_grid, name))
+    np.testing.assert_array_equal(small.valid, holes_grid.valid)
+
+
+def test_grid_values_equal_one_state_evaluation(holes: Task, holes_grid) -> None:
+    arrays = task_arrays(holes)
+    ev = evaluate_states(holes, arrays, np.array([1]), holes_grid.tool_rotation_rad[[2]], holes_grid.parameter_rad[[17]])
+    np.testing.assert_array_equal(ev.lambda_sat[0], holes_grid.lambda_sat[1, 2, 17])
+    np.testing.assert_array_equal(ev.valid[0], holes_grid.valid[1, 2, 17])
+
+
+def test_landscape_orders_worst_and_best(holes_grid) -> None:
+    for land in landscapes(holes_grid):
+        assert 0 < land.feasible_fraction <= 1
+        assert land.lambda_sat[0] <= land.lambda_sat[1]
+        assert land.condition_number[0] >= land.condition_number[1] >= 1
+
+
+def test_out_of_reach_pose_is_named_with_its_distance() -> None:
+    text = (TASKS / "milling.yaml").read_text()
+    task = parse_task(text, source="milling.yaml")
+    far = dataclasses.replace(task.poses[0], position_m=np.array([1.5, 0.5, 0.975]))
+    bad = dataclasses.replace(task, poses=(far,) + task.poses[1:2])
+    with pytest.raises(UnreachablePoseError, match=r"^milling\.yaml:\d+, pose '[^']+', field 'position_m': out of reach: the wrist point is 1\.\d{4} m from the shoulder, the arm reaches 0\.020 to 0\.820 m"):
+        sample_task(bad)
+
+
+def test_planar_grid_reproduces_the_direct_force_capacity() -> None:
+    task = load_task(TASKS / "planar3.yaml")
+    grid = sample_task(task)
+    assert grid.shape == (1, 360, 1, 2)
+    # Robot applies +f (the task file's reading): λ_sat over θ at 1° (tests/test_seed_figures.py
+    # pins the same reading on a 100,001-point grid at 0.354601 … 0.860585 for branch 0).
+    branch0 = grid.lambda_sat[0, :, 0, 0]
+    assert np.nanmin(branch0) == pytest.approx(0.3546, abs=1e-3)
+    assert np.nanmax(branch0) == pytest.approx(0.8606, abs=1e-3)
