@@ -40,7 +40,7 @@ def best_predecessor(previous: FloatArray, rule: Rule, layer: JointStepLayer, ed
     if layer.mixed.size:
         best = np.array(best)
         sources, _ = edges.sources(layer.mixed)
-        values = np.where(layer.passing, previous.reshape(-1)[sources], -np.inf)
+        values = np.where(layer.passing, np.take(previous.reshape(-1), sources), -np.inf)
         best.reshape(-1)[layer.mixed] = values.max(axis=1)
     return best
 
@@ -68,7 +68,7 @@ def least_motion(
     if layer.mixed.size:
         value, origin = np.array(value), np.array(origin)
         sources, _ = edges.sources(layer.mixed)
-        total = np.where(layer.passing, previous.reshape(-1)[sources] + edges.motion(layer.mixed, sources), np.inf)
+        total = np.where(layer.passing, np.take(previous.reshape(-1), sources) + edges.motion(layer.mixed, sources), np.inf)
         least = total.min(axis=1)
         value.reshape(-1)[layer.mixed] = least
         origin.reshape(-1)[layer.mixed] = np.where(total == least[:, None], sources, _NO_SOURCE).min(axis=1)

@@ -136,8 +136,9 @@ def _mixed_passing(
         q_target = np.take(columns, (layer_of[part] + 1) * states + targets[part], axis=1)  # (n, F)
         step = np.abs(q_source - q_target[:, None, :]).max(axis=0).T  # (F, E); NaN for absent sources
         sure = inside & (step <= sure_pass)
-        close = np.nonzero(inside & ~sure & (step <= maybe_pass))
-        if close[0].size:
+        near = inside & ~sure & (step <= maybe_pass)
+        if near.any():
+            close = np.nonzero(near)
             rows = close[0] + start
             q_rows = problem.q.reshape(-1, joints)  # a view: PathProblem keeps q C-contiguous
             source_pose = pose - 1 + layer_of[rows]

@@ -53,12 +53,15 @@ class WindowEdges:
 
     def sources(self, targets: IntArray) -> tuple[IntArray, BoolArray]:
         """Flat sources ``(F, E)`` of flat ``targets`` (F,) and whether each lies on the grid."""
-        _, parameters, branches = self.problem.state_shape
+        rotations, parameters, branches = self.problem.state_shape
         a, rest = np.divmod(targets, parameters * branches)
         b, k = np.divmod(rest, branches)
-        sources = self._source_a[a] + self._source_b[b]
+        sources = np.take(self._source_b, b, axis=0)
         sources += k[:, None] if self._source_k is None else self._source_k
-        return sources, self._inside[a]
+        if rotations == 1:
+            return sources, np.broadcast_to(self._inside[0], sources.shape)
+        sources += np.take(self._source_a, a, axis=0)
+        return sources, np.take(self._inside, a, axis=0)
 
     def motion(self, targets: IntArray, sources: IntArray) -> FloatArray:
         """Motion (rad) of the edges ``sources`` (F, E) → ``targets`` (F,)."""

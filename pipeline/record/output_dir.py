@@ -186,7 +186,7 @@ def run_directory(final: Path, *, force: bool = False) -> Iterator[Path]:
     try:
         _clean_leftovers(parent, final.name)
         if final.exists() and not force:
-            raise OutputError(f"{final} already exists; choose another folder or pass force to replace it")
+            raise OutputError(f"{final} already exists; choose another folder or pass --force to replace it")
         staging = parent / f".{final.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}"
         staging.mkdir()
         try:

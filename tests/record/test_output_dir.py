@@ -57,7 +57,7 @@ def test_an_existing_run_is_kept_unless_forced(tmp_path: Path) -> None:
     final = tmp_path / "run"
     with run_directory(final) as staging:
         (staging / "old.txt").write_text("old")
-    with pytest.raises(OutputError, match="already exists; choose another folder or pass force"):
+    with pytest.raises(OutputError, match="already exists; choose another folder or pass --force"):
         with run_directory(final):
             pass
     assert _visible(final) == ["old.txt"]

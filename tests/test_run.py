@@ -1,0 +1,124 @@
+"""The main job end to end: plan run writes the three files; summary equals the archive."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from pipeline.cli import app
+from pipeline.ik_srs import kuka_status
+from pipeline.kinematics import tcp_poses
+from pipeline.record import read_archive, read_plan_poses
+from pipeline.run import plan_task, pose_upper_bounds, summary_of
+from pipeline.tasks import load_task
+
+TASKS = Path(__file__).resolve().parents[1] / "tasks"
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def holes_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("runs") / "holes"
+    result = runner.invoke(app, ["run", str(TASKS / "holes.yaml"), "--out", str(out), "--quiet"])
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def test_run_writes_the_three_files(holes_run: Path) -> None:
+    assert sorted(p.name for p in holes_run.iterdir()) == ["plan.mcap", "plan.rrd", "summary.json"]
+
+
+def test_summary_rows_equal_the_archive_messages(holes_run: Path) -> None:
+    summary = json.loads((holes_run / "summary.json").read_text())
+    assert read_plan_poses(holes_run / "plan.mcap") == summary["poses"]
+    assert read_archive(holes_run / "plan.mcap").summary == summary
+
+
+def test_planned_joint_angles_reach_the_poses_exactly(holes_run: Path) -> None:
+    task = load_task(TASKS / "holes.yaml")
+    summary = json.loads((holes_run / "summary.json").read_text())
+    q = np.array([row["q_rad"] for row in summary["poses"]])
+    reached = tcp_poses(task.robot, task.tool, q)
+    for row, pose, tcp in zip(summary["poses"], task.poses, reached, strict=True):
+        np.testing.assert_allclose(tcp[:3, 3], pose.position_m, rtol=0, atol=1e-9)  # m
+        np.testing.assert_allclose(tcp[:3, 2], pose.rotation[:, 2], rtol=0, atol=1e-9)  # drill axis kept
+        assert np.all(np.abs(row["q_rad"]) <= np.asarray(task.robot.q_max_rad))
+    np.testing.assert_array_equal(kuka_status(task.robot, q), [row["status"] for row in summary["poses"]])
+
+
+def test_plan_respects_the_path_limits(holes_run: Path) -> None:
+    task = load_task(TASKS / "holes.yaml")
+    rows = json.loads((holes_run / "summary.json").read_text())["poses"]
+    q = np.array([row["q_rad"] for row in rows])
+    assert np.abs(np.diff(q, axis=0)).max() <= task.limits.max_joint_step_rad + 1e-12
+    rotation = np.array([row["tool_rotation_rad"] for row in rows])
+    assert np.abs(np.diff(rotation)).max() <= task.limits.max_tool_rotation_step_rad + 1e-12
+    assert len({row["branch"] for row in rows}) == 1  # allow_branch_change: false
+
+
+def test_baselines_are_ordered_as_bounds() -> None:
+    task = load_task(TASKS / "holes.yaml")
+    planned = plan_task(task)
+    summary = summary_of(planned)
+    worst = {name: summary["baselines"][name]["worst"] for name in ("standard", "best_constant", "grid_optimum", "refined", "upper_bound")}
+    # Maximised objective: standard ≤ best constant ≤ grid optimum ≤ refined ≤ upper bound.
+    assert worst["standard"] <= worst["best_constant"] <= worst["grid_optimum"] <= worst["refined"] <= worst["upper_bound"]
+    np.testing.assert_array_equal(pose_upper_bounds(planned.problem), summary["baselines"]["upper_bound"]["values"])
+    gain = summary["baselines"]["gain_percent"]["standard"]
+    assert gain == pytest.approx(100 * (worst["refined"] / worst["standard"] - 1), rel=1e-12)
+
+
+def test_run_refuses_to_overwrite_an_earlier_run(holes_run: Path) -> None:
+    before = (holes_run / "summary.json").read_bytes()
+    result = runner.invoke(app, ["run", str(TASKS / "holes.yaml"), "--out", str(holes_run), "--quiet"])
+    assert result.exit_code == 2
+    assert "already exists" in result.output
+    assert (holes_run / "summary.json").read_bytes() == before
+
+
+def test_bad_task_exits_2_with_file_line_and_field(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((TASKS / "milling.yaml").read_text().replace("robot: iiwa14", "robot: iiwa99"))
+    result = runner.invoke(app, ["run", str(bad), "--out", str(tmp_path / "x"), "--quiet"])
+    assert result.exit_code == 2
+    assert f"{bad}:" in result.output and "robot" in result.output and "iiwa99" in result.output
+    assert "Traceback" not in result.output
+
+
+def test_infeasible_path_exits_3_and_explains(tmp_path: Path) -> None:
+    text = (TASKS / "holes.yaml").read_text().replace("max_joint_step_deg: 25", "max_joint_step_deg: 0.01")
+    tight = tmp_path / "tight.yaml"
+    tight.write_text(text)
+    result = runner.invoke(app, ["run", str(tight), "--out", str(tmp_path / "x"), "--quiet"])
+    assert result.exit_code == 3, result.output
+    assert "joint" in result.output
+    assert not (tmp_path / "x").exists()
+
+
+def test_replay_recreates_a_recording(holes_run: Path, tmp_path: Path) -> None:
+    result = runner.invoke(app, ["replay", str(holes_run / "plan.mcap"), "--out", str(tmp_path / "re.rrd")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "re.rrd").stat().st_size > 10_000
+
+
+def test_replay_of_a_truncated_archive_exits_2(holes_run: Path, tmp_path: Path) -> None:
+    broken = tmp_path / "broken.mcap"
+    broken.write_bytes((holes_run / "plan.mcap").read_bytes()[:5000])
+    result = runner.invoke(app, ["replay", str(broken), "--out", str(tmp_path / "re.rrd")])
+    assert result.exit_code == 2
+    assert str(broken) in result.output and "Traceback" not in result.output
+
+
+def test_every_example_task_samples_or_runs(tmp_path: Path) -> None:
+    for name in ("milling", "contact"):
+        result = runner.invoke(app, ["run", str(TASKS / f"{name}.yaml"), "--out", str(tmp_path / name), "--quiet"])
+        assert result.exit_code == 0, result.output
+        rows = json.loads((tmp_path / name / "summary.json").read_text())["poses"]
+        assert all(math.isfinite(row["condition_number"]) for row in rows)
+    result = runner.invoke(app, ["sample", str(TASKS / "planar3.yaml"), "--quiet"])
+    assert result.exit_code == 0 and "planar3" in result.output
