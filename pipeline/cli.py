@@ -236,3 +236,42 @@ def replay(
         written = replay_archive(archive, out, viewer)
     if written is not None:
         console.print(f"wrote {written}")
+
+
+@app.command()
+def sweep(
+    study_file: Annotated[Path, typer.Argument(help="Study file (YAML): a base task and the parameters to vary, see docs/sweep.md.")],
+    scheduler: Annotated[str | None, typer.Option(help="A running Dask scheduler, e.g. tcp://127.0.0.1:8786 (default: a local cluster).")] = None,
+    workers: Annotated[int | None, typer.Option(help="Processes of the local cluster (default: one per core; 0: plan in this process).")] = None,
+    out: Annotated[Path | None, typer.Option(help="Study folder (default outputs/<study>/<UTC timestamp>/); with --resume, the folder to resume.")] = None,
+    resume: Annotated[bool, typer.Option(help="Resume the interrupted study in --out, skipping the variants it finished.")] = False,
+    quiet: QuietOption = False,
+) -> None:
+    """Plan every variant of a design or placement study; write its table, archive and recording.
+
+    Exit codes: 0 the study ran (a failed variant is a row with its error), 2 bad input or unwritable output, 130 interrupted.
+    """
+    from pipeline.sweep import Status, load_study
+    from pipeline.sweep.execute import check_executor, prepare_folder, run_study
+    from pipeline.sweep.terminal import progress_reporter, results_table
+
+    with _user_errors():
+        study = load_study(study_file)
+        check_executor(scheduler, workers)
+        folder = prepare_folder(study, out=out, resume=resume)
+        if not quiet:
+            console.print(f"study {study.name}: {study.variant_count} variants in {folder}/", highlight=False)
+        try:
+            with progress_reporter(console, quiet, study.variant_count) as progress:
+                done = run_study(study, folder, scheduler=scheduler, workers=workers, progress=progress)
+        except KeyboardInterrupt:
+            error_console.print(f"interrupted: resume with plan sweep {study_file} --resume --out {folder}", highlight=False)
+            raise typer.Exit(130) from None
+    if not quiet:
+        console.print(results_table(done))
+    failed = sum(1 for r in done.results if r.status in (Status.FAILED, Status.LOST))
+    console.print(
+        f"wrote {done.folder}/ (results.parquet, results.csv, study.mcap, study.rrd); "
+        f"{done.resumed} variants from the journal, {failed} failed",
+        highlight=False,
+    )

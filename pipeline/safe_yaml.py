@@ -173,7 +173,13 @@ def read_limited(path: str | Path) -> bytes:
 def load_yaml(content: str | bytes, source: str = "<memory>") -> YamlDocument:
     """Parse one YAML document into plain data, keeping node lines (see the module doc)."""
     text = _decode(content, source)
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)  # the reader rejects control characters here, before parsing
+    except yaml.reader.ReaderError as error:
+        raise InputError(
+            f"the file holds the control character #x{error.character:04x}, which YAML does not allow",
+            file=source, line=text[: error.position].count("\n") + 1,
+        ) from None  # fmt: skip
     try:
         root = loader.get_single_node()
     except yaml.MarkedYAMLError as error:

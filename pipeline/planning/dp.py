@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Literal, overload
 
 import numpy as np
 
@@ -32,9 +33,11 @@ from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
 from pipeline.planning.result import GridPlan, Timings
 
-# Joint-angle elements (poses × states × joints) classified per chunk: small enough to
-# stay in cache, large enough to amortise the per-call overhead.
+# Joint-angle elements (poses × states × joints) classified per chunk, and state
+# values scored per chunk: small enough to stay in cache, large enough to amortise
+# the per-call overhead.
 _CLASSIFY_ELEMENTS = 1 << 17
+_SCORE_ELEMENTS = 1 << 15
 from pipeline.planning.steps import best_predecessor, least_motion
 from pipeline.planning.transitions import JointStepLayer, classify
 from pipeline.planning.window_edges import WindowEdges
@@ -67,16 +70,21 @@ class _Transitions:
         return chunk[0]
 
 
-@dataclass(frozen=True)
 class _Scores:
-    """Per-pose scores: the value (negated for a minimised index), −inf where not valid."""
+    """Per-pose scores (the value, negated for a minimised index; −inf where not valid), by chunks."""
 
-    problem: PathProblem
-    valid: BoolArray
+    def __init__(self, problem: PathProblem, valid: BoolArray) -> None:
+        self.problem, self.valid = problem, valid
+        self.chunk = max(1, _SCORE_ELEMENTS // problem.n_states)
+        self.start, self.block = -1, np.zeros(0)
 
     def __call__(self, pose: int) -> FloatArray:
-        sign = 1.0 if self.problem.maximise else -1.0
-        out: FloatArray = np.where(self.valid[pose], sign * self.problem.values[pose], -np.inf)
+        if not self.start <= pose < self.start + self.block.shape[0]:
+            self.start = pose
+            stop = pose + self.chunk
+            values = self.problem.values[pose:stop]
+            self.block = np.where(self.valid[pose:stop], values if self.problem.maximise else -values, -np.inf)
+        out: FloatArray = self.block[pose - self.start]
         return out
 
 
@@ -104,26 +112,49 @@ def solve(problem: PathProblem, mode: Mode | None = None, *, restrict: BoolArray
     mode = Mode.varying() if mode is None else mode
     start = time.perf_counter()
     valid = plan_valid(problem, mode, restrict)
-    poses = problem.n_poses
     scores = _Scores(problem, valid)
-    transitions = _Transitions(problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, poses)))
-    best = scores(0)
-    for pose in range(poses):
-        if pose:
-            rule = transitions.rules[pose - 1]
-            candidate = best_predecessor(previous, rule, transitions.layer(pose), transitions.edges[rule])
-            best = np.minimum(scores(pose), candidate)
-        if best.max() == -np.inf:
-            base = problem.valid if restrict is None else problem.valid & restrict
-            explanation = explain(problem, mode, valid, base, pose, previous > -np.inf if pose else None)
-            elapsed = time.perf_counter() - start
-            return GridPlan.infeasible(problem, mode, explanation, Timings(elapsed, 0.0, elapsed))
-        previous = best
+    transitions = _Transitions(problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses)))
+    best = _bottleneck_pass(transitions, scores, problem.n_poses)
+    if best.max() == -np.inf:
+        # −inf propagates, so only now look for the first pose that nothing reaches.
+        pose = _bottleneck_pass(transitions, _Scores(problem, valid), problem.n_poses, find_dead=True)
+        previous = _bottleneck_pass(transitions, _Scores(problem, valid), pose) if pose else None
+        base = problem.valid if restrict is None else problem.valid & restrict
+        explanation = explain(problem, mode, valid, base, pose, None if previous is None else previous > -np.inf)
+        elapsed = time.perf_counter() - start
+        return GridPlan.infeasible(problem, mode, explanation, Timings(elapsed, 0.0, elapsed))
     bottleneck = float(best.max())
     bottleneck_s = time.perf_counter() - start
     path = _least_motion_path(problem, transitions, scores, bottleneck)
     total = time.perf_counter() - start
     return GridPlan.from_path(problem, mode, path, Timings(bottleneck_s, total - bottleneck_s, total))
+
+
+@overload
+def _bottleneck_pass(transitions: _Transitions, scores: _Scores, poses: int) -> FloatArray: ...
+
+
+@overload
+def _bottleneck_pass(transitions: _Transitions, scores: _Scores, poses: int, find_dead: Literal[True]) -> int: ...
+
+
+def _bottleneck_pass(
+    transitions: _Transitions, scores: _Scores, poses: int, find_dead: bool = False
+) -> FloatArray | int:
+    """Pass 1 over the first ``poses`` poses: the last pose's bottleneck values.
+
+    With ``find_dead``, the index of the first pose none of whose states is reached.
+    """
+    best = scores(0)
+    if find_dead and best.max() == -np.inf:
+        return 0
+    for pose in range(1, poses):
+        rule = transitions.rules[pose - 1]
+        layer = transitions.layer(pose)
+        best = np.minimum(scores(pose), best_predecessor(best, rule, layer, transitions.edges[rule]))
+        if find_dead and best.max() == -np.inf:
+            return pose
+    return best
 
 
 def _least_motion_path(problem: PathProblem, transitions: _Transitions, scores: _Scores, bottleneck: float) -> IntArray:
@@ -134,9 +165,8 @@ def _least_motion_path(problem: PathProblem, transitions: _Transitions, scores: 
     motion = np.where(scores(0) >= bottleneck, 0.0, np.inf)
     for pose in range(1, poses):
         rule = transitions.rules[pose - 1]
-        least, origin = least_motion(motion, rule, transitions.layer(pose), transitions.edges[rule], problem)
-        keep = scores(pose) >= bottleneck
-        motion = np.where(keep, least, np.inf)
+        least, origin = least_motion(motion, rule, transitions.layer(pose), transitions.edges[rule])
+        motion = np.where(scores(pose) >= bottleneck, least, np.inf)
         pointers[pose] = origin.reshape(-1)
         transitions.layers[pose] = None  # no longer needed
     flat = np.empty(poses, dtype=np.int64)

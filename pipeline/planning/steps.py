@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.planning.modes import Rule
-from pipeline.planning.problem import FloatArray, IntArray, PathProblem
+from pipeline.planning.problem import FloatArray, IntArray
 from pipeline.planning.transitions import JointStepLayer
 from pipeline.planning.window_edges import WindowEdges
 from pipeline.planning.windows import window_argmin_linear, window_max
@@ -39,25 +39,20 @@ def best_predecessor(previous: FloatArray, rule: Rule, layer: JointStepLayer, ed
         best = window if layer.all_ok is None else np.where(layer.all_ok, window, -np.inf)
     if layer.mixed.size:
         best = np.array(best)
-        sources, _ = edges.sources(layer.mixed)
+        sources = layer.sources if layer.sources is not None else edges.sources(layer.mixed)[0]
         values = np.where(layer.passing, np.take(previous.reshape(-1), sources), -np.inf)
         best.reshape(-1)[layer.mixed] = values.max(axis=1)
     return best
 
 
 def least_motion(
-    previous: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges, problem: PathProblem
+    previous: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges
 ) -> tuple[FloatArray, IntArray]:
     """For every state, the least ``previous + motion`` over its allowed predecessors, and its flat index."""
-    index = np.arange(previous.size, dtype=np.int64).reshape(previous.shape)
-    value, origin = window_argmin_linear(
-        previous, index, rule.parameter_radius, 1, True, problem.parameter_spacing_rad
-    )
-    value, origin = window_argmin_linear(value, origin, rule.tool_radius, 0, False, problem.tool_rotation_spacing_rad)
+    value, origin = window_argmin_linear(previous, edges.state_index, rule.parameter_radius, 1, True, edges.beta_step)
+    value, origin = window_argmin_linear(value, origin, rule.tool_radius, 0, False, edges.tool_step)
     if rule.branch_any:
-        branches = previous.shape[2]
-        change = problem.branch_change_cost_rad * (1.0 - np.eye(branches))  # [target k, source k']
-        candidates = value[:, :, None, :] + change
+        candidates = value[:, :, None, :] + edges.branch_change
         if layer.all_ok is not None:
             candidates = np.where(layer.all_ok, candidates, np.inf)
         branch = np.argmin(candidates, axis=3)[..., None]
@@ -67,7 +62,7 @@ def least_motion(
         value = np.where(layer.all_ok, value, np.inf)
     if layer.mixed.size:
         value, origin = np.array(value), np.array(origin)
-        sources, _ = edges.sources(layer.mixed)
+        sources = layer.sources if layer.sources is not None else edges.sources(layer.mixed)[0]
         total = np.where(layer.passing, np.take(previous.reshape(-1), sources) + edges.motion(layer.mixed, sources), np.inf)
         least = total.min(axis=1)
         value.reshape(-1)[layer.mixed] = least

@@ -37,8 +37,10 @@ from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProbl
 from pipeline.planning.window_edges import WindowEdges, _largest_step
 from pipeline.planning.windows import window_extrema
 
-# Candidate edges of mixed targets screened at once (bounds temporary memory).
+# Candidate edges of mixed targets screened at once (bounds temporary memory), and the
+# most edges per layer whose sources are kept for the recursions.
 _EDGES_PER_BATCH = 1 << 16
+_KEPT_EDGES = 1 << 14
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,15 +51,18 @@ class JointStepLayer:
     ``(A, B, K)`` (same-branch rules) or ``(A, B, K, K')`` (target branch, then source
     branch), True where every edge of that window passes and False where none does.
     ``mixed`` (M,) lists the flat targets resolved edge by edge instead, ``passing``
-    ``(M, E)`` which of their window edges pass (grid and joint step).
+    ``(M, E)`` which of their window edges pass (grid and joint step), and ``sources``
+    ``(M, E)`` those edges' flat sources when the layer is small enough to keep them
+    (``None``: recompute them with the rule's window edges).
     """
 
     all_ok: BoolArray | None
     mixed: IntArray
     passing: BoolArray
+    sources: IntArray | None
 
 
-UNCHECKED = JointStepLayer(None, np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=bool))
+UNCHECKED = JointStepLayer(None, np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=bool), None)
 
 
 def screening_margin(problem: PathProblem) -> float:
@@ -99,12 +104,14 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
         all_ok[(Ellipsis, k) if rule.branch_any else (Ellipsis,)] = every & target_ok
         mixed |= target_ok & ~every & ~nothing
     layer_of, targets = np.divmod(np.flatnonzero(mixed), problem.n_states)
-    passing = _mixed_passing(problem, pose, block, layer_of, targets, edges, margin)
+    passing, sources = _mixed_passing(problem, pose, block, layer_of, targets, edges, margin)
     bounds = np.searchsorted(layer_of, np.arange(count + 1))
-    return [
-        JointStepLayer(all_ok[i], targets[lo:hi], passing[lo:hi])
-        for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:], strict=True))
-    ]
+    index_type = np.uint16 if problem.n_states <= np.iinfo(np.uint16).max else np.uint32
+    layers = []
+    for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
+        kept = sources[lo:hi].astype(index_type) if (hi - lo) * edges.count <= _KEPT_EDGES else None
+        layers.append(JointStepLayer(all_ok[i], targets[lo:hi], passing[lo:hi], kept))
+    return layers
 
 
 def _mixed_passing(
@@ -115,8 +122,8 @@ def _mixed_passing(
     targets: IntArray,
     edges: WindowEdges,
     margin: float,
-) -> BoolArray:
-    """Which window edges ``(M, E)`` of the mixed ``targets`` pass, exactly.
+) -> tuple[BoolArray, IntArray]:
+    """Which window edges ``(M, E)`` of the mixed ``targets`` pass, exactly, and their sources.
 
     Screened on the float32 ``block`` (n, m + 1, A, B, K), where absent sources are NaN
     and fail, with ``margin``; edges within the margin of the limit are checked in
@@ -128,6 +135,7 @@ def _mixed_passing(
     sure_pass, maybe_pass = np.float64(limit - margin), np.float64(limit + margin)
     columns = block.reshape(joints, poses * states)
     out = np.zeros((targets.size, edges.count), dtype=bool)
+    all_sources = np.zeros((targets.size, edges.count), dtype=np.int64)
     batch = max(1, _EDGES_PER_BATCH // edges.count)
     for start in range(0, targets.size, batch):
         part = slice(start, start + batch)
@@ -146,4 +154,5 @@ def _mixed_passing(
             exact_target = np.take(q_rows, (source_pose + 1) * states + targets[rows], axis=0)
             sure[close] = _largest_step(exact_target, exact_source) <= limit
         out[part] = sure
-    return out
+        all_sources[part] = sources
+    return out, all_sources

@@ -45,6 +45,11 @@ class WindowEdges:
         self._source_a = np.where(self._inside, tool, 0) * (parameters * branches)
         self._source_b = ((np.arange(parameters)[:, None] + self.db) % parameters) * branches
         self._source_k = self.dk if rule.branch_any else None
+        # Constants of the least-motion recursion.
+        self.state_index = np.arange(problem.n_states, dtype=np.int64).reshape(problem.state_shape)
+        self.beta_step = problem.parameter_spacing_rad
+        self.tool_step = problem.tool_rotation_spacing_rad
+        self.branch_change = problem.branch_change_cost_rad * (1.0 - np.eye(branches))  # [target k, source k']
 
     @property
     def count(self) -> int:

@@ -31,31 +31,21 @@ def _clamp(radius: int, size: int, periodic: bool) -> int:
     return max(0, min(radius, size // 2 if periodic else size - 1))
 
 
-def _take(x: np.ndarray, axis: int, start: int, stop: int) -> np.ndarray:
-    return x[(slice(None),) * axis + (slice(start, stop),)]
-
-
-def _extend(x: np.ndarray, radius: int, axis: int, periodic: bool, fill: float | int) -> np.ndarray:
-    """``x`` with ``radius`` entries added on both sides along ``axis`` (wrapped or ``fill``)."""
-    size = x.shape[axis]
+def _extend(x: np.ndarray, radius: int, periodic: bool, fill: float | int) -> np.ndarray:
+    """``x`` with ``radius`` entries added on both sides of its first axis (wrapped or ``fill``)."""
     if periodic:
-        parts = [_take(x, axis, size - radius, size), x, _take(x, axis, 0, radius)]
-    else:
-        pad_shape = list(x.shape)
-        pad_shape[axis] = radius
-        pad = np.full(pad_shape, fill, dtype=x.dtype)
-        parts = [pad, x, pad]
-    return np.concatenate(parts, axis=axis)
+        return np.concatenate([x[x.shape[0] - radius :], x, x[:radius]])
+    pad = np.full((radius,) + x.shape[1:], fill, dtype=x.dtype)
+    return np.concatenate([pad, x, pad])
 
 
-def _sparse(table: np.ndarray, axis: int, size: int, span: int, pick: np.ufunc) -> np.ndarray:
-    """Extremum over every window of width ``span`` of the extended ``table`` (sparse table)."""
+def _sparse(table: np.ndarray, size: int, span: int, pick: np.ufunc) -> np.ndarray:
+    """Extremum over every window of width ``span`` along the first axis of ``table`` (sparse table)."""
     width = 1
     while 2 * width <= span:
-        length = table.shape[axis]
-        table = pick(_take(table, axis, 0, length - width), _take(table, axis, width, length))
+        table = pick(table[:-width], table[width:])
         width *= 2
-    out: np.ndarray = pick(_take(table, axis, 0, size), _take(table, axis, span - width, span - width + size))
+    out: np.ndarray = pick(table[:size], table[span - width : span - width + size])
     return out
 
 
@@ -64,14 +54,15 @@ def window_max(x: FloatArray, radius: int, axis: int, periodic: bool) -> FloatAr
 
     The result may be ``x`` itself or a read-only broadcast view.
     """
-    axis = axis % x.ndim
     size = x.shape[axis]
     radius = _clamp(radius, size, periodic)
     if radius == 0:
         return x
     if radius == (size // 2 if periodic else size - 1):
         return np.broadcast_to(x.max(axis=axis, keepdims=True), x.shape)
-    return _sparse(_extend(x, radius, axis, periodic, -np.inf), axis, size, 2 * radius + 1, np.maximum)
+    front = np.moveaxis(x, axis, 0)
+    out = _sparse(_extend(front, radius, periodic, -np.inf), size, 2 * radius + 1, np.maximum)
+    return np.moveaxis(out, 0, axis)
 
 
 def window_extrema(x: FloatArray, radius: int, axis: int, periodic: bool) -> tuple[FloatArray, FloatArray]:
@@ -80,7 +71,6 @@ def window_extrema(x: FloatArray, radius: int, axis: int, periodic: bool) -> tup
     Windows holding only NaN give NaN. The results may be ``x`` itself or read-only
     broadcast views.
     """
-    axis = axis % x.ndim
     size = x.shape[axis]
     radius = _clamp(radius, size, periodic)
     if radius == 0:
@@ -89,9 +79,10 @@ def window_extrema(x: FloatArray, radius: int, axis: int, periodic: bool) -> tup
         high = np.fmax.reduce(x, axis=axis, keepdims=True)
         low = np.fmin.reduce(x, axis=axis, keepdims=True)
         return np.broadcast_to(high, x.shape), np.broadcast_to(low, x.shape)
-    table = _extend(x, radius, axis, periodic, np.nan)
+    table = _extend(np.moveaxis(x, axis, 0), radius, periodic, np.nan)
     span = 2 * radius + 1
-    return _sparse(table, axis, size, span, np.fmax), _sparse(table, axis, size, span, np.fmin)
+    high, low = _sparse(table, size, span, np.fmax), _sparse(table, size, span, np.fmin)
+    return np.moveaxis(high, 0, axis), np.moveaxis(low, 0, axis)
 
 
 def window_argmin_linear(
@@ -102,23 +93,20 @@ def window_argmin_linear(
     ``x`` must not hold NaN; +inf outside a non-periodic axis. The results may be the
     inputs themselves.
     """
-    axis = axis % x.ndim
     size = x.shape[axis]
     radius = _clamp(radius, size, periodic)
     if radius == 0:
         return x, payload
-    table = _extend(x, radius, axis, periodic, np.inf)
-    origin = _extend(payload, radius, axis, periodic, 0)
+    table = _extend(np.moveaxis(x, axis, 0), radius, periodic, np.inf)
+    origin = _extend(np.moveaxis(payload, axis, 0), radius, periodic, 0)
     covered = 0
     while covered < radius:
         t = min(covered + 1, radius - covered)
-        length = table.shape[axis] - 2 * t
-        left, right = _take(table, axis, 0, length), _take(table, axis, 2 * t, 2 * t + length)
-        centre = _take(table, axis, t, t + length)
+        left, right, centre = table[: -2 * t], table[2 * t :], table[t:-t]
         side = np.minimum(left, right)
-        side_origin = np.where(right < left, _take(origin, axis, 2 * t, 2 * t + length), _take(origin, axis, 0, length))
+        side_origin = np.where(right < left, origin[2 * t :], origin[: -2 * t])
         side += t * step_cost
-        origin = np.where(side < centre, side_origin, _take(origin, axis, t, t + length))
+        origin = np.where(side < centre, side_origin, origin[t:-t])
         table = np.minimum(side, centre)
         covered += t
-    return table, origin
+    return np.moveaxis(table, 0, axis), np.moveaxis(origin, 0, axis)

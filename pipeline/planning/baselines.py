@@ -1,0 +1,98 @@
+"""Bounds and baselines of a path problem, and the plan's gain over the standard scenario.
+
+* ``upper_bound``: the worst over poses of each pose's own best valid value — no path
+  can do better, whatever its limits or mode (for a minimised index: the largest of
+  the per-pose minima, a lower bound on the achievable worst value).
+* ``standard``: the fixed mode at the given parameter index with the tool rotation
+  held (seed 001 §4's "standard scenario": β = 0 and a fully constrained orientation).
+* ``best_constant``: the constant mode (seed 002 §IV: the min over b of the max along
+  the path, for a minimised index).
+* ``grid_optimum``: the plan in the chosen mode (default varying); ``refined`` its
+  convex refinement when an ``evaluate`` is given.
+* ``gain_percent`` of the plan (refined when available) over the standard scenario, as
+  seed 001 reports it: ``(plan / standard − 1)·100`` for a maximised index and
+  ``(standard / plan − 1)·100`` for a minimised one (how many percent better); ``None``
+  when either is infeasible or the ratio is undefined (non-positive values).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.planning.dp import solve
+from pipeline.planning.modes import Mode
+from pipeline.planning.problem import PathProblem
+from pipeline.planning.refine import Evaluate, RefinedPlan, refine
+from pipeline.planning.result import GridPlan
+
+
+@dataclass(frozen=True, eq=False)
+class Baselines:
+    """Every reference value of one problem (index units; NaN where infeasible)."""
+
+    maximise: bool
+    upper_bound: float
+    standard: GridPlan
+    best_constant: GridPlan
+    grid_optimum: GridPlan
+    refined: RefinedPlan | None
+    gain_percent: float | None
+
+    @property
+    def plan_value(self) -> float:
+        """The worst value of the best plan: refined when available, else the grid optimum."""
+        return self.refined.worst_value if self.refined is not None else self.grid_optimum.worst_value
+
+
+def upper_bound(problem: PathProblem) -> float:
+    """The worst over poses of each pose's best valid value (NaN if a pose has none)."""
+    axes = (1, 2, 3)
+    if problem.maximise:
+        best = np.max(problem.values, axis=axes, where=problem.valid, initial=-np.inf)
+    else:
+        best = np.min(problem.values, axis=axes, where=problem.valid, initial=np.inf)
+    if not np.all(np.isfinite(best)):
+        return math.nan
+    return float(best.min() if problem.maximise else best.max())
+
+
+def gain_percent(plan_value: float, standard_value: float, maximise: bool) -> float | None:
+    """Gain of ``plan_value`` over ``standard_value`` in percent (see the module docstring)."""
+    if not (math.isfinite(plan_value) and math.isfinite(standard_value)) or plan_value <= 0 or standard_value <= 0:
+        return None
+    ratio = plan_value / standard_value if maximise else standard_value / plan_value
+    return (ratio - 1.0) * 100.0
+
+
+def compare_baselines(
+    problem: PathProblem,
+    *,
+    standard_parameter_index: int,
+    standard_tool_rotation_index: int | None = None,
+    mode: Mode | None = None,
+    evaluate: Evaluate | None = None,
+) -> Baselines:
+    """All bounds and baselines of ``problem`` (see the module docstring).
+
+    ``standard_tool_rotation_index`` defaults to the tool rotation nearest 0 rad.
+    """
+    tool_index = (
+        problem.nearest_tool_rotation_index(0.0) if standard_tool_rotation_index is None else standard_tool_rotation_index
+    )
+    standard = solve(problem, Mode.fixed(standard_parameter_index, tool_index))
+    best_constant = solve(problem, Mode.constant())
+    grid_optimum = solve(problem, Mode.varying() if mode is None else mode)
+    refined = refine(problem, grid_optimum, evaluate) if evaluate is not None and grid_optimum.feasible else None
+    plan_value = refined.worst_value if refined is not None else grid_optimum.worst_value
+    return Baselines(
+        maximise=problem.maximise,
+        upper_bound=upper_bound(problem),
+        standard=standard,
+        best_constant=best_constant,
+        grid_optimum=grid_optimum,
+        refined=refined,
+        gain_percent=gain_percent(plan_value, standard.worst_value, problem.maximise),
+    )

@@ -1,0 +1,25 @@
+"""Design and placement studies: many variants of one task, planned on Dask.
+
+:func:`load_study` reads a study file, :func:`expand_study` makes its variants and
+:func:`run_study` plans them (serially or on a Dask cluster, resumably) into a study
+folder holding the table (Parquet, CSV), the MCAP archive and the rerun recording.
+See ``docs/sweep.md``.
+"""
+
+from pipeline.sweep.execute import StudyRun, plan_variant, run_study
+from pipeline.sweep.outcome import Status, VariantResult
+from pipeline.sweep.study import Study, load_study
+from pipeline.sweep.variants import Variant, expand_study, placed_task
+
+__all__ = [
+    "Status",
+    "Study",
+    "StudyRun",
+    "Variant",
+    "VariantResult",
+    "expand_study",
+    "load_study",
+    "placed_task",
+    "plan_variant",
+    "run_study",
+]

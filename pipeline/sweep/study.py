@@ -1,0 +1,482 @@
+"""The study file: which base task to plan and which parameters to vary.
+
+A study is one YAML document (format: ``docs/sweep.md``)::
+
+    name: design
+    task: holes.yaml                # the base task, relative to the study file
+    max_variants: 100               # optional limit on the variant count
+    redundancy: {step_deg: 10}      # optional: a coarser grid than the base task's
+    vary:
+      robot: [iiwa14, iiwa7]
+      tool:
+        offset_m: [0.0, 0.05, 0.10]
+        tilt_deg: {start: 0, stop: 20, count: 2}
+        length_m: [0.20]
+        mass_kg: [5.0]
+        com_m: [[0.0, 0.02, 0.08]]
+      base:
+        x_m: {start: -0.1, stop: 0.1, step: 0.05}
+        y_m: [0.0]
+        z_m: [0.0]
+        yaw_deg: [0, 45]
+
+A numeric axis is a list of values or a range ``{start, stop, count}`` (``count``
+values, both ends included) or ``{start, stop, step}`` (``stop - start`` a whole
+number of steps). The study is the Cartesian product of every given axis, in the
+order of :data:`AXIS_ORDER`, the last varying fastest. Degrees stay degrees here
+(``tilt_deg``, ``yaw_deg``): they are what people read in the results table; the
+variants convert them.
+
+:func:`load_study` validates the file and its base task and returns a
+:class:`Study`. Every problem raises :class:`~pipeline.exceptions.InputError` naming
+the study file, the line and the field path, e.g.
+``tasks/study_design.yaml:12, field 'vary.tool.tilt_deg[1]': must be a number``;
+problems in the base task name the base task file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Annotated, Any
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Strict, Tag, ValidationError, model_validator
+from pydantic_core import ErrorDetails, PydanticCustomError
+
+from pipeline.exceptions import InputError, UnknownNameError
+from pipeline.record.json_codec import canonical_bytes
+from pipeline.robots import ROBOTS
+from pipeline.robots.model import SerialArm
+from pipeline.safe_yaml import YamlDocument, YamlPath, load_yaml, read_limited
+from pipeline.task_models import GridStep, Name, Text, unknown_key_message, validation_message
+from pipeline.tasks import ObjectiveKind, Task, field_path, parse_task
+
+# The largest study one file may describe; ``max_variants`` may lower it.
+MAX_VARIANTS = 10_000
+DEFAULT_MAX_VARIANTS = 1_000
+# How many problems of one file an error message lists.
+_MAX_LISTED_PROBLEMS = 10
+# Relative slack when checking that a range is a whole number of steps.
+_STEP_TOLERANCE = 1e-9
+
+# Every parameter a study can vary, in the order of the Cartesian product.
+AXIS_ORDER = (
+    "robot",
+    "tool.offset_m",
+    "tool.tilt_deg",
+    "tool.length_m",
+    "tool.mass_kg",
+    "tool.com_m",
+    "base.x_m",
+    "base.y_m",
+    "base.z_m",
+    "base.yaw_deg",
+)
+TCP_DESIGN_AXES = ("tool.offset_m", "tool.tilt_deg", "tool.length_m")
+# Allowed values of the numeric axes (inclusive), as typed in the study file.
+_BOUNDS = {
+    "tool.tilt_deg": (-90.0, 90.0),
+    "tool.length_m": (0.0, math.inf),
+    "tool.mass_kg": (0.0, math.inf),
+    "base.yaw_deg": (-360.0, 360.0),
+}
+
+ParameterValue = float | str | tuple[float, float, float]
+
+
+class _StudyModel(BaseModel):
+    """Frozen; no unknown keys (the error suggests the closest), no nulls, finite numbers."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _reject_unknown_keys_and_nulls(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            for key, value in data.items():
+                if key not in cls.model_fields:
+                    message = unknown_key_message(str(key), list(cls.model_fields))
+                    raise PydanticCustomError("unknown_key", "{message}", {"key": key, "message": message})
+                if value is None:
+                    raise PydanticCustomError(
+                        "null_value", "has no value: give one, or leave the key out", {"key": key}
+                    )
+        return data
+
+
+Number = Annotated[float, Strict()]
+Triple = Annotated[list[Number], Field(min_length=3, max_length=3)]
+
+
+class RangeModel(_StudyModel):
+    """Evenly spaced values from ``start`` to ``stop``, both included."""
+
+    start: Number
+    stop: Number
+    count: Annotated[int, Strict(), Field(ge=1, le=MAX_VARIANTS)] | None = Field(
+        default=None, description="number of values"
+    )
+    step: Annotated[float, Strict(), Field(gt=0)] | None = Field(default=None, description="spacing of the values")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> RangeModel:
+        if (self.count is None) == (self.step is None):
+            raise PydanticCustomError("range_form", "a range gives exactly one of count and step", {})
+        if self.stop < self.start:
+            raise PydanticCustomError(
+                "range_order", "needs start <= stop (got {start} .. {stop})", {"start": self.start, "stop": self.stop}
+            )
+        if self.count == 1 and self.stop != self.start:
+            raise PydanticCustomError("range_count", "count 1 needs start == stop; use a list for one value", {})
+        if self.step is not None:
+            steps = (self.stop - self.start) / self.step
+            if abs(steps - round(steps)) > _STEP_TOLERANCE * max(1.0, steps):
+                raise PydanticCustomError(
+                    "range_step", "stop - start = {span} is not a whole number of step = {step}",
+                    {"span": self.stop - self.start, "step": self.step},
+                )  # fmt: skip
+            if round(steps) + 1 > MAX_VARIANTS:
+                raise PydanticCustomError("range_size", "the range has more than {n} values", {"n": MAX_VARIANTS})
+        return self
+
+    def values(self) -> tuple[float, ...]:
+        """The range's values, ascending."""
+        if self.step is not None:
+            count = int(round((self.stop - self.start) / self.step)) + 1
+            return tuple(self.start + k * self.step for k in range(count - 1)) + (self.stop,)
+        count = self.count or 1
+        if count == 1:
+            return (self.start,)
+        return tuple(self.start + (self.stop - self.start) * k / (count - 1) for k in range(count))
+
+
+def _axis_form(data: Any) -> str | None:
+    if isinstance(data, list):
+        return "<list>"
+    return "<range>" if isinstance(data, dict) else None
+
+
+NumberAxis = Annotated[
+    Annotated[Annotated[list[Number], Field(min_length=1, max_length=MAX_VARIANTS)], Tag("<list>")]
+    | Annotated[RangeModel, Tag("<range>")],
+    Discriminator(
+        _axis_form,
+        custom_error_type="axis_form",
+        custom_error_message="must be a list of numbers or a range {start, stop, count} / {start, stop, step}",
+    ),
+]
+
+
+class ToolAxesModel(_StudyModel):
+    """End-effector design parameters (seed 001 Fig. 7) and the tool's mass."""
+
+    offset_m: NumberAxis | None = Field(default=None, description="offset l of the drill axis along flange y (m)")
+    tilt_deg: NumberAxis | None = Field(default=None, description="tilt θ of the drill axis about flange x (deg)")
+    length_m: NumberAxis | None = Field(default=None, description="tip distance along the drill axis (m)")
+    mass_kg: NumberAxis | None = Field(default=None, description="tool mass (kg)")
+    com_m: Annotated[list[Triple], Field(min_length=1, max_length=MAX_VARIANTS)] | None = Field(
+        default=None, description="tool centres of mass in the flange frame (m), a list of [x, y, z]"
+    )
+
+
+class BaseAxesModel(_StudyModel):
+    """The robot base in the cell frame (the frame the base task's poses are written in)."""
+
+    x_m: NumberAxis | None = Field(default=None, description="base x in the cell frame (m)")
+    y_m: NumberAxis | None = Field(default=None, description="base y in the cell frame (m)")
+    z_m: NumberAxis | None = Field(default=None, description="base z in the cell frame (m)")
+    yaw_deg: NumberAxis | None = Field(default=None, description="base rotation about the cell z axis (deg)")
+
+
+class VaryModel(_StudyModel):
+    """The parameters to vary; at least one."""
+
+    robot: Annotated[list[Text], Field(min_length=1, max_length=len(ROBOTS))] | None = Field(
+        default=None, description="robot models (iiwa14, iiwa7)"
+    )
+    tool: ToolAxesModel | None = None
+    base: BaseAxesModel | None = None
+
+
+class GridOverrideModel(_StudyModel):
+    """A grid for every variant instead of the base task's (deg)."""
+
+    step_deg: GridStep | None = Field(default=None, description="step of β or E1 (deg); must divide 360")
+    tool_rotation_step_deg: GridStep | None = Field(default=None, description="step of the tool rotation (deg)")
+
+
+class StudyDocument(_StudyModel):
+    """A study file as a person writes it."""
+
+    name: Name
+    task: Text = Field(description="the base task file, relative to the study file")
+    max_variants: Annotated[int, Strict(), Field(ge=1, le=MAX_VARIANTS)] = Field(
+        default=DEFAULT_MAX_VARIANTS, description="refuse studies with more variants than this"
+    )
+    redundancy: GridOverrideModel | None = None
+    vary: VaryModel
+
+
+@dataclass(frozen=True)
+class TcpDesign:
+    """The base task's TCP as seed 001 Fig. 7 design parameters (m, rad)."""
+
+    offset_m: float
+    tilt_rad: float
+    length_m: float
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One varied parameter and its values, in study units (``_deg`` keys in degrees)."""
+
+    name: str
+    values: tuple[ParameterValue, ...]
+    line: int | None
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study: the base task (grid override applied) and the axes to vary.
+
+    ``text`` and ``task_text`` are the study and base task files as read; the study
+    folder keeps copies. ``tcp_design`` is the base task's TCP when it is given by
+    design parameters (or the bare flange, design (0, 0, 0)), else ``None``.
+    """
+
+    name: str
+    source: str
+    text: bytes
+    task: Task
+    task_text: bytes
+    task_file_sha256: str
+    tcp_design: TcpDesign | None
+    axes: tuple[Axis, ...]
+    max_variants: int
+    grid_override_deg: dict[str, float]
+
+    @property
+    def variant_count(self) -> int:
+        """How many variants the Cartesian product has."""
+        return math.prod(len(axis.values) for axis in self.axes)
+
+    def axis(self, name: str) -> Axis | None:
+        """The axis called ``name``, or ``None`` when the study does not vary it."""
+        return next((axis for axis in self.axes if axis.name == name), None)
+
+    def fingerprint(self) -> str:
+        """SHA-256 (hex) of what decides the variants and their results: the name, the
+        base task file, the grid override and every axis value."""
+        axes = [{"name": a.name, "values": [parameter_json(v) for v in a.values]} for a in self.axes]
+        document = {
+            "name": self.name,
+            "task_file_sha256": self.task_file_sha256,
+            "grid_override_deg": self.grid_override_deg,
+            "axes": axes,
+        }
+        return hashlib.sha256(canonical_bytes(document)).hexdigest()
+
+
+class StudyValidationError(InputError):
+    """Several problems in one study file; the attributes locate the first (lowest line)."""
+
+    def __init__(self, problems: Sequence[InputError]) -> None:
+        first = problems[0]
+        listed = [f"\n  also {p.describe()}" for p in problems[1:_MAX_LISTED_PROBLEMS]]
+        if len(problems) > _MAX_LISTED_PROBLEMS:
+            listed.append(f"\n  and {len(problems) - _MAX_LISTED_PROBLEMS} more")
+        super().__init__(first.message + "".join(listed), file=first.file, line=first.line, field=first.field)
+        self.problems = tuple(problems)
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and validate the study file at ``path`` and its base task (see the module doc)."""
+    raw = read_limited(path)
+    return _StudyBuilder(load_yaml(raw, str(path)), raw, Path(path)).build()
+
+
+class _StudyBuilder:
+    """Validates a study document and resolves its base task."""
+
+    def __init__(self, document: YamlDocument, raw: bytes, path: Path) -> None:
+        self.doc = document
+        self.raw = raw
+        self.path = path
+
+    def error(
+        self, message: str, path: YamlPath, *, key: bool = False, line_path: YamlPath | None = None
+    ) -> InputError:
+        """An :class:`InputError` about ``path`` on the line of ``line_path`` (default ``path``)."""
+        line = self.doc.line_of(path if line_path is None else line_path, key=key)
+        return InputError(message, file=self.doc.source, line=line, field=field_path(path) or None)
+
+    def _problem(self, error: ErrorDetails) -> InputError:
+        loc = tuple(p for p in error["loc"] if not (isinstance(p, str) and p.startswith("<")))
+        if error["type"] in ("unknown_key", "null_value"):
+            return self.error(error["msg"], loc + (str(error["ctx"]["key"]),), key=True)
+        if error["type"] == "missing":
+            return self.error("is required but missing", loc, line_path=loc[:-1], key=True)
+        return self.error(validation_message(error, loc), loc)
+
+    def build(self) -> Study:
+        """The :class:`Study` of the document; raises :class:`InputError` on any problem."""
+        if not isinstance(self.doc.data, dict):
+            raise self.error("the top level must be a mapping of study fields (name, task, vary, ...)", ())
+        try:
+            model = StudyDocument.model_validate(self.doc.data)
+        except ValidationError as failure:
+            problems = sorted((self._problem(e) for e in failure.errors(include_url=False)), key=lambda p: p.line or 0)
+            raise (problems[0] if len(problems) == 1 else StudyValidationError(problems)) from None
+        task_path = self.path.parent / model.task
+        if not task_path.is_file():
+            raise self.error(f"no base task file at {task_path}", ("task",))
+        task_raw = read_limited(task_path)
+        task_doc = load_yaml(task_raw, str(task_path))
+        task = parse_task(task_raw.decode("utf-8-sig"), str(task_path))
+        if not isinstance(task.robot, SerialArm):
+            message = f"the base task's robot {task.robot.name} is not a 7-DOF arm: a study varies SRS arms"
+            raise self.error(message, ("task",))
+        override = self._grid_override(model, task)
+        if override:
+            task = replace(task, redundancy=replace(
+                task.redundancy,
+                step_rad=math.radians(override.get("step_deg", math.degrees(task.redundancy.step_rad))),
+                tool_rotation_step_rad=math.radians(
+                    override.get("tool_rotation_step_deg", math.degrees(task.redundancy.tool_rotation_step_rad))
+                ),
+            ))  # fmt: skip
+        axes = self._axes(model)
+        if not axes:
+            raise self.error("give at least one parameter to vary (robot, tool or base)", ("vary",), key=True)
+        design = _tcp_design(task_doc)
+        self._check_design(axes, design)
+        self._check_robots(model, task)
+        study = Study(
+            name=model.name,
+            source=self.doc.source,
+            text=self.raw,
+            task=task,
+            task_text=task_raw,
+            task_file_sha256=hashlib.sha256(task_raw).hexdigest(),
+            tcp_design=design,
+            axes=axes,
+            max_variants=model.max_variants,
+            grid_override_deg=override,
+        )
+        if study.variant_count > model.max_variants:
+            sizes = " × ".join(str(len(a.values)) for a in axes)
+            raise self.error(
+                f"the study has {study.variant_count} variants ({sizes}), more than max_variants = "
+                f"{model.max_variants}: use fewer values or raise max_variants (at most {MAX_VARIANTS})",
+                ("vary",),
+                key=True,
+            )
+        return study
+
+    def _grid_override(self, model: StudyDocument, task: Task) -> dict[str, float]:
+        spec = model.redundancy
+        if spec is None:
+            return {}
+        pairs = (("step_deg", spec.step_deg), ("tool_rotation_step_deg", spec.tool_rotation_step_deg))
+        given = {key: value for key, value in pairs if value is not None}
+        if not given:
+            raise self.error("give step_deg and/or tool_rotation_step_deg", ("redundancy",), key=True)
+        step = given.get("step_deg")
+        if step is not None and abs(360.0 / step - round(360.0 / step)) > _STEP_TOLERANCE * 360.0 / step:
+            raise self.error(f"step_deg = {step} does not divide 360", ("redundancy", "step_deg"))
+        if "tool_rotation_step_deg" in given and task.redundancy.tool_rotation_step_rad <= 0:
+            raise self.error("the base task samples no tool rotation (it has no tool_rotation grid)",
+                             ("redundancy", "tool_rotation_step_deg"))  # fmt: skip
+        return given
+
+    def _numbers(self, spec: list[float] | RangeModel, path: YamlPath) -> tuple[float, ...]:
+        values = spec.values() if isinstance(spec, RangeModel) else tuple(float(v) for v in spec)
+        low, high = _BOUNDS.get(field_path(path[1:]), (-math.inf, math.inf))
+        for i, value in enumerate(values):
+            if not low <= value <= high:
+                where = path + ((i,) if not isinstance(spec, RangeModel) else ("start" if value < low else "stop",))
+                raise self.error(f"{value:g} is outside the allowed range [{low:g}, {high:g}]", where)
+        return values
+
+    def _axes(self, model: StudyDocument) -> tuple[Axis, ...]:
+        vary = model.vary
+        found: dict[str, tuple[ParameterValue, ...]] = {}
+        if vary.robot is not None:
+            found["robot"] = tuple(vary.robot)
+        for group, spec in (("tool", vary.tool), ("base", vary.base)):
+            if spec is None:
+                continue
+            for key in type(spec).model_fields:
+                value = getattr(spec, key)
+                if value is None:
+                    continue
+                path: YamlPath = ("vary", group, key)
+                if key == "com_m":
+                    found[f"{group}.{key}"] = tuple((float(c[0]), float(c[1]), float(c[2])) for c in value)
+                else:
+                    found[f"{group}.{key}"] = self._numbers(value, path)
+        axes = []
+        for name in AXIS_ORDER:
+            if name not in found:
+                continue
+            path = ("vary",) + tuple(name.split("."))
+            values = found[name]
+            seen: dict[ParameterValue, int] = {}
+            for i, value in enumerate(values):  # ranges are strictly increasing: repeats are list items
+                if value in seen:
+                    raise self.error(f"{value!r} is given twice (also as item {seen[value]})", path + (i,))
+                seen[value] = i
+            axes.append(Axis(name=name, values=values, line=self.doc.line_of(path, key=True)))
+        return tuple(axes)
+
+    def _check_design(self, axes: tuple[Axis, ...], design: TcpDesign | None) -> None:
+        given = {a.name for a in axes} & set(TCP_DESIGN_AXES)
+        if design is None and given and given != set(TCP_DESIGN_AXES):
+            missing = ", ".join(n.split(".")[1] for n in TCP_DESIGN_AXES if n not in given)
+            raise self.error(
+                f"the base task's TCP is a position and orientation, not offset_m/tilt_deg/length_m, so the "
+                f"study must give all three design parameters (missing: {missing})",
+                ("vary", "tool"),
+                key=True,
+            )
+
+    def _check_robots(self, model: StudyDocument, task: Task) -> None:
+        names = model.vary.robot or []
+        objective = task.objective
+        needs_stiffness = objective.kind is ObjectiveKind.STIFFNESS or objective.stiffness_min_n_per_m is not None
+        for i, name in enumerate(names):
+            path: YamlPath = ("vary", "robot", i)
+            robot = ROBOTS.get(name)
+            if robot is None:
+                raise UnknownNameError(
+                    "robot", name, sorted(ROBOTS), file=self.doc.source, line=self.doc.line_of(path),
+                    field=field_path(path),
+                )  # fmt: skip
+            if all(m.name != task.masses.name for m in robot.mass_sets):
+                valid = ", ".join(m.name for m in robot.mass_sets)
+                message = f"{name} has no mass set {task.masses.name!r} (the base task's); it has: {valid}"
+                raise self.error(message, path)
+            if needs_stiffness and robot.joint_stiffness_nm_per_rad is None:
+                raise self.error(
+                    f"{name} has no identified joint stiffness, and the base task's objective needs it", path
+                )
+
+
+def _tcp_design(document: YamlDocument) -> TcpDesign | None:
+    """The base task's TCP design parameters, from its validated document."""
+    tool = document.value_at(("tool",))
+    if tool is None:
+        return TcpDesign(0.0, 0.0, 0.0)
+    tcp = document.value_at(("tool", "tcp"))
+    if not isinstance(tcp, dict) or "offset_m" not in tcp:
+        return None
+    offset, tilt, length = (float(tcp[key]) for key in ("offset_m", "tilt_deg", "length_m"))  # type: ignore[arg-type]
+    return TcpDesign(offset, math.radians(tilt), length)
+
+
+def parameter_json(value: ParameterValue) -> float | str | list[float]:
+    """A parameter value as plain JSON (a triple becomes a list)."""
+    return list(value) if isinstance(value, tuple) else value

@@ -1,0 +1,77 @@
+"""Sliding-window extrema against direct evaluation of every offset."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.planning.windows import window_argmin_linear, window_extrema, window_max
+
+
+def _offsets(size: int, radius: int, periodic: bool) -> range:
+    radius = min(radius, size // 2 if periodic else size - 1)
+    return range(-radius, radius + 1)
+
+
+def _direct(x: np.ndarray, radius: int, axis: int, periodic: bool, cost: float, pick) -> tuple[np.ndarray, np.ndarray]:
+    """Best of x[i + d] + |d|·cost over the window, and the index i + d it comes from (first met in d order)."""
+    size = x.shape[axis]
+    moved = np.moveaxis(x, axis, 0)
+    best = np.full(moved.shape, np.nan)
+    origin = np.full(moved.shape, -1)
+    for i in range(size):
+        for d in _offsets(size, radius, periodic):
+            j = (i + d) % size if periodic else i + d
+            if not 0 <= j < size:
+                continue
+            candidate = moved[j] + abs(d) * cost
+            better = np.isnan(best[i]) | pick(candidate, best[i])
+            best[i] = np.where(better & ~np.isnan(candidate), candidate, best[i])
+            origin[i] = np.where(better & ~np.isnan(candidate), j, origin[i])
+    return np.moveaxis(best, 0, axis), np.moveaxis(origin, 0, axis)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_window_max_and_extrema(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    shape = tuple(int(s) for s in rng.integers(1, 9, size=3))
+    axis = int(rng.integers(3))
+    radius = int(rng.integers(0, 7))
+    periodic = bool(rng.integers(2))
+    x = rng.integers(-3, 4, size=shape).astype(float)  # ties on purpose
+    expected_max, _ = _direct(x, radius, axis, periodic, 0.0, np.greater)
+    assert np.array_equal(window_max(x, radius, axis, periodic), expected_max)  # exact: selects elements
+    holes = x.copy()
+    holes[rng.random(shape) < 0.3] = np.nan
+    high, low = window_extrema(holes, radius, axis, periodic)
+    expected_high, _ = _direct(holes, radius, axis, periodic, 0.0, np.greater)
+    expected_low, _ = _direct(holes, radius, axis, periodic, 0.0, np.less)
+    assert np.array_equal(high, expected_high, equal_nan=True)
+    assert np.array_equal(low, expected_low, equal_nan=True)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_window_argmin_linear(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    shape = tuple(int(s) for s in rng.integers(1, 9, size=3))
+    axis = int(rng.integers(3))
+    radius = int(rng.integers(0, 7))
+    periodic = bool(rng.integers(2))
+    cost = float(rng.choice([0.0, 0.25, 1.0]))  # multiples of 1/4: the sums are exact
+    x = rng.integers(0, 6, size=shape).astype(float)
+    x[rng.random(shape) < 0.2] = np.inf
+    payload = np.arange(x.size).reshape(shape)
+    value, origin = window_argmin_linear(x, payload, radius, axis, periodic, cost)
+    expected, _ = _direct(x, radius, axis, periodic, cost, np.less)
+    assert np.array_equal(value, expected)
+    # The payload names an element of the window that attains the value.
+    index = np.indices(shape)
+    source = np.stack(np.unravel_index(origin, shape))
+    distance = np.abs(source[axis] - index[axis])
+    if periodic:
+        distance = np.minimum(distance, shape[axis] - distance)
+    finite = np.isfinite(value)
+    assert np.all(distance[finite] <= radius)
+    assert np.all((x.reshape(-1)[origin] + distance * cost)[finite] == value[finite])
+    others = [d for d in range(3) if d != axis]
+    assert np.all((source[others] == index[others])[:, finite])
