@@ -16,6 +16,7 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from pipeline import __version__
@@ -41,7 +42,8 @@ def _user_errors() -> Iterator[None]:
     try:
         yield
     except PlanError as error:
-        error_console.print(f"[bold red]error:[/] {error}", highlight=False, soft_wrap=True)
+        # escape: messages quote user text (keys, paths) that may look like rich markup
+        error_console.print(f"[bold red]error:[/] {escape(str(error))}", highlight=False, soft_wrap=True)
         raise typer.Exit(error.exit_code) from None
 
 
@@ -188,7 +190,7 @@ def run(
         viewer = ViewerSink(spawn=spawn, connect_url=connect) if spawn or connect else None
         files = write_run(record, out, force=force, viewer=viewer)
     _print_plan(record.summary, planned.seconds)
-    console.print(f"wrote {files.folder}/ (plan.rrd, plan.mcap, summary.json)")
+    console.print(f"wrote {escape(str(files.folder))}/ (plan.rrd, plan.mcap, summary.json)")
 
 
 def _print_plan(summary: dict[str, object], seconds: dict[str, float]) -> None:
@@ -235,7 +237,7 @@ def replay(
         viewer = ViewerSink(spawn=spawn, connect_url=connect) if spawn or connect else None
         written = replay_archive(archive, out, viewer)
     if written is not None:
-        console.print(f"wrote {written}")
+        console.print(f"wrote {escape(str(written))}")
 
 
 @app.command()
@@ -260,12 +262,13 @@ def sweep(
         check_executor(scheduler, workers)
         folder = prepare_folder(study, out=out, resume=resume)
         if not quiet:
-            console.print(f"study {study.name}: {study.variant_count} variants in {folder}/", highlight=False)
+            console.print(f"study {study.name}: {study.variant_count} variants in {folder}/", highlight=False, soft_wrap=True)
         try:
             with progress_reporter(console, quiet, study.variant_count) as progress:
                 done = run_study(study, folder, scheduler=scheduler, workers=workers, progress=progress)
         except KeyboardInterrupt:
-            error_console.print(f"interrupted: resume with plan sweep {study_file} --resume --out {folder}", highlight=False)
+            hint = f"interrupted: resume with plan sweep {study_file} --resume --out {folder}"
+            error_console.print(hint, highlight=False, soft_wrap=True)
             raise typer.Exit(130) from None
     if not quiet:
         console.print(results_table(done))
@@ -274,4 +277,5 @@ def sweep(
         f"wrote {done.folder}/ (results.parquet, results.csv, study.mcap, study.rrd); "
         f"{done.resumed} variants from the journal, {failed} failed",
         highlight=False,
+        soft_wrap=True,
     )

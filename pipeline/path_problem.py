@@ -43,15 +43,27 @@ def index_values(grid: SampledGrid, kind: ObjectiveKind) -> FloatArray:
 
 def constraint_mask(task: Task, grid: SampledGrid) -> np.ndarray:
     """States ``(P, A, B, K)`` that are valid, statically feasible and meet every constraint."""
+    return states_allowed(task, grid.valid, grid.gravity_infeasible, grid.lambda_sat, grid.condition_number, grid.stiffness_n_per_m)
+
+
+def states_allowed(
+    task: Task,
+    valid: np.ndarray,
+    gravity_infeasible: np.ndarray,
+    lambda_sat: FloatArray,
+    condition_number: FloatArray,
+    stiffness_n_per_m: FloatArray,
+) -> np.ndarray:
+    """Valid states where gravity alone saturates no joint and every task constraint holds."""
     objective = task.objective
-    mask = grid.valid & ~grid.gravity_infeasible
+    mask = valid & ~gravity_infeasible
     with np.errstate(invalid="ignore"):
         if objective.lambda_sat_min is not None:
-            mask &= grid.lambda_sat >= objective.lambda_sat_min
+            mask &= lambda_sat >= objective.lambda_sat_min
         if objective.condition_number_max is not None:
-            mask &= grid.condition_number <= objective.condition_number_max
+            mask &= condition_number <= objective.condition_number_max
         if objective.stiffness_min_n_per_m is not None:
-            mask &= grid.stiffness_n_per_m >= objective.stiffness_min_n_per_m
+            mask &= stiffness_n_per_m >= objective.stiffness_min_n_per_m
     return mask
 
 

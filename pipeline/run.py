@@ -19,13 +19,17 @@ import numpy as np
 from pipeline import __version__
 from pipeline.exceptions import InputError
 from pipeline.path_problem import (
+    LAMBDA_UNBOUNDED,
     build_problem,
+    states_allowed,
     fixed_parameter_index,
     index_name,
     task_mode,
     zero_rotation_index,
 )
-from pipeline.planning import GridPlan, Mode, PathProblem, solve
+from pipeline.planning import GridPlan, PathProblem
+from pipeline.planning.baselines import Baselines, compare_baselines
+from pipeline.planning.refine import Evaluate, RefineStatus
 from pipeline.record.run_record import RunRecord
 from pipeline.report import (
     Realised,
@@ -39,22 +43,25 @@ from pipeline.report import (
     tool_document,
 )
 from pipeline.robots.model import SerialArm
-from pipeline.sampling import SampledGrid, TaskArrays, sample_task, task_arrays
-from pipeline.tasks import Task
+from pipeline.sampling import SampledGrid, TaskArrays, evaluate_states, sample_task, task_arrays
+from pipeline.tasks import ObjectiveKind, Task
 
-BASELINE_NAMES = ("standard", "best_constant", "grid_optimum", "refined", "upper_bound")
 
 
 @dataclass(frozen=True)
 class PlannedTask:
-    """A task's grid, its plan, the baselines and how long each stage took (s)."""
+    """A task's grid, its plan and baselines, and how long each stage took (s).
+
+    ``realised`` is the plan — refined where refinement improved it — evaluated exactly;
+    it is ``None`` when the plan is infeasible.
+    """
 
     task: Task
     grid: SampledGrid
     problem: PathProblem
     plan: GridPlan
-    realised: Realised  # the plan (refined where refinement helped), evaluated exactly
-    baselines: dict[str, GridPlan]  # standard, best_constant, grid_optimum
+    baselines: Baselines
+    realised: Realised | None
     upper_bound: np.ndarray  # (P,) each pose's own best value
     seconds: dict[str, float] = field(default_factory=dict)
 
@@ -78,11 +85,6 @@ def require_serial_arm(task: Task) -> None:
         )
 
 
-def _realise_grid_plan(task: Task, arrays: TaskArrays, grid: SampledGrid, plan: GridPlan) -> Realised:
-    a, b, k = plan.path[:, 0], plan.path[:, 1], plan.path[:, 2]
-    return realise(task, arrays, grid.tool_rotation_rad[a], grid.parameter_rad[b], k)
-
-
 def pose_upper_bounds(problem: PathProblem) -> np.ndarray:
     """Each pose's best valid value, ``(P,)`` (NaN where a pose has none)."""
     values = np.where(problem.valid, problem.values, -np.inf if problem.maximise else np.inf)
@@ -91,8 +93,33 @@ def pose_upper_bounds(problem: PathProblem) -> np.ndarray:
     return np.where(np.isfinite(best), best, np.nan)
 
 
-def plan_task(task: Task, progress: Callable[[int, int], None] | None = None) -> PlannedTask:
-    """Sample ``task``, plan it in its mode, and plan the baselines.
+def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
+    """The planner's view of off-grid states: the objective's terms, q and validity.
+
+    For λ_sat the terms are the per-joint saturating intensities λ_i (the state's
+    value is their minimum); for stiffness and the condition number the index itself.
+    Validity includes the task's constraints, as on the grid.
+    """
+    kind = task.objective.kind
+
+    def evaluate(pose: np.ndarray, tool: np.ndarray, parameter: np.ndarray, branch: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        ev = evaluate_states(task, arrays, pose, tool, parameter)
+        pick = (np.arange(pose.size), np.asarray(branch, dtype=np.int64))
+        allowed = states_allowed(
+            task, ev.valid[pick], ev.gravity_infeasible[pick], ev.lambda_sat[pick], ev.condition_number[pick],
+            ev.stiffness_n_per_m[pick],
+        )
+        if kind is ObjectiveKind.LAMBDA_SAT:
+            terms = np.minimum(ev.lambda_joint[pick], LAMBDA_UNBOUNDED)
+        else:
+            terms = ev.index_of(index_name(kind))[pick][:, None]
+        return terms, ev.q[pick], allowed & np.isfinite(terms).all(axis=1)
+
+    return evaluate
+
+
+def plan_task(task: Task, progress: Callable[[int, int], None] | None = None, refine: bool = True) -> PlannedTask:
+    """Sample ``task``, plan it in its mode, refine the plan, and plan the baselines.
 
     An infeasible plan is returned, not raised: the caller decides (``plan run``
     exits with code 3 and the explanation).
@@ -102,44 +129,63 @@ def plan_task(task: Task, progress: Callable[[int, int], None] | None = None) ->
     grid = sample_task(task, progress)
     seconds["sampling"] = time.perf_counter() - start
     start = time.perf_counter()
-    problem = build_problem(task, grid)
-    plan = solve(problem, task_mode(task, grid))
-    baselines = {
-        "standard": solve(problem, Mode.fixed(fixed_parameter_index(task, grid), zero_rotation_index(grid))),
-        "best_constant": solve(problem, Mode.constant()),
-        "grid_optimum": plan if task_mode(task, grid) == Mode.varying() else solve(problem, Mode.varying()),
-    }
-    seconds["planning"] = time.perf_counter() - start
     arrays = task_arrays(task)
-    realised = _realise_grid_plan(task, arrays, grid, plan) if plan.feasible else None
+    problem = build_problem(task, grid)
+    baselines = compare_baselines(
+        problem,
+        standard_parameter_index=fixed_parameter_index(task, grid),
+        standard_tool_rotation_index=zero_rotation_index(grid),
+        mode=task_mode(task, grid),
+        evaluate=state_evaluator(task, arrays) if refine else None,
+    )
+    seconds["planning"] = time.perf_counter() - start - (baselines.refined.total_s if baselines.refined else 0.0)
+    if baselines.refined is not None:
+        seconds["refinement"] = baselines.refined.total_s
+    plan = baselines.grid_optimum
+    realised = None
+    if plan.feasible:
+        best = baselines.refined
+        if best is not None and best.status is RefineStatus.IMPROVED:
+            realised = realise(task, arrays, best.tool_rotation_rad, best.parameter_rad, best.branch)
+        else:
+            a, b, k = plan.path[:, 0], plan.path[:, 1], plan.path[:, 2]
+            realised = realise(task, arrays, grid.tool_rotation_rad[a], grid.parameter_rad[b], k)
     return PlannedTask(
         task=task,
         grid=grid,
         problem=problem,
         plan=plan,
-        realised=realised,  # type: ignore[arg-type]
         baselines=baselines,
+        realised=realised,
         upper_bound=pose_upper_bounds(problem),
         seconds=seconds,
     )
 
 
+def _plan_series(plan: GridPlan, maximise: bool, count: int) -> dict[str, Any]:
+    return series(plan.values if plan.feasible else None, maximise, count)
+
+
 def summary_of(planned: PlannedTask) -> dict[str, Any]:
     """The ``summary.json`` document of a feasible planned task."""
-    task, maximise = planned.task, planned.maximise
+    task, maximise, realised = planned.task, planned.maximise, planned.realised
+    if realised is None:
+        raise ValueError("an infeasible plan has no summary")
     name = index_name(task.objective.kind)
     count = len(task.poses)
-    chosen = planned.realised.index(name)
+    b = planned.baselines
     plans: dict[str, dict[str, Any]] = {
-        key: series(plan.values if plan.feasible else None, maximise, count)
-        for key, plan in planned.baselines.items()
+        "standard": _plan_series(b.standard, maximise, count),
+        "best_constant": _plan_series(b.best_constant, maximise, count),
+        "grid_optimum": _plan_series(b.grid_optimum, maximise, count),
+        "refined": series(realised.index(name), maximise, count),
+        "upper_bound": series(planned.upper_bound, maximise, count),
     }
-    plans["refined"] = series(chosen, maximise, count)
-    plans["upper_bound"] = series(planned.upper_bound, maximise, count)
-    refined_worst = plans["refined"]["worst"]
-    gains = {key: gain_percent(refined_worst, plans[key]["worst"], maximise) for key in ("standard", "best_constant", "grid_optimum")}
+    plan_worst = plans["refined"]["worst"]
+    gains = {key: gain_percent(plan_worst, plans[key]["worst"], maximise) for key in ("standard", "best_constant", "grid_optimum")}
+    refined = b.refined
     return {
-        "poses": pose_rows(task, planned.realised),
+        "poses": pose_rows(task, realised),
         "baselines": {**plans, "gain_percent": gains},
         "objective": {
             "kind": task.objective.kind.value,
@@ -150,6 +196,13 @@ def summary_of(planned: PlannedTask) -> dict[str, Any]:
             "lambda_sat_min": task.objective.lambda_sat_min,
             "condition_number_max": task.objective.condition_number_max,
             "stiffness_min_n_per_m": task.objective.stiffness_min_n_per_m,
+            "refinement": None if refined is None else {
+                "status": refined.status.value,
+                "improvement": refined.improvement,
+                "iterations": refined.iterations,
+                "solver_s": refined.solver_s,
+                "message": refined.message,
+            },
         },
         "limits": limits_document(task),
         "tool": tool_document(task),
@@ -172,6 +225,8 @@ def settings_of(planned: PlannedTask) -> dict[str, Any]:
 def record_of(planned: PlannedTask) -> RunRecord:
     """The run record of a feasible planned task."""
     task = planned.task
+    if planned.realised is None:
+        raise ValueError("an infeasible plan has no record")
     name = index_name(task.objective.kind)
     heatmap = heat_map(task, planned.grid, name, planned.problem.valid, planned.realised, planned.plan.path[:, 1])
     return run_record(task, summary_of(planned), planned.realised, heatmap, settings_of(planned), __version__)

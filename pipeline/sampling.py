@@ -87,6 +87,10 @@ class StateEvaluation:
     tcp: FloatArray  # (N, 4, 4) TCP target at the state's tool rotation
     wrench_base: FloatArray  # (N, 6)
 
+    def index_of(self, name: str) -> FloatArray:
+        """The ``(N, 8)`` values of index ``name`` (a :class:`SampledGrid` field name)."""
+        return np.asarray(getattr(self, name), dtype=float)
+
 
 def _rotations_about_z(angles: FloatArray) -> FloatArray:
     c, s = np.cos(angles), np.sin(angles)

@@ -1,18 +1,24 @@
 """Benchmarks of the grid planner: ``dp_1d`` and ``dp_2d``.
 
-Synthetic but realistic problems: values smooth in β with noise, joint angles that
-vary smoothly with β, tool rotation and pose (steep enough somewhere for the joint-step
-limit to bind), and a few percent of invalid states (joint limits, random holes).
+Synthetic but realistic problems: values smooth in β with noise; joint angles smooth
+in β, tool rotation and pose, with slopes dq/dβ up to 1.2 rad/rad (the iiwa's joints
+3 and 5 reach such slopes near singular swivel angles, joint 4 hardly moves) and
+joint 7 turning with the tool; a few percent of invalid states (joint ranges and
+random holes). The joint-step limit is enforced exactly and binds in part of the
+windows (``edge_checked_fraction``: the valid targets whose window the planner
+resolved edge by edge).
 
 * ``dp_1d``: 10,000 poses × 360 β × 8 branches (A = 1), ±5° β steps, 0.1 rad joint step.
-* ``dp_2d``: 100 poses × 72 tool rotations × 360 β × 8 branches, ±10° tool-rotation and
-  ±5° β steps, 0.1 rad joint step.
+* ``dp_2d``: 100 poses × 72 tool rotations (5° apart) × 360 β × 8 branches, ±10°
+  tool-rotation and ±5° β steps, 0.2 rad joint step (a 10° tool step alone turns
+  joint 7 by 0.17 rad).
 
 The baseline is :func:`pipeline.planning.edgewise.solve_edgewise`, the same two
 recursions checking every edge, run in the same process on the first poses of the
 same problem and extrapolated per pose; its answer on that slice is compared with the
 planner's (``agree``). ``seconds`` is the planner's wall time for the whole problem
-(problem construction and validation excluded, timed as ``build_seconds``).
+(building and validating the problem excluded: ``build_seconds``); ``peak_mib`` comes
+from a second, traced run (tracing slows numpy), beside ``input_mib`` of the arrays.
 """
 
 from __future__ import annotations
@@ -22,13 +28,17 @@ import time
 
 import numpy as np
 
-from pipeline.bench import BenchResult, benchmark, measure
+from pipeline.bench import BenchResult, benchmark, measure, single_blas_thread
 from pipeline.planning import Mode, PathProblem, solve
 from pipeline.planning.edgewise import solve_edgewise
+from pipeline.planning.modes import transition_rule
+from pipeline.planning.transitions import classify
+from pipeline.planning.window_edges import WindowEdges
 
 _JOINTS = 7
-_JOINT_LIMIT_RAD = np.radians([170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0])  # iiwa ranges, see facts/iiwa14.md
+_JOINT_RANGE_RAD = np.radians([170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0])  # iiwa 14, facts/iiwa14.md
 _POSES_PER_CHUNK = 16
+_SAMPLED_TRANSITIONS = 20
 
 
 def synthetic_problem(
@@ -42,20 +52,20 @@ def synthetic_problem(
     max_tool_rotation_step_deg: float = 10.0,
     max_joint_step_rad: float = 0.1,
 ) -> PathProblem:
-    """A maximised-index problem of the given sizes (tool rotations 5° apart)."""
+    """A maximised-index problem of the given sizes (tool rotations 5° apart, centred on 0)."""
     rng = np.random.default_rng(seed)
     beta = -math.pi + 2.0 * math.pi * np.arange(parameters) / parameters
     rotation = np.radians(5.0) * (np.arange(rotations) - (rotations - 1) / 2.0)
     shape = (poses, rotations, parameters, branches)
-    # Per branch and joint: offset, amplitude in β, phase, drift per pose, tool coupling.
+    # Per branch and joint: offset, amplitude in β (the slope's bound), phase; per joint:
+    # drift per pose and how much the joint turns with the tool (joint 7: one for one).
     offset = rng.uniform(-1.5, 1.5, (branches, _JOINTS))
-    # Slopes dq/dβ up to 1.2 rad/rad, as the iiwa's joints 3 and 5 reach near singular
-    # swivel angles; joint 4 (the elbow) hardly depends on β.
     amplitude = rng.uniform(0.05, 1.2, (branches, _JOINTS))
     amplitude[:, 3] *= 0.05
     phase = rng.uniform(-math.pi, math.pi, (branches, _JOINTS))
     drift = rng.uniform(-0.01, 0.01, _JOINTS)
-    coupling = rng.uniform(-0.5, 0.5, _JOINTS)
+    coupling = rng.uniform(-0.2, 0.2, _JOINTS)
+    coupling[6] = 1.0
     value_phase = rng.uniform(-math.pi, math.pi, branches)
     q = np.empty(shape + (_JOINTS,))
     values = np.empty(shape)
@@ -65,7 +75,7 @@ def synthetic_problem(
     for start in range(0, poses, _POSES_PER_CHUNK):
         stop = min(poses, start + _POSES_PER_CHUNK)
         p = np.arange(start, stop, dtype=float)[:, None, None, None, None]
-        angles = offset + amplitude * np.sin(b + phase + drift * p + coupling * a)
+        angles = offset + amplitude * np.sin(b + phase + drift * p) + coupling * a
         q[start:stop] = angles
         smooth = (
             2.0
@@ -73,7 +83,7 @@ def synthetic_problem(
             + 0.3 * np.cos(2.0 * b[..., 0] - value_phase + 0.5 * a[..., 0])
         )
         values[start:stop] = smooth + 0.05 * rng.standard_normal(smooth.shape)
-        inside = (np.abs(angles) <= _JOINT_LIMIT_RAD).all(axis=-1)
+        inside = (np.abs(angles) <= _JOINT_RANGE_RAD).all(axis=-1)
         valid[start:stop] = inside & (rng.random(inside.shape) > 0.02)
     return PathProblem(
         values=values,
@@ -90,37 +100,60 @@ def synthetic_problem(
     )
 
 
-def _run(name: str, sizes: tuple[int, int, int, int], baseline_poses: int, description: str) -> BenchResult:
-    poses, rotations, parameters, branches = sizes
+def _edge_checked_fraction(problem: PathProblem) -> float:
+    """Share of valid targets resolved edge by edge, over evenly spread transitions."""
+    rule = transition_rule(problem, Mode.varying(), 1)
+    edges = WindowEdges(problem, rule)
+    mixed = targets = 0
+    for pose in np.unique(np.linspace(1, problem.n_poses - 1, _SAMPLED_TRANSITIONS).astype(int)):
+        layer = classify(problem, int(pose), problem.valid[pose - 1 : pose + 1], rule, edges)[0]
+        mixed += layer.mixed.size
+        targets += int(problem.valid[pose].sum())
+    return mixed / max(targets, 1)
+
+
+def _run(name: str, sizes: tuple[int, int, int, int], joint_step_rad: float, baseline_poses: int) -> BenchResult:
+    poses = sizes[0]
     start = time.perf_counter()
-    problem = synthetic_problem(poses, rotations, parameters, branches, seed=5)
+    problem = synthetic_problem(*sizes, seed=5, max_joint_step_rad=joint_step_rad)
     build_seconds = time.perf_counter() - start
-    with measure() as ours:
-        plan = solve(problem, Mode.varying())
-    head = problem.head(baseline_poses)
-    with measure(trace_memory=False) as reference:
-        baseline = solve_edgewise(head, Mode.varying())
-    head_plan = solve(head, Mode.varying())
-    agree = (
-        baseline.feasible == head_plan.feasible
-        and (not baseline.feasible or baseline.worst_value == head_plan.worst_value)
-        and (not baseline.feasible or abs(baseline.total_motion_rad - head_plan.total_motion_rad) <= 1e-9)
+    with single_blas_thread():
+        with measure(trace_memory=False) as ours:
+            plan = solve(problem)
+        with measure() as traced:
+            solve(problem)
+        head = problem.head(baseline_poses)
+        with measure(trace_memory=False) as reference:
+            baseline = solve_edgewise(head)
+        head_plan = solve(head)
+    agree = baseline.feasible == head_plan.feasible and (
+        not baseline.feasible
+        or (
+            baseline.worst_value == head_plan.worst_value
+            and abs(baseline.total_motion_rad - head_plan.total_motion_rad) <= 1e-9
+        )
     )
-    baseline_seconds = reference.seconds * (poses / baseline_poses)
+    # Pose 0 has no incoming transition: extrapolate per transition.
+    baseline_seconds = reference.seconds * (poses - 1) / max(baseline_poses - 1, 1)
     return BenchResult(
         name=name,
         unit="poses",
         per_second=poses / ours.seconds,
         baseline_per_second=poses / baseline_seconds,
-        peak_mib=ours.peak_mib,
-        description=description,
+        peak_mib=traced.peak_mib,
+        description=(
+            f"exact grid DP (bottleneck + least motion), {' × '.join(map(str, sizes))} (P, A, B, K), "
+            f"{joint_step_rad:g} rad joint step; baseline: the same recursions checking every edge"
+        ),
         extra={
             "seconds": ours.seconds,
+            "bottleneck_seconds": plan.timings.bottleneck_s,
+            "tie_break_seconds": plan.timings.tie_break_s,
             "baseline_seconds_extrapolated": baseline_seconds,
             "baseline_poses": baseline_poses,
-            "classification_seconds": plan.timings.classification_s,
             "build_seconds": build_seconds,
             "input_mib": (problem.q.nbytes + problem.values.nbytes + problem.valid.nbytes) / 2**20,
+            "edge_checked_fraction": _edge_checked_fraction(problem),
             "worst_value": plan.worst_value,
             "agree": agree,
         },
@@ -130,12 +163,12 @@ def _run(name: str, sizes: tuple[int, int, int, int], baseline_poses: int, descr
 @benchmark("dp_1d")
 def dp_1d(quick: bool) -> BenchResult:
     """Planning 10,000 poses × 360 β × 8 branches, ±5° β steps, exact joint-step limit."""
-    sizes = (200, 1, 360, 8) if quick else (10_000, 1, 360, 8)
-    return _run("dp_1d", sizes, 20 if quick else 200, "grid DP, A = 1: poses planned per second")
+    sizes = (300, 1, 360, 8) if quick else (10_000, 1, 360, 8)
+    return _run("dp_1d", sizes, 0.1, 30 if quick else 300)
 
 
 @benchmark("dp_2d")
 def dp_2d(quick: bool) -> BenchResult:
     """Planning 100 poses × 72 tool rotations × 360 β × 8 branches, exact joint-step limit."""
     sizes = (4, 12, 72, 8) if quick else (100, 72, 360, 8)
-    return _run("dp_2d", sizes, 2 if quick else 3, "grid DP, 2-D redundancy: poses planned per second")
+    return _run("dp_2d", sizes, 0.2, 3 if quick else 4)

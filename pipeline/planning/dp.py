@@ -5,15 +5,15 @@ The objective is lexicographic:
 1. the bottleneck — the worst value along the path (maximised for a maximised index,
    minimised for a minimised one), exactly optimal on the grid;
 2. among bottleneck-optimal paths, the least total motion (:mod:`pipeline.planning.problem`);
-3. ties resolved deterministically: the last state with the smallest flat index
-   ``(a·B + b)·K + k``, each predecessor as the recursion meets it (windows in a fixed
-   order, targets resolved edge by edge: the smallest flat index).
+3. ties resolved deterministically by index: the last state of least motion with the
+   smallest flat index ``(a·B + b)·K + k``, then, backwards, each predecessor the
+   smallest flat index among the allowed ones of least ``motion + transition motion``.
 
 Pass 1 computes ``f_p(s) = min(score_p(s), max_{s' → s allowed} f_{p−1}(s'))`` (score =
 value, negated for a minimised index, −inf where not valid); the bottleneck is
 ``V* = max f_{P−1}``. The bottleneck-optimal paths are exactly the allowed paths through
-states with score ≥ V*, so pass 2 is a least-motion recursion restricted to them, with
-back-pointers. Both passes aggregate each transition with
+states with score ≥ V*, so pass 2 is a least-motion recursion restricted to them,
+followed by backtracking. Both passes aggregate each transition with
 :mod:`pipeline.planning.steps` over the joint-step structure of
 :mod:`pipeline.planning.transitions`, computed once per transition in chunks of poses
 and kept for pass 2.
@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Literal, overload
 
 import numpy as np
 
@@ -32,15 +31,16 @@ from pipeline.planning.infeasible import explain
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
 from pipeline.planning.result import GridPlan, Timings
+from pipeline.planning.steps import best_predecessor, least_motion, least_motion_predecessor
+from pipeline.planning.transitions import JointStepLayer, classify
+from pipeline.planning.window_edges import WindowEdges
 
 # Joint-angle elements (poses × states × joints) classified per chunk, and state
 # values scored per chunk: small enough to stay in cache, large enough to amortise
 # the per-call overhead.
 _CLASSIFY_ELEMENTS = 1 << 17
 _SCORE_ELEMENTS = 1 << 15
-from pipeline.planning.steps import best_predecessor, least_motion
-from pipeline.planning.transitions import JointStepLayer, classify
-from pipeline.planning.window_edges import WindowEdges
+
 
 @dataclass
 class _Transitions:
@@ -117,7 +117,7 @@ def solve(problem: PathProblem, mode: Mode | None = None, *, restrict: BoolArray
     best = _bottleneck_pass(transitions, scores, problem.n_poses)
     if best.max() == -np.inf:
         # −inf propagates, so only now look for the first pose that nothing reaches.
-        pose = _bottleneck_pass(transitions, _Scores(problem, valid), problem.n_poses, find_dead=True)
+        pose = _first_unreached(transitions, _Scores(problem, valid))
         previous = _bottleneck_pass(transitions, _Scores(problem, valid), pose) if pose else None
         base = problem.valid if restrict is None else problem.valid & restrict
         explanation = explain(problem, mode, valid, base, pose, None if previous is None else previous > -np.inf)
@@ -130,47 +130,43 @@ def solve(problem: PathProblem, mode: Mode | None = None, *, restrict: BoolArray
     return GridPlan.from_path(problem, mode, path, Timings(bottleneck_s, total - bottleneck_s, total))
 
 
-@overload
-def _bottleneck_pass(transitions: _Transitions, scores: _Scores, poses: int) -> FloatArray: ...
-
-
-@overload
-def _bottleneck_pass(transitions: _Transitions, scores: _Scores, poses: int, find_dead: Literal[True]) -> int: ...
-
-
-def _bottleneck_pass(
-    transitions: _Transitions, scores: _Scores, poses: int, find_dead: bool = False
-) -> FloatArray | int:
-    """Pass 1 over the first ``poses`` poses: the last pose's bottleneck values.
-
-    With ``find_dead``, the index of the first pose none of whose states is reached.
-    """
+def _bottleneck_pass(transitions: _Transitions, scores: _Scores, poses: int) -> FloatArray:
+    """Pass 1 over the first ``poses`` poses: the bottleneck values at the last of them."""
     best = scores(0)
-    if find_dead and best.max() == -np.inf:
-        return 0
     for pose in range(1, poses):
         rule = transitions.rules[pose - 1]
-        layer = transitions.layer(pose)
-        best = np.minimum(scores(pose), best_predecessor(best, rule, layer, transitions.edges[rule]))
-        if find_dead and best.max() == -np.inf:
-            return pose
+        best = np.minimum(scores(pose), best_predecessor(best, rule, transitions.layer(pose), transitions.edges[rule]))
     return best
 
 
+def _first_unreached(transitions: _Transitions, scores: _Scores) -> int:
+    """Pass 1 again, stopping at the first pose none of whose states is reached."""
+    best = scores(0)
+    pose = 0
+    while best.max() > -np.inf:
+        pose += 1
+        rule = transitions.rules[pose - 1]
+        best = np.minimum(scores(pose), best_predecessor(best, rule, transitions.layer(pose), transitions.edges[rule]))
+    return pose
+
+
 def _least_motion_path(problem: PathProblem, transitions: _Transitions, scores: _Scores, bottleneck: float) -> IntArray:
-    """Pass 2: least-motion path through the states whose score reaches ``bottleneck``."""
-    poses, states = problem.n_poses, problem.n_states
-    pointer_type = np.uint16 if states <= np.iinfo(np.uint16).max else np.uint32
-    pointers = np.zeros((poses, states), dtype=pointer_type)
-    motion = np.where(scores(0) >= bottleneck, 0.0, np.inf)
+    """Pass 2: least-motion path through the states whose score reaches ``bottleneck``.
+
+    The forward pass keeps every pose's least motion (P, A, B, K); the backtracking then
+    checks the edges of one state per pose to find its predecessor.
+    """
+    poses = problem.n_poses
+    motion = np.empty((poses,) + problem.state_shape)
+    motion[0] = np.where(scores(0) >= bottleneck, 0.0, np.inf)
     for pose in range(1, poses):
         rule = transitions.rules[pose - 1]
-        least, origin = least_motion(motion, rule, transitions.layer(pose), transitions.edges[rule])
-        motion = np.where(scores(pose) >= bottleneck, least, np.inf)
-        pointers[pose] = origin.reshape(-1)
-        transitions.layers[pose] = None  # no longer needed
+        least = least_motion(motion[pose - 1], rule, transitions.layer(pose), transitions.edges[rule])
+        motion[pose] = np.where(scores(pose) >= bottleneck, least, np.inf)
     flat = np.empty(poses, dtype=np.int64)
-    flat[-1] = int(np.argmin(motion))
+    flat[-1] = int(np.argmin(motion[-1]))
     for pose in range(poses - 1, 0, -1):
-        flat[pose - 1] = pointers[pose, flat[pose]]
+        rule = transitions.rules[pose - 1]
+        layer = transitions.layer(pose)
+        flat[pose - 1] = least_motion_predecessor(motion[pose - 1], rule, layer, transitions.edges[rule], int(flat[pose]))
     return np.stack(np.unravel_index(flat, problem.state_shape), axis=-1).astype(np.int64)

@@ -46,7 +46,7 @@ GRID_TOLERANCE_RAD = 1e-9
 # Largest joint angle accepted (rad): far beyond any joint range, and small enough for
 # the float32 joint-step screening of pipeline.planning.transitions to stay tight.
 MAX_JOINT_ANGLE_RAD = 1e3
-# Poses per chunk when checking the joint-angle array, to bound temporary memory.
+# Poses per chunk when checking the value and joint-angle arrays, to bound temporary memory.
 _VALIDATION_POSES_PER_CHUNK = 8
 
 
@@ -120,11 +120,11 @@ class PathProblem:
         segment_break = np.asarray(self.segment_break, dtype=bool)
         if segment_break.shape != (poses,):
             raise _error(f"segment_break must have shape ({poses},), got {segment_break.shape}", "segment_break")
-        if not np.all(np.isfinite(values[valid])):
-            raise _error("values must be finite at every valid state", "values")
         bound = 0.0
         for start in range(0, poses, _VALIDATION_POSES_PER_CHUNK):
             chunk = slice(start, start + _VALIDATION_POSES_PER_CHUNK)
+            if not np.all(np.isfinite(values[chunk][valid[chunk]])):
+                raise _error("values must be finite at every valid state", "values")
             inside = q[chunk][valid[chunk]]
             largest = float(np.abs(inside).max()) if inside.size else 0.0
             if not largest <= MAX_JOINT_ANGLE_RAD:  # also catches NaN

@@ -10,8 +10,9 @@ passes, and the passing edges one by one for the mixed targets:
 * :func:`best_predecessor`: the largest previous bottleneck value over the allowed
   predecessors (−inf: none);
 * :func:`least_motion`: the least previous motion + transition motion over the allowed
-  predecessors (inf: none) and the predecessor's flat index; mixed targets break ties
-  by the smallest flat index, windows as :mod:`pipeline.planning.windows` states.
+  predecessors (inf: none);
+* :func:`least_motion_predecessor`: for the backtracking, the predecessor of one
+  target that attains its least motion (ties: the smallest flat index).
 """
 
 from __future__ import annotations
@@ -19,12 +20,10 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.planning.modes import Rule
-from pipeline.planning.problem import FloatArray, IntArray
+from pipeline.planning.problem import FloatArray
 from pipeline.planning.transitions import JointStepLayer
 from pipeline.planning.window_edges import WindowEdges
-from pipeline.planning.windows import window_argmin_linear, window_max
-
-_NO_SOURCE = np.iinfo(np.int64).max
+from pipeline.planning.windows import window_max, window_min_linear
 
 
 def best_predecessor(previous: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges) -> FloatArray:
@@ -41,30 +40,44 @@ def best_predecessor(previous: FloatArray, rule: Rule, layer: JointStepLayer, ed
         best = np.array(best)
         sources = layer.sources if layer.sources is not None else edges.sources(layer.mixed)[0]
         values = np.where(layer.passing, np.take(previous.reshape(-1), sources), -np.inf)
-        best.reshape(-1)[layer.mixed] = values.max(axis=1)
+        best.reshape(-1)[layer.mixed] = values.max(axis=0)
     return best
 
 
-def least_motion(
-    previous: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges
-) -> tuple[FloatArray, IntArray]:
-    """For every state, the least ``previous + motion`` over its allowed predecessors, and its flat index."""
-    value, origin = window_argmin_linear(previous, edges.state_index, rule.parameter_radius, 1, True, edges.beta_step)
-    value, origin = window_argmin_linear(value, origin, rule.tool_radius, 0, False, edges.tool_step)
+def least_motion(previous: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges) -> FloatArray:
+    """For every state, the least ``previous + motion`` over its allowed predecessors."""
+    value = window_min_linear(previous, rule.parameter_radius, 1, True, edges.beta_step)
+    value = window_min_linear(value, rule.tool_radius, 0, False, edges.tool_step)
     if rule.branch_any:
         candidates = value[:, :, None, :] + edges.branch_change
         if layer.all_ok is not None:
             candidates = np.where(layer.all_ok, candidates, np.inf)
-        branch = np.argmin(candidates, axis=3)[..., None]
-        value = np.take_along_axis(candidates, branch, axis=3)[..., 0]
-        origin = np.take_along_axis(np.broadcast_to(origin[:, :, None, :], candidates.shape), branch, axis=3)[..., 0]
+        value = candidates.min(axis=3)
     elif layer.all_ok is not None:
         value = np.where(layer.all_ok, value, np.inf)
     if layer.mixed.size:
-        value, origin = np.array(value), np.array(origin)
+        value = np.array(value)
         sources = layer.sources if layer.sources is not None else edges.sources(layer.mixed)[0]
-        total = np.where(layer.passing, np.take(previous.reshape(-1), sources) + edges.motion(layer.mixed, sources), np.inf)
-        least = total.min(axis=1)
-        value.reshape(-1)[layer.mixed] = least
-        origin.reshape(-1)[layer.mixed] = np.where(total == least[:, None], sources, _NO_SOURCE).min(axis=1)
-    return value, origin
+        total = np.take(previous.reshape(-1), sources) + edges.motion(layer.mixed)
+        value.reshape(-1)[layer.mixed] = np.where(layer.passing, total, np.inf).min(axis=0)
+    return value
+
+
+def least_motion_predecessor(
+    previous: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges, target: int
+) -> int:
+    """The allowed predecessor (flat index) of least ``previous + motion`` into flat ``target``.
+
+    Ties go to the smallest flat index. ``target`` must have a finite least motion.
+    """
+    sources, allowed, motion = edges.of_target(target)
+    row = int(np.searchsorted(layer.mixed, target))
+    if row < layer.mixed.size and layer.mixed[row] == target:
+        allowed = layer.passing[:, row]
+    elif layer.all_ok is not None:
+        if rule.branch_any:  # all_ok (A, B, K, K'): row ``target``, column the edge's source branch
+            allowed = allowed & layer.all_ok.reshape(-1, edges.branches)[target][edges.dk]
+        else:
+            allowed = allowed & layer.all_ok.reshape(-1)[target]
+    total = np.where(allowed, np.take(previous.reshape(-1), sources) + motion, np.inf)
+    return int(sources[total == total.min()].min())

@@ -14,7 +14,8 @@ none does (for some joint the whole window lies beyond the limit on one side), o
 mixed. Targets with a mixed pair are resolved edge by edge over all their
 :class:`~pipeline.planning.window_edges.WindowEdges`.
 
-The screening runs in float32 (half the memory traffic) with a proven margin. For
+The screening runs in float32 (half the memory traffic), joints last and padded to 8
+lanes so that a state's comparisons read as one 64-bit word, with a proven margin. For
 float64 angles ``x, y`` with ``|x|, |y| ≤ Q`` (``Q`` = ``joint_bound_rad``), the float32
 difference of their float32 roundings differs from the float64 difference by at most
 ``4·Q·2⁻²⁴·(1 + 2⁻²⁴) + 2·Q·2⁻⁵³ < 5·Q·2⁻²⁴ = m``; float32 rounding is monotone, so the
@@ -34,13 +35,14 @@ import numpy as np
 
 from pipeline.planning.modes import Rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
-from pipeline.planning.window_edges import WindowEdges, _largest_step
+from pipeline.planning.window_edges import WindowEdges
 from pipeline.planning.windows import window_extrema
 
 # Candidate edges of mixed targets screened at once (bounds temporary memory), and the
 # most edges per layer whose sources are kept for the recursions.
 _EDGES_PER_BATCH = 1 << 16
 _KEPT_EDGES = 1 << 14
+_ALL_TRUE = np.frombuffer(np.ones(8, dtype=np.bool_).tobytes(), dtype=np.uint64)[0]
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,10 +52,10 @@ class JointStepLayer:
     ``all_ok`` is ``None`` when every window edge passes the joint step; otherwise
     ``(A, B, K)`` (same-branch rules) or ``(A, B, K, K')`` (target branch, then source
     branch), True where every edge of that window passes and False where none does.
-    ``mixed`` (M,) lists the flat targets resolved edge by edge instead, ``passing``
-    ``(M, E)`` which of their window edges pass (grid and joint step), and ``sources``
-    ``(M, E)`` those edges' flat sources when the layer is small enough to keep them
-    (``None``: recompute them with the rule's window edges).
+    ``mixed`` (M,) lists the flat targets (ascending) resolved edge by edge instead,
+    ``passing`` ``(E, M)`` which of their window edges pass (grid and joint step), and
+    ``sources`` ``(E, M)`` those edges' flat sources when the layer is small enough to
+    keep them (``None``: recompute them with the rule's window edges).
     """
 
     all_ok: BoolArray | None
@@ -65,9 +67,28 @@ class JointStepLayer:
 UNCHECKED = JointStepLayer(None, np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=bool), None)
 
 
+def _largest_step(q_target: FloatArray, q_source: FloatArray) -> FloatArray:
+    """``max_i |q_target_i − q_source_i|`` over the last axis (rad)."""
+    step = np.abs(q_target - q_source)
+    out: FloatArray = step[..., 0].copy()
+    for joint in range(1, step.shape[-1]):
+        np.maximum(out, step[..., joint], out=out)
+    return out
+
+
 def screening_margin(problem: PathProblem) -> float:
     """The float32 screening margin m = 5·Q·2⁻²⁴ (rad), plus the float32 subnormal spacing."""
     return 5.0 * problem.joint_bound_rad * 2.0**-24 + 2.0**-149
+
+
+def _all_lanes(mask: BoolArray) -> BoolArray:
+    """True where every lane of the last axis (a multiple of 8 booleans) is True."""
+    words = mask.view(np.uint64)
+    if words.shape[-1] == 1:
+        single: BoolArray = words[..., 0] == _ALL_TRUE
+        return single
+    out: BoolArray = (words == _ALL_TRUE).all(axis=-1)
+    return out
 
 
 def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: WindowEdges) -> list[JointStepLayer]:
@@ -84,33 +105,38 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
     margin = screening_margin(problem)
     sure_pass = np.float64(rule.joint_limit_rad - margin)
     sure_fail = np.float64(-rule.joint_limit_rad - margin)
-    absent = np.where(ok, np.float32(0.0), np.float32(np.nan))  # adding it marks the absent states
-    block = np.empty((problem.n_joints,) + ok.shape, dtype=np.float32)
-    np.add(np.moveaxis(problem.q[pose - 1 : pose + count], -1, 0), absent, out=block)
-    source, target = block[:, :-1], block[:, 1:]
-    w_high, w_low = window_extrema(source, rule.parameter_radius, 3, True)
-    w_high = window_extrema(w_high, rule.tool_radius, 2, False)[0]
-    w_low = window_extrema(w_low, rule.tool_radius, 2, False)[1]
+    # Joint angles in float32, padded with zero lanes (which pass every test) to a
+    # multiple of 8 so that 8 comparisons read as one 64-bit word; NaN marks absent states.
+    lanes = 8 * -(-problem.n_joints // 8)
+    block = np.zeros(ok.shape + (lanes,), dtype=np.float32)
+    block[..., : problem.n_joints] = problem.q[pose - 1 : pose + count]
+    block[~ok] = np.nan
+    source, target = block[:-1], block[1:]
+    w_high, w_low = window_extrema(source, rule.parameter_radius, 2, True)
+    w_high = window_extrema(w_high, rule.tool_radius, 1, False)[0]
+    w_low = window_extrema(w_low, rule.tool_radius, 1, False)[1]
     target_ok = ok[1:]
     branches = ok.shape[3]
     picks = [slice(k, k + 1) for k in range(branches)] if rule.branch_any else [slice(None)]
     all_ok = np.zeros(target_ok.shape + ((branches,) if rule.branch_any else ()), dtype=bool)
     mixed = np.zeros(target_ok.shape, dtype=bool)
     for k, pick in enumerate(picks):
-        up = w_high[..., pick] - target  # per joint: max over the window of q_i(s) − q_i(t)
-        down = target - w_low[..., pick]  # per joint: max over the window of q_i(t) − q_i(s)
-        every = np.maximum(up, down).max(axis=0) <= sure_pass  # NaN (no source) fails
-        nothing = np.minimum(up, down).min(axis=0) < sure_fail
+        up = w_high[:, :, :, pick] - target  # per joint: max over the window of q_i(s) − q_i(t)
+        down = target - w_low[:, :, :, pick]  # per joint: max over the window of q_i(t) − q_i(s)
+        every = _all_lanes(np.maximum(up, down) <= sure_pass)  # NaN (no source) fails
         all_ok[(Ellipsis, k) if rule.branch_any else (Ellipsis,)] = every & target_ok
-        mixed |= target_ok & ~every & ~nothing
+        if rule.branch_any:  # other branches are often wholly out of reach: spare their edges
+            nothing = ~_all_lanes(~(np.minimum(up, down) < sure_fail))
+            mixed |= target_ok & ~every & ~nothing
+        else:
+            mixed |= target_ok & ~every
     layer_of, targets = np.divmod(np.flatnonzero(mixed), problem.n_states)
     passing, sources = _mixed_passing(problem, pose, block, layer_of, targets, edges, margin)
     bounds = np.searchsorted(layer_of, np.arange(count + 1))
-    index_type = np.uint16 if problem.n_states <= np.iinfo(np.uint16).max else np.uint32
     layers = []
     for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
-        kept = sources[lo:hi].astype(index_type) if (hi - lo) * edges.count <= _KEPT_EDGES else None
-        layers.append(JointStepLayer(all_ok[i], targets[lo:hi], passing[lo:hi], kept))
+        kept = sources[:, lo:hi].astype(edges.index_type) if (hi - lo) * edges.count <= _KEPT_EDGES else None
+        layers.append(JointStepLayer(all_ok[i], targets[lo:hi], np.ascontiguousarray(passing[:, lo:hi]), kept))
     return layers
 
 
@@ -123,36 +149,35 @@ def _mixed_passing(
     edges: WindowEdges,
     margin: float,
 ) -> tuple[BoolArray, IntArray]:
-    """Which window edges ``(M, E)`` of the mixed ``targets`` pass, exactly, and their sources.
+    """Which window edges ``(E, M)`` of the mixed ``targets`` pass, exactly, and their sources.
 
-    Screened on the float32 ``block`` (n, m + 1, A, B, K), where absent sources are NaN
-    and fail, with ``margin``; edges within the margin of the limit are checked in
+    Screened on the float32 ``block`` (m + 1, A, B, K, lanes), where absent sources are
+    NaN and fail, with ``margin``; edges within the margin of the limit are checked in
     float64 on ``problem.q``.
     """
-    joints, poses = block.shape[:2]
-    states = problem.n_states
+    states, lanes = problem.n_states, block.shape[-1]
     limit = edges.rule.joint_limit_rad
     sure_pass, maybe_pass = np.float64(limit - margin), np.float64(limit + margin)
-    columns = block.reshape(joints, poses * states)
-    out = np.zeros((targets.size, edges.count), dtype=bool)
-    all_sources = np.zeros((targets.size, edges.count), dtype=np.int64)
+    rows = block.reshape(-1, lanes)
+    out = np.zeros((edges.count, targets.size), dtype=bool)
+    all_sources = np.zeros((edges.count, targets.size), dtype=np.int64)
     batch = max(1, _EDGES_PER_BATCH // edges.count)
     for start in range(0, targets.size, batch):
         part = slice(start, start + batch)
-        sources, inside = edges.sources(targets[part])
-        q_source = np.take(columns, (sources + (layer_of[part] * states)[:, None]).T, axis=1)  # (n, E, F)
-        q_target = np.take(columns, (layer_of[part] + 1) * states + targets[part], axis=1)  # (n, F)
-        step = np.abs(q_source - q_target[:, None, :]).max(axis=0).T  # (F, E); NaN for absent sources
-        sure = inside & (step <= sure_pass)
-        near = inside & ~sure & (step <= maybe_pass)
+        sources, inside = edges.sources(targets[part])  # (E, F)
+        q_source = np.take(rows, sources + layer_of[part] * states, axis=0)  # (E, F, lanes)
+        q_target = np.take(rows, (layer_of[part] + 1) * states + targets[part], axis=0)  # (F, lanes)
+        step = np.abs(q_source - q_target)  # NaN for absent sources
+        sure = inside & _all_lanes(step <= sure_pass)
+        near = inside & ~sure & _all_lanes(step <= maybe_pass)
         if near.any():
             close = np.nonzero(near)
-            rows = close[0] + start
-            q_rows = problem.q.reshape(-1, joints)  # a view: PathProblem keeps q C-contiguous
-            source_pose = pose - 1 + layer_of[rows]
+            column = close[1] + start
+            q_rows = problem.q.reshape(-1, problem.n_joints)  # a view: PathProblem keeps q C-contiguous
+            source_pose = pose - 1 + layer_of[column]
             exact_source = np.take(q_rows, source_pose * states + sources[close], axis=0)
-            exact_target = np.take(q_rows, (source_pose + 1) * states + targets[rows], axis=0)
+            exact_target = np.take(q_rows, (source_pose + 1) * states + targets[column], axis=0)
             sure[close] = _largest_step(exact_target, exact_source) <= limit
-        out[part] = sure
-        all_sources[part] = sources
+        out[:, part] = sure
+        all_sources[:, part] = sources
     return out, all_sources

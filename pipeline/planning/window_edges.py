@@ -13,17 +13,11 @@ from pipeline.planning.modes import Rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
 
 
-def _largest_step(q_target: FloatArray, q_source: FloatArray) -> FloatArray:
-    """``max_i |q_target_i − q_source_i|`` over the last axis (rad)."""
-    step = np.abs(q_target - q_source)
-    out: FloatArray = step[..., 0].copy()
-    for joint in range(1, step.shape[-1]):
-        np.maximum(out, step[..., joint], out=out)
-    return out
-
-
 class WindowEdges:
-    """The ``E`` window edges of every target under one rule, with their motion."""
+    """The ``E`` window edges of every target under one rule, with their motion (rad).
+
+    ``sources`` and ``motion`` serve many targets at once, ``of_target`` one.
+    """
 
     def __init__(self, problem: PathProblem, rule: Rule) -> None:
         rotations, parameters, branches = problem.state_shape
@@ -39,14 +33,16 @@ class WindowEdges:
         self.da, self.db, self.dk = (g.ravel() for g in grid)
         zero = np.zeros_like(self.da)
         self.offset_motion = problem.motion_rad(np.stack([self.da, self.db, zero], axis=-1), np.zeros(3, np.int64))
-        # Lookup tables by target a and b: source a (clipped onto the grid), on-grid flag, source b.
-        tool = np.arange(rotations)[:, None] + self.da
+        # Lookup tables (E, A) and (E, B) by target a and b: source a (clipped onto the grid)
+        # and its on-grid flag, source b.
+        tool = self.da[:, None] + np.arange(rotations)
         self._inside = (tool >= 0) & (tool < rotations)
         self._source_a = np.where(self._inside, tool, 0) * (parameters * branches)
-        self._source_b = ((np.arange(parameters)[:, None] + self.db) % parameters) * branches
+        self._source_b = ((self.db[:, None] + np.arange(parameters)) % parameters) * branches
         self._source_k = self.dk if rule.branch_any else None
+        self.parameters, self.branches = parameters, branches
+        self.index_type = np.uint16 if problem.n_states <= np.iinfo(np.uint16).max else np.uint32
         # Constants of the least-motion recursion.
-        self.state_index = np.arange(problem.n_states, dtype=np.int64).reshape(problem.state_shape)
         self.beta_step = problem.parameter_spacing_rad
         self.tool_step = problem.tool_rotation_spacing_rad
         self.branch_change = problem.branch_change_cost_rad * (1.0 - np.eye(branches))  # [target k, source k']
@@ -57,29 +53,31 @@ class WindowEdges:
         return int(self.da.size)
 
     def sources(self, targets: IntArray) -> tuple[IntArray, BoolArray]:
-        """Flat sources ``(F, E)`` of flat ``targets`` (F,) and whether each lies on the grid."""
+        """Flat sources ``(E, F)`` of flat ``targets`` (F,) and whether each lies on the grid."""
         rotations, parameters, branches = self.problem.state_shape
         a, rest = np.divmod(targets, parameters * branches)
         b, k = np.divmod(rest, branches)
-        sources = np.take(self._source_b, b, axis=0)
-        sources += k[:, None] if self._source_k is None else self._source_k
+        sources = np.take(self._source_b, b, axis=1)
+        sources += k if self._source_k is None else self._source_k[:, None]
         if rotations == 1:
-            return sources, np.broadcast_to(self._inside[0], sources.shape)
-        sources += np.take(self._source_a, a, axis=0)
-        return sources, np.take(self._inside, a, axis=0)
+            return sources, np.broadcast_to(self._inside[:, :1], sources.shape)
+        sources += np.take(self._source_a, a, axis=1)
+        return sources, np.take(self._inside, a, axis=1)
 
-    def motion(self, targets: IntArray, sources: IntArray) -> FloatArray:
-        """Motion (rad) of the edges ``sources`` (F, E) → ``targets`` (F,)."""
+    def of_target(self, target: int) -> tuple[IntArray, BoolArray, FloatArray]:
+        """Sources (E,), on-grid flags and motion of the edges into one flat ``target``."""
+        a, rest = divmod(target, self.parameters * self.branches)
+        b, k = divmod(rest, self.branches)
+        sources = self._source_a[:, a] + self._source_b[:, b] + (self.dk if self.rule.branch_any else k)
+        motion = self.offset_motion
+        if self.rule.branch_any:
+            motion = motion + self.problem.branch_change_cost_rad * (self.dk != k)
+        return sources, self._inside[:, a], motion
+
+    def motion(self, targets: IntArray) -> FloatArray:
+        """Motion (rad) of the edges ``(E, F)`` into ``targets`` (F,)."""
         if not self.rule.branch_any:
-            return np.broadcast_to(self.offset_motion, sources.shape)
-        branches = self.problem.state_shape[2]
-        change = self.dk != (targets % branches)[:, None]
-        out: FloatArray = self.offset_motion + self.problem.branch_change_cost_rad * change
+            return self.offset_motion[:, None]
+        change = self.dk[:, None] != targets % self.branches
+        out: FloatArray = self.offset_motion[:, None] + self.problem.branch_change_cost_rad * change
         return out
-
-    def passing(self, pose: int, targets: IntArray, sources: IntArray, inside: BoolArray) -> BoolArray:
-        """Edges ``(F, E)`` into ``pose`` that lie on the grid and pass the joint step (float64)."""
-        joints = self.problem.n_joints
-        q_source = np.take(self.problem.q[pose - 1].reshape(-1, joints), sources, axis=0)
-        q_target = np.take(self.problem.q[pose].reshape(-1, joints), targets, axis=0)[:, None, :]
-        return inside & (_largest_step(q_target, q_source) <= self.rule.joint_limit_rad)

@@ -8,23 +8,21 @@ costs ``O(log r)`` whole-array operations.
   absent states — ignored): ``max_{|d| ≤ r} x[i + d]`` by a sparse table — maxima over
   widths 1, 2, 4, … by halving overlaps, then the window of width ``2r + 1`` as the
   larger of two overlapping power-of-two widths. Exact (maxima select elements).
-* :func:`window_argmin_linear`: ``min_{|d| ≤ r} x[i + d] + |d|·h`` and its payload, by
-  doubling the radius: with ``D_ρ`` the result for radius ``ρ`` and ``t ≤ ρ + 1``,
+* :func:`window_min_linear`: ``min_{|d| ≤ r} x[i + d] + |d|·h``, by doubling the radius: with ``D_ρ`` the result for radius ``ρ`` and ``t ≤ ρ + 1``,
   ``D_{ρ+t}[i] = min(D_ρ[i], min(D_ρ[i − t], D_ρ[i + t]) + t·h)`` — every offset of the
   larger window is reached at its exact cost by one of the three terms, and offsets
   the shifted terms overestimate lie inside the centre one. Summed costs follow the
   order of the doubling and can differ from ``|d|·h`` in the last bit.
 
 On a periodic axis the radius is clamped to ``n // 2`` (the whole circle), on a
-non-periodic one to ``n − 1``. Ties in the doubling keep the centre before the sides
-and the lower side before the higher.
+non-periodic one to ``n − 1``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from pipeline.planning.problem import FloatArray, IntArray
+from pipeline.planning.problem import FloatArray
 
 
 def _clamp(radius: int, size: int, periodic: bool) -> int:
@@ -60,9 +58,9 @@ def window_max(x: FloatArray, radius: int, axis: int, periodic: bool) -> FloatAr
         return x
     if radius == (size // 2 if periodic else size - 1):
         return np.broadcast_to(x.max(axis=axis, keepdims=True), x.shape)
-    front = np.moveaxis(x, axis, 0)
+    front = x.swapaxes(axis, 0)
     out = _sparse(_extend(front, radius, periodic, -np.inf), size, 2 * radius + 1, np.maximum)
-    return np.moveaxis(out, 0, axis)
+    return out.swapaxes(0, axis)
 
 
 def window_extrema(x: FloatArray, radius: int, axis: int, periodic: bool) -> tuple[FloatArray, FloatArray]:
@@ -79,34 +77,27 @@ def window_extrema(x: FloatArray, radius: int, axis: int, periodic: bool) -> tup
         high = np.fmax.reduce(x, axis=axis, keepdims=True)
         low = np.fmin.reduce(x, axis=axis, keepdims=True)
         return np.broadcast_to(high, x.shape), np.broadcast_to(low, x.shape)
-    table = _extend(np.moveaxis(x, axis, 0), radius, periodic, np.nan)
+    table = _extend(x.swapaxes(axis, 0), radius, periodic, np.nan)
     span = 2 * radius + 1
     high, low = _sparse(table, size, span, np.fmax), _sparse(table, size, span, np.fmin)
-    return np.moveaxis(high, 0, axis), np.moveaxis(low, 0, axis)
+    return high.swapaxes(0, axis), low.swapaxes(0, axis)
 
 
-def window_argmin_linear(
-    x: FloatArray, payload: IntArray, radius: int, axis: int, periodic: bool, step_cost: float
-) -> tuple[FloatArray, IntArray]:
-    """``min_{|d| ≤ radius} x[i + d] + |d|·step_cost`` along ``axis`` and the payload it comes from.
+def window_min_linear(x: FloatArray, radius: int, axis: int, periodic: bool, step_cost: float) -> FloatArray:
+    """``min_{|d| ≤ radius} x[i + d] + |d|·step_cost`` along ``axis`` (+inf outside a non-periodic axis).
 
-    ``x`` must not hold NaN; +inf outside a non-periodic axis. The results may be the
-    inputs themselves.
+    ``x`` must not hold NaN. The result may be ``x`` itself.
     """
     size = x.shape[axis]
     radius = _clamp(radius, size, periodic)
     if radius == 0:
-        return x, payload
-    table = _extend(np.moveaxis(x, axis, 0), radius, periodic, np.inf)
-    origin = _extend(np.moveaxis(payload, axis, 0), radius, periodic, 0)
+        return x
+    table = _extend(x.swapaxes(axis, 0), radius, periodic, np.inf)
     covered = 0
     while covered < radius:
         t = min(covered + 1, radius - covered)
-        left, right, centre = table[: -2 * t], table[2 * t :], table[t:-t]
-        side = np.minimum(left, right)
-        side_origin = np.where(right < left, origin[2 * t :], origin[: -2 * t])
+        side = np.minimum(table[: -2 * t], table[2 * t :])
         side += t * step_cost
-        origin = np.where(side < centre, side_origin, origin[t:-t])
-        table = np.minimum(side, centre)
+        table = np.minimum(side, table[t:-t])
         covered += t
-    return np.moveaxis(table, 0, axis), np.moveaxis(origin, 0, axis)
+    return table.swapaxes(0, axis)

@@ -8,8 +8,11 @@ Three scenarios are reported, following seed 001 §IV (Fig. 7):
 - **redundant**: each pose optimised on its own over the whole redundancy grid, the
   planner's per-pose upper bound (thick lines of Fig. 7: "the same 2-dimensional
   redundancy space ... for each hole position").
-- **plan**: the path the pipeline plans in the base task's mode, whose step limits
-  bind consecutive poses; it lies between the two.
+- **plan**: the path ``plan run`` plans in the base task's mode (refined off the grid
+  where refinement improved it, evaluated exactly), whose step limits bind
+  consecutive poses. It is never worse than the standard scenario; the redundant
+  scenario bounds it on the grid, and refinement off the grid may pass that bound by
+  up to the grid's resolution.
 
 Per-pose series (``standard_values``, ``plan_values``, ``redundant_values``) hold the
 objective's index (``objective_index``, e.g. ``lambda_sat``); the worst values of all
@@ -159,14 +162,14 @@ def outcome_of(variant: Variant, planned: PlannedTask, seconds: float) -> Varian
     objective = index_name(task.objective.kind)
     count = len(task.poses)
     nan = np.full(count, np.nan)
-    standard = planned.baselines["standard"]
+    standard = planned.baselines.standard
     standard_indices = {name: nan for name in INDICES}
     if standard.feasible:
         a, b, k = standard.path[:, 0], standard.path[:, 1], standard.path[:, 2]
         poses = np.arange(count)
         standard_indices = {name: np.asarray(getattr(grid, name), float)[poses, a, b, k] for name in INDICES}
-    plan = planned.plan
-    plan_indices = {name: planned.realised.index(name) if plan.feasible else nan for name in INDICES}
+    plan, realised = planned.plan, planned.realised
+    plan_indices = {name: nan if realised is None else realised.index(name) for name in INDICES}
     redundant = np.asarray(planned.upper_bound, dtype=float)
     if task.objective.kind is ObjectiveKind.LAMBDA_SAT:
         redundant = np.where(redundant >= LAMBDA_UNBOUNDED, np.inf, redundant)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.planning.windows import window_argmin_linear, window_extrema, window_max
+from pipeline.planning.windows import window_extrema, window_max, window_min_linear
 
 
 def _offsets(size: int, radius: int, periodic: bool) -> range:
@@ -51,7 +51,7 @@ def test_window_max_and_extrema(seed: int) -> None:
 
 
 @pytest.mark.parametrize("seed", range(30))
-def test_window_argmin_linear(seed: int) -> None:
+def test_window_min_linear(seed: int) -> None:
     rng = np.random.default_rng(seed)
     shape = tuple(int(s) for s in rng.integers(1, 9, size=3))
     axis = int(rng.integers(3))
@@ -60,18 +60,5 @@ def test_window_argmin_linear(seed: int) -> None:
     cost = float(rng.choice([0.0, 0.25, 1.0]))  # multiples of 1/4: the sums are exact
     x = rng.integers(0, 6, size=shape).astype(float)
     x[rng.random(shape) < 0.2] = np.inf
-    payload = np.arange(x.size).reshape(shape)
-    value, origin = window_argmin_linear(x, payload, radius, axis, periodic, cost)
     expected, _ = _direct(x, radius, axis, periodic, cost, np.less)
-    assert np.array_equal(value, expected)
-    # The payload names an element of the window that attains the value.
-    index = np.indices(shape)
-    source = np.stack(np.unravel_index(origin, shape))
-    distance = np.abs(source[axis] - index[axis])
-    if periodic:
-        distance = np.minimum(distance, shape[axis] - distance)
-    finite = np.isfinite(value)
-    assert np.all(distance[finite] <= radius)
-    assert np.all((x.reshape(-1)[origin] + distance * cost)[finite] == value[finite])
-    others = [d for d in range(3) if d != axis]
-    assert np.all((source[others] == index[others])[:, finite])
+    assert np.array_equal(window_min_linear(x, radius, axis, periodic, cost), expected)

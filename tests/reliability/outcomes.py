@@ -104,8 +104,9 @@ def input_error_problems(error: InputError, path: Path) -> list[str]:
     """What is wrong with ``error``'s location and message for the task file at ``path``.
 
     The message must start with ``file:line`` (or ``file``), name the pose and field
-    it carries, and have a line within the file; an error about a document that
-    parses as a YAML mapping must give both line and field.
+    it carries, and have a line within the file; an error raised after the file parsed
+    (about its content) must give a line, and a field unless the document is not a
+    mapping at all.
     """
     text, problems = str(error), []
     if error.file != str(path):
@@ -123,11 +124,17 @@ def input_error_problems(error: InputError, path: Path) -> list[str]:
     lines = raw.count(b"\n") + 1
     if error.line is not None and not 1 <= error.line <= lines:
         problems.append(f"line {error.line} outside the file ({lines} lines)")
-    if _parses_as_mapping(raw) and (error.line is None or error.field is None):
-        problems.append("a task-content error without line or field")
+    if not _raised_in_parser(error) and (error.line is None or (error.field is None and _parses_as_mapping(raw))):
+        problems.append("an error about the task's content without line or field")
     if problems:
         problems.append(f"the error was {type(error).__name__}: {text}")
     return problems
+
+
+def _raised_in_parser(error: InputError) -> bool:
+    """True when ``error`` comes from reading or parsing the file (pipeline.safe_yaml),
+    where a field does not exist yet and a line not always (a file too large)."""
+    return any(Path(frame.filename).name == "safe_yaml.py" for frame in traceback.extract_tb(error.__traceback__))
 
 
 def _parses_as_mapping(raw: bytes) -> bool:

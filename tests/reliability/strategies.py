@@ -470,7 +470,7 @@ def laughs(levels: int, width: int = 10) -> str:
 
 
 def _aliases(draw: st.DrawFn, doc: Doc) -> bytes:
-    variant = draw(st.sampled_from(("reuse", "reuse", "laughs", "recursive", "undefined", "merge")))
+    variant = draw(st.sampled_from(("reuse", "reuse", "reuse", "laughs", "recursive", "undefined", "merge")))
     if variant == "laughs":
         levels = draw(st.sampled_from((2, 8)))
         return laughs(levels).encode() + _with_slot(draw, doc, f"*l{levels}")
@@ -570,7 +570,7 @@ MUTATIONS = (
 KINDS = ("none", *MUTATIONS)  # "none": the valid document itself
 # Relative shares of documents per kind in a fuzz run: the ones costly to parse (huge
 # lists, alias expansion) less often, valid documents (which plan) more often.
-SHARES = {"none": 4, "huge_list": 1, "aliases": 2} | {m: 3 for m in MUTATIONS if m not in ("huge_list", "aliases")}
+SHARES = {"none": 4, "huge_list": 1, "aliases": 1} | {m: 3 for m in MUTATIONS if m not in ("huge_list", "aliases")}
 
 
 @dataclass(frozen=True)

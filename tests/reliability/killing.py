@@ -1,0 +1,130 @@
+"""SIGKILL ``plan run`` at seeded random moments and check what it leaves behind.
+
+Each kill starts ``plan run TASK --out <outputs>/<name>`` (``--force`` for the
+``replace`` scenario, whose folder already holds a complete run) and kills it either
+a uniform random time after start ("timed") or a uniform random time after its
+staging folder appears, that is while it writes its files ("writing"). Afterwards
+the run folder must hold a complete run or nothing, the only other traces may be the
+hidden staging, lock and set-aside entries that the next run cleans up, and the
+earlier run in the same outputs folder must be byte-for-byte unchanged. Shared by
+``tests/reliability/test_kill_runs.py`` and ``scripts/kill_runs.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .conftest import PLAN, complete_run_problems, digests
+
+REPLACE = "replace"  # the folder the "replace" scenario overwrites with --force
+WRITE_WINDOW_S = 0.3  # longer than writing the small task's three files takes
+_POLL_S = 0.001
+
+
+@dataclass(frozen=True)
+class Kill:
+    """One kill: where, when, and what it left."""
+
+    name: str  # the run folder's name below the outputs folder
+    moment: str  # "timed" or "writing"
+    delay_s: float
+    state: str  # "complete", "absent", "set-aside" (an old run moved aside, restored by the next run)
+    finished: bool  # the run ended by itself before the signal
+    problems: list[str] = field(default_factory=list)
+
+
+def _leftover_pattern(name: str) -> re.Pattern[str]:
+    return re.compile(rf"^\.{re.escape(name)}\.(?:tmp-\d+-[0-9a-f]+|old-[0-9a-f]+|lock)$")
+
+
+def _staging_started(outputs: Path, name: str) -> bool:
+    prefix = f".{name}.tmp-"
+    return any(entry.startswith(prefix) for entry in os.listdir(outputs))
+
+
+def kill_once(task: Path, outputs: Path, name: str, moment: str, delay_s: float, earlier: dict[str, str]) -> Kill:
+    """Run ``plan run`` into ``<outputs>/<name>``, SIGKILL it at ``moment`` + ``delay_s``, inspect."""
+    args = [str(PLAN), "run", str(task), "--out", str(outputs / name), "--quiet"]
+    if name == REPLACE:
+        args.append("--force")
+    process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    start = time.perf_counter()
+    if moment == "writing":
+        while process.poll() is None and not _staging_started(outputs, name):
+            time.sleep(_POLL_S)
+        start = time.perf_counter()
+    while process.poll() is None and time.perf_counter() - start < delay_s:
+        time.sleep(_POLL_S)
+    finished = process.poll() is not None
+    if not finished:
+        process.send_signal(signal.SIGKILL)
+    process.wait()
+    problems = []
+    if finished and process.returncode != 0:
+        problems.append(f"the run ended by itself with exit code {process.returncode}")
+    final = outputs / name
+    pattern = _leftover_pattern(name)
+    traces = sorted(e.name for e in outputs.iterdir() if e.name.startswith(".") and pattern.match(e.name))
+    if final.exists():
+        state = "complete"
+        problems += complete_run_problems(final)
+    elif any(".old-" in trace for trace in traces):
+        state = "set-aside"
+    else:
+        state = "absent"
+        if name == REPLACE:
+            problems.append("the run being replaced is gone, and not set aside")
+    others = sorted(e.name for e in outputs.iterdir() if e.name.startswith(".") and not pattern.match(e.name))
+    if others:
+        problems.append(f"unexpected hidden entries {others}")
+    if digests(outputs / "earlier") != earlier:
+        problems.append("the earlier run changed")
+    return Kill(name, moment, delay_s, state, finished, problems)
+
+
+def kill_runs(task: Path, outputs: Path, count: int, seed: int, full_run_s: float) -> list[Kill]:
+    """``count`` kills alternating timed and writing moments, half of them replacing
+    ``<outputs>/replace``; ``outputs`` must hold ``earlier`` and ``replace`` complete runs
+    and ``full_run_s`` is how long a whole run takes."""
+    rng = np.random.default_rng(seed)
+    earlier = digests(outputs / "earlier")
+    kills = []
+    for index in range(count):
+        moment = "timed" if index % 2 == 0 else "writing"
+        delay = float(rng.uniform(0.0, full_run_s if moment == "timed" else WRITE_WINDOW_S))
+        name = REPLACE if index % 4 in (1, 2) else f"run-{index:04d}"
+        kills.append(kill_once(task, outputs, name, moment, delay, earlier))
+    return kills
+
+
+def cleanup_problems(task: Path, outputs: Path) -> list[str]:
+    """Run once more to completion in ``outputs`` and check that every trace of the killed
+    runs is gone and a set-aside ``replace`` run is back."""
+    result = subprocess.run([str(PLAN), "run", str(task), "--out", str(outputs / "final"), "--quiet"],
+                            capture_output=True, text=True, check=False)  # fmt: skip
+    problems = [] if result.returncode == 0 else [f"the final run failed: {result.stderr}"]
+    hidden = sorted(e.name for e in outputs.iterdir() if e.name.startswith("."))
+    if hidden:
+        problems.append(f"traces left after the next run: {hidden}")
+    for folder in sorted(p for p in outputs.iterdir() if p.is_dir()):
+        problems += [f"{folder.name}: {p}" for p in complete_run_problems(folder)]
+    if not (outputs / REPLACE).is_dir():
+        problems.append("the replaced run is gone")
+    return problems
+
+
+def tally(kills: list[Kill]) -> Counter[str]:
+    """Counts by state and moment, e.g. ``complete/writing``, plus ``finished`` and ``problems``."""
+    out: Counter[str] = Counter(f"{k.state}/{k.moment}" for k in kills)
+    out["finished before the signal"] = sum(k.finished for k in kills)
+    out["with problems"] = sum(bool(k.problems) for k in kills)
+    return out
