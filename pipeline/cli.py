@@ -12,8 +12,9 @@ import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from contextlib import contextmanager
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
+import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -21,6 +22,10 @@ from rich.table import Table
 
 from pipeline import __version__
 from pipeline.exceptions import PlanError
+from pipeline.tasks import ObjectiveKind
+
+if TYPE_CHECKING:
+    from pipeline.planning.pareto import ParetoFront
 
 app = typer.Typer(
     help=(
@@ -170,6 +175,7 @@ def run(
     force: Annotated[bool, typer.Option(help="Replace an existing run folder given with --out.")] = False,
     spawn: Annotated[bool, typer.Option(help="Also stream the recording to a newly spawned rerun viewer.")] = False,
     connect: Annotated[str | None, typer.Option(help="Also stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy.")] = None,
+    pareto: Annotated[ObjectiveKind | None, typer.Option(help="Also print the non-dominated plans between the objective and this index.")] = None,
     quiet: QuietOption = False,
 ) -> None:
     """Plan a task and write plan.rrd, plan.mcap and summary.json to a new run folder.
@@ -177,7 +183,7 @@ def run(
     Exit codes: 0 planned, 2 bad input or unwritable output, 3 infeasible.
     """
     from pipeline.record import ViewerSink, write_run
-    from pipeline.run import plan_task, record_of, require_serial_arm
+    from pipeline.run import plan_task, record_of, require_serial_arm, trade_off
     from pipeline.tasks import load_task
 
     with _user_errors():
@@ -190,7 +196,20 @@ def run(
         viewer = ViewerSink(spawn=spawn, connect_url=connect) if spawn or connect else None
         files = write_run(record, out, force=force, viewer=viewer)
     _print_plan(record.summary, planned.seconds)
+    if pareto is not None:
+        _print_front(trade_off(planned, pareto), planned.task.objective.kind, pareto)
     console.print(f"wrote {escape(str(files.folder))}/ (plan.rrd, plan.mcap, summary.json)")
+
+
+def _print_front(front: ParetoFront, objective: ObjectiveKind, second: ObjectiveKind) -> None:
+    table = Table(title=f"trade-off: worst {objective.value} against worst {second.value} (non-dominated grid plans)")
+    for column in (f"worst {objective.value}", f"worst {second.value}", "circular mean β (deg)"):
+        table.add_column(column, justify="right")
+    for point in front.points:
+        mean_beta = math.degrees(float(np.angle(np.mean(np.exp(1j * point.plan.parameter_rad)))))
+        table.add_row(_fmt(point.objective, ".4g"), _fmt(point.second, ".4g"), f"{mean_beta:.1f}")
+    console.print(table)
+    console.print(f"{len(front.points)} plans from {front.solves} exact solves in {front.seconds:.2f} s")
 
 
 def _print_plan(summary: dict[str, object], seconds: dict[str, float]) -> None:

@@ -8,6 +8,7 @@ wires these to files and the terminal.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -21,6 +22,8 @@ from pipeline.exceptions import InputError
 from pipeline.path_problem import (
     LAMBDA_UNBOUNDED,
     build_problem,
+    index_values,
+    maximises,
     states_allowed,
     fixed_parameter_index,
     index_name,
@@ -29,6 +32,7 @@ from pipeline.path_problem import (
 )
 from pipeline.planning import GridPlan, PathProblem
 from pipeline.planning.baselines import Baselines, compare_baselines
+from pipeline.planning.pareto import ParetoFront, pareto_front
 from pipeline.planning.refine import Evaluate, RefineStatus
 from pipeline.record.run_record import RunRecord
 from pipeline.report import (
@@ -230,3 +234,20 @@ def record_of(planned: PlannedTask) -> RunRecord:
     name = index_name(task.objective.kind)
     heatmap = heat_map(task, planned.grid, name, planned.problem.valid, planned.realised, planned.plan.path[:, 1])
     return run_record(task, summary_of(planned), planned.realised, heatmap, settings_of(planned), __version__)
+
+
+def trade_off(planned: PlannedTask, second: ObjectiveKind, levels: int | None = None) -> ParetoFront:
+    """Non-dominated grid plans between the task's objective and index ``second``.
+
+    Both are judged by their worst value along the path, each in its own sense; the
+    second index is masked like the objective (an unbounded λ_sat stands in as
+    :data:`LAMBDA_UNBOUNDED`).
+    """
+    values = index_values(planned.grid, second)
+    problem = planned.problem
+    usable = problem.valid & np.isfinite(values)
+    if not np.array_equal(usable, problem.valid):
+        problem = dataclasses.replace(problem, valid=usable, values=np.where(usable, problem.values, np.nan))
+    return pareto_front(
+        problem, np.where(usable, values, 0.0), maximises(second), mode=task_mode(planned.task, planned.grid), levels=levels
+    )

@@ -122,3 +122,17 @@ def test_every_example_task_samples_or_runs(tmp_path: Path) -> None:
         assert all(math.isfinite(row["condition_number"]) for row in rows)
     result = runner.invoke(app, ["sample", str(TASKS / "planar3.yaml"), "--quiet"])
     assert result.exit_code == 0 and "planar3" in result.output
+
+
+def test_trade_off_plans_are_non_dominated() -> None:
+    from pipeline.run import trade_off
+    from pipeline.tasks import ObjectiveKind
+
+    planned = plan_task(load_task(TASKS / "contact.yaml"), refine=False)
+    front = trade_off(planned, ObjectiveKind.LAMBDA_SAT)
+    assert len(front.points) >= 1
+    # Objective (condition number) minimised, λ_sat maximised: no point may beat another in both.
+    for a in front.points:
+        for b in front.points:
+            assert not (b.objective < a.objective and b.second > a.second)
+    assert front.points[0].objective == pytest.approx(planned.plan.worst_value, rel=1e-12)

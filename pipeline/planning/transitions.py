@@ -10,8 +10,9 @@ because rounded subtraction is monotone in each argument and maxima select eleme
 The windowed extrema cost ``O(log window)`` array operations
 (:mod:`pipeline.planning.windows`), vectorised over a chunk of poses, and sort every
 (target, source branch) pair into: every edge passes the joint-step limit (``all_ok``),
-none does (for some joint the whole window lies beyond the limit on one side), or
-mixed. Targets with a mixed pair are resolved edge by edge over all their
+or — for pairs across branches, where it is common — none does (for some joint the
+whole window lies beyond the limit on one side), or mixed. Targets with a mixed pair
+are resolved edge by edge over all their
 :class:`~pipeline.planning.window_edges.WindowEdges`.
 
 The screening runs in float32 (half the memory traffic), joints last and padded to 8
@@ -49,9 +50,10 @@ _ALL_TRUE = np.frombuffer(np.ones(8, dtype=np.bool_).tobytes(), dtype=np.uint64)
 class JointStepLayer:
     """The joint-step structure of the transition into one pose.
 
-    ``all_ok`` is ``None`` when every window edge passes the joint step; otherwise
-    ``(A, B, K)`` (same-branch rules) or ``(A, B, K, K')`` (target branch, then source
-    branch), True where every edge of that window passes and False where none does.
+    ``all_ok`` is ``None`` when every window edge passes the joint step (the rule has
+    none); otherwise ``(A, B, K)`` (same-branch rules) or ``(A, B, K, K')`` (target
+    branch, then source branch), True where every edge of that window passes; a False
+    pair of a target not listed in ``mixed`` has no passing edge.
     ``mixed`` (M,) lists the flat targets (ascending) resolved edge by edge instead,
     ``passing`` ``(E, M)`` which of their window edges pass (grid and joint step), and
     ``sources`` ``(E, M)`` those edges' flat sources when the layer is small enough to
@@ -91,6 +93,12 @@ def _all_lanes(mask: BoolArray) -> BoolArray:
     return out
 
 
+def _any_lane(mask: BoolArray) -> BoolArray:
+    """True where some lane of the last axis (a multiple of 8 booleans) is True."""
+    out: BoolArray = (mask.view(np.uint64) != 0).any(axis=-1)
+    return out
+
+
 def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: WindowEdges) -> list[JointStepLayer]:
     """Joint-step structure of the transitions into poses ``pose … pose + m − 1``.
 
@@ -126,7 +134,7 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
         every = _all_lanes(np.maximum(up, down) <= sure_pass)  # NaN (no source) fails
         all_ok[(Ellipsis, k) if rule.branch_any else (Ellipsis,)] = every & target_ok
         if rule.branch_any:  # other branches are often wholly out of reach: spare their edges
-            nothing = ~_all_lanes(~(np.minimum(up, down) < sure_fail))
+            nothing = _any_lane(np.minimum(up, down) < sure_fail)
             mixed |= target_ok & ~every & ~nothing
         else:
             mixed |= target_ok & ~every

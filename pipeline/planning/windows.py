@@ -1,4 +1,4 @@
-"""Sliding-window extrema along one axis of an array, periodic or not, with their origins.
+"""Sliding-window extrema along one axis of an array, periodic or not.
 
 All functions extend the array by the radius ``r`` on each side (wrapped on a periodic
 axis, padded with the neutral value otherwise) and work on slices of it, so each
@@ -8,7 +8,8 @@ costs ``O(log r)`` whole-array operations.
   absent states — ignored): ``max_{|d| ≤ r} x[i + d]`` by a sparse table — maxima over
   widths 1, 2, 4, … by halving overlaps, then the window of width ``2r + 1`` as the
   larger of two overlapping power-of-two widths. Exact (maxima select elements).
-* :func:`window_min_linear`: ``min_{|d| ≤ r} x[i + d] + |d|·h``, by doubling the radius: with ``D_ρ`` the result for radius ``ρ`` and ``t ≤ ρ + 1``,
+* :func:`window_min_linear`: ``min_{|d| ≤ r} x[i + d] + |d|·h``, by doubling the radius:
+  with ``D_ρ`` the result for radius ``ρ`` and ``t ≤ ρ + 1``,
   ``D_{ρ+t}[i] = min(D_ρ[i], min(D_ρ[i − t], D_ρ[i + t]) + t·h)`` — every offset of the
   larger window is reached at its exact cost by one of the three terms, and offsets
   the shifted terms overestimate lie inside the centre one. Summed costs follow the
