@@ -9,10 +9,10 @@ Ours: the variants on a ``LocalCluster`` of two single-threaded worker processes
 (this machine's cores) through :func:`pipeline.sweep.execute.run_on_dask`. Baseline:
 the same variants one after the other in this process
 (:func:`pipeline.sweep.execute.run_serial`, BLAS held to one thread as on the
-workers). ``ratio`` is the speed-up of the cluster, both timed in the same run; the
-cluster is started and warmed up (every worker has imported the planner) before the
-clock starts, and those times are reported apart (``startup_seconds``,
-``warmup_seconds``). The cluster's cost per variant is measured with no-op tasks that
+workers). ``ratio`` is the speed-up of the cluster, both timed in the same run. Both
+are warmed up first by planning one variant (in this process, and on every worker:
+imports and first-call costs paid); the cluster's start and warm-up are reported
+apart (``startup_seconds``, ``warmup_seconds``). The cluster's cost per variant is measured with no-op tasks that
 ship a variant and return its index (``noop_seconds_per_variant``). ``agree`` checks
 that both tables match (1e-12 relative; wall times excluded). ``peak_mib`` is the
 traced peak memory of this (the client's) process while the cluster ran.
@@ -20,7 +20,6 @@ traced peak memory of this (the client's) process while the cluster ran.
 
 from __future__ import annotations
 
-import importlib
 import tempfile
 import time
 from collections.abc import Sequence
@@ -31,7 +30,7 @@ import numpy as np
 
 from pipeline.bench import BenchResult, benchmark, measure, single_blas_thread
 from pipeline.robots.model import FloatArray
-from pipeline.sweep.execute import dask_client, run_on_dask, run_serial
+from pipeline.sweep.execute import dask_client, plan_variant, run_on_dask, run_serial
 from pipeline.sweep.outcome import VariantResult
 from pipeline.sweep.study import load_study
 from pipeline.sweep.variants import Variant, expand_study
@@ -91,10 +90,9 @@ def noop_variant(variant: Variant) -> int:
     return variant.index
 
 
-def warm_up() -> bool:
-    """Import the planner on a worker, which its first variant would otherwise pay for."""
-    importlib.import_module("pipeline.sweep.execute")
-    return True
+def warm_up(variant: Variant) -> bool:
+    """Plan ``variant`` once and drop the result: imports and first-call costs paid."""
+    return plan_variant(variant).index == variant.index
 
 
 def _numbers(result: VariantResult) -> FloatArray:
@@ -119,13 +117,15 @@ def sweep(quick: bool) -> BenchResult:
 
     variants = bench_variants(quick)
     serial: list[VariantResult] = []
-    with single_blas_thread(), measure(trace_memory=False) as baseline:
-        run_serial(variants, serial.append)
+    with single_blas_thread():
+        warm_up(variants[0])
+        with measure(trace_memory=False) as baseline:
+            run_serial(variants, serial.append)
     start = time.perf_counter()
     with dask_client(None, WORKERS) as client:
         startup = time.perf_counter() - start
         start = time.perf_counter()
-        client.run(warm_up)
+        client.run(warm_up, variants[0])
         warmup = time.perf_counter() - start
         start = time.perf_counter()
         futures = [client.submit(noop_variant, variant, pure=False) for variant in variants]

@@ -22,6 +22,7 @@ and kept for pass 2.
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,9 +36,10 @@ from pipeline.planning.steps import best_predecessor, least_motion, least_motion
 from pipeline.planning.transitions import JointStepLayer, classify
 from pipeline.planning.window_edges import WindowEdges
 
-# Joint-angle elements (poses × states × joints) classified per chunk, and state
-# values scored per chunk: small enough to stay in cache, large enough to amortise
-# the per-call overhead.
+# Float32 joint-angle elements (poses × states × padded joints) classified per chunk
+# (at most 512 KB: measured faster by half than larger blocks), and state values
+# scored per chunk: small enough to stay in cache, large enough to amortise the
+# per-call overhead.
 _CLASSIFY_ELEMENTS = 1 << 17
 _SCORE_ELEMENTS = 1 << 15
 
@@ -62,7 +64,8 @@ class _Transitions:
         problem = self.problem
         rule = self.rules[pose - 1]
         end = pose + 1
-        limit = min(problem.n_poses, pose + max(1, _CLASSIFY_ELEMENTS // (problem.n_states * problem.n_joints)))
+        lanes = 8 * -(-problem.n_joints // 8)  # as transitions.classify pads them
+        limit = min(problem.n_poses, pose + max(1, _CLASSIFY_ELEMENTS // (problem.n_states * lanes) - 1))
         while end < limit and self.rules[end - 1] == rule:
             end += 1
         chunk = classify(problem, pose, self.valid[pose - 1 : end], rule, self.edges[rule])
@@ -71,10 +74,14 @@ class _Transitions:
 
 
 class _Scores:
-    """Per-pose scores (the value, negated for a minimised index; −inf where not valid), by chunks."""
+    """Per-pose scores (the value, negated for a minimised index; −inf where not valid), by chunks.
 
-    def __init__(self, problem: PathProblem, valid: BoolArray) -> None:
-        self.problem, self.valid = problem, valid
+    With a ``threshold``, the scores are replaced by 0 where they reach it and +inf
+    elsewhere: the penalty pass 2 adds to exclude the states below the bottleneck.
+    """
+
+    def __init__(self, problem: PathProblem, valid: BoolArray, threshold: float | None = None) -> None:
+        self.problem, self.valid, self.threshold = problem, valid, threshold
         self.chunk = max(1, _SCORE_ELEMENTS // problem.n_states)
         self.start, self.block = -1, np.zeros(0)
 
@@ -82,8 +89,12 @@ class _Scores:
         if not self.start <= pose < self.start + self.block.shape[0]:
             self.start = pose
             stop = pose + self.chunk
-            values = self.problem.values[pose:stop]
-            self.block = np.where(self.valid[pose:stop], values if self.problem.maximise else -values, -np.inf)
+            values, valid = self.problem.values[pose:stop], self.valid[pose:stop]
+            if self.threshold is None:
+                self.block = np.where(valid, values if self.problem.maximise else -values, -np.inf)
+            else:
+                reach = values >= self.threshold if self.problem.maximise else values <= -self.threshold
+                self.block = np.where(valid & reach, 0.0, np.inf)
         out: FloatArray = self.block[pose - self.start]
         return out
 
@@ -114,57 +125,64 @@ def solve(problem: PathProblem, mode: Mode | None = None, *, restrict: BoolArray
     valid = plan_valid(problem, mode, restrict)
     scores = _Scores(problem, valid)
     transitions = _Transitions(problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses)))
-    best = _bottleneck_pass(transitions, scores, problem.n_poses)
+    for best in _bottleneck_layers(transitions, scores):
+        pass
     if best.max() == -np.inf:
         # −inf propagates, so only now look for the first pose that nothing reaches.
-        pose = _first_unreached(transitions, _Scores(problem, valid))
-        previous = _bottleneck_pass(transitions, _Scores(problem, valid), pose) if pose else None
+        reachable = None
+        for pose, best in enumerate(_bottleneck_layers(transitions, _Scores(problem, valid))):
+            if best.max() == -np.inf:
+                break
+            reachable = best[: problem.n_states].reshape(problem.state_shape) > -np.inf
         base = problem.valid if restrict is None else problem.valid & restrict
-        explanation = explain(problem, mode, valid, base, pose, None if previous is None else previous > -np.inf)
+        explanation = explain(problem, mode, valid, base, pose, reachable)
         elapsed = time.perf_counter() - start
         return GridPlan.infeasible(problem, mode, explanation, Timings(elapsed, 0.0, elapsed))
     bottleneck = float(best.max())
     bottleneck_s = time.perf_counter() - start
-    path = _least_motion_path(problem, transitions, scores, bottleneck)
+    path = _least_motion_path(problem, transitions, _Scores(problem, valid, bottleneck))
     total = time.perf_counter() - start
     return GridPlan.from_path(problem, mode, path, Timings(bottleneck_s, total - bottleneck_s, total))
 
 
-def _bottleneck_pass(transitions: _Transitions, scores: _Scores, poses: int) -> FloatArray:
-    """Pass 1 over the first ``poses`` poses: the bottleneck values at the last of them."""
-    best = scores(0)
-    for pose in range(1, poses):
-        rule = transitions.rules[pose - 1]
-        best = np.minimum(scores(pose), best_predecessor(best, rule, transitions.layer(pose), transitions.edges[rule]))
-    return best
+def _bottleneck_layers(transitions: _Transitions, scores: _Scores) -> Iterator[FloatArray]:
+    """Pass 1: the bottleneck values of every pose in turn, flat with the −inf sentinel last.
 
-
-def _first_unreached(transitions: _Transitions, scores: _Scores) -> int:
-    """Pass 1 again, stopping at the first pose none of whose states is reached."""
-    best = scores(0)
-    pose = 0
-    while best.max() > -np.inf:
-        pose += 1
-        rule = transitions.rules[pose - 1]
-        best = np.minimum(scores(pose), best_predecessor(best, rule, transitions.layer(pose), transitions.edges[rule]))
-    return pose
-
-
-def _least_motion_path(problem: PathProblem, transitions: _Transitions, scores: _Scores, bottleneck: float) -> IntArray:
-    """Pass 2: least-motion path through the states whose score reaches ``bottleneck``.
-
-    The forward pass keeps every pose's least motion (P, A, B, K); the backtracking then
-    checks the edges of one state per pose to find its predecessor.
+    Each yielded array is overwritten two poses later.
     """
-    poses = problem.n_poses
-    motion = np.empty((poses,) + problem.state_shape)
-    motion[0] = np.where(scores(0) >= bottleneck, 0.0, np.inf)
+    problem = transitions.problem
+    states = problem.n_states
+    buffers = [np.full(states + 1, -np.inf), np.full(states + 1, -np.inf)]
+    previous = buffers[0]
+    previous[:states] = scores(0).reshape(-1)
+    yield previous
+    for pose in range(1, problem.n_poses):
+        rule = transitions.rules[pose - 1]
+        candidate = best_predecessor(previous, rule, transitions.layer(pose), transitions.edges[rule])
+        current = buffers[pose % 2]
+        np.minimum(scores(pose), candidate, out=current[:states].reshape(problem.state_shape))
+        previous = current
+        yield previous
+
+
+def _least_motion_path(problem: PathProblem, transitions: _Transitions, penalty: _Scores) -> IntArray:
+    """Pass 2: least-motion path through the states whose score reaches the bottleneck.
+
+    ``penalty`` is 0 at those states and +inf elsewhere.
+
+    The forward pass keeps every pose's least motion (P, A·B·K + 1); the backtracking
+    then checks the edges of one state per pose to find its predecessor.
+    """
+    poses, states = problem.n_poses, problem.n_states
+    motion = np.empty((poses, states + 1))  # last column: the sentinel
+    motion[:, states] = np.inf
+    motion[0, :states] = penalty(0).reshape(-1)
     for pose in range(1, poses):
         rule = transitions.rules[pose - 1]
         least = least_motion(motion[pose - 1], rule, transitions.layer(pose), transitions.edges[rule])
-        motion[pose] = np.where(scores(pose) >= bottleneck, least, np.inf)
+        np.add(least, penalty(pose), out=motion[pose, :states].reshape(problem.state_shape))
     flat = np.empty(poses, dtype=np.int64)
-    flat[-1] = int(np.argmin(motion[-1]))
+    flat[-1] = int(np.argmin(motion[-1, :states]))
     for pose in range(poses - 1, 0, -1):
         rule = transitions.rules[pose - 1]
         layer = transitions.layer(pose)

@@ -19,7 +19,6 @@ import numpy as np
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
 
-
 _NO_SOURCE = np.iinfo(np.int64).max
 
 

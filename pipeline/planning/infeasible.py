@@ -166,7 +166,8 @@ def _continues(problem: PathProblem, pose: int, rule: Rule, reachable: BoolArray
     """True when ``rule`` allows some transition from ``reachable`` into ``target``."""
     edges = WindowEdges(problem, rule)
     layer = classify(problem, pose, np.stack([reachable, target]), rule, edges)[0]
-    best = best_predecessor(np.where(reachable, 0.0, -np.inf), rule, layer, edges)
+    previous = np.append(np.where(reachable, 0.0, -np.inf).reshape(-1), -np.inf)  # with the sentinel
+    best = best_predecessor(previous, rule, layer, edges)
     return bool(np.any((best > -np.inf) & target))
 
 

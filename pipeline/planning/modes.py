@@ -66,15 +66,6 @@ class Mode:
         """True when ``b`` and ``k`` stay the same along the whole path."""
         return self.kind is not ModeKind.VARYING
 
-    def describe(self) -> str:
-        """A short human-readable name, e.g. ``fixed(b=180, a=0)``."""
-        details = []
-        if self.parameter_index is not None:
-            details.append(f"b={self.parameter_index}")
-        if self.tool_rotation_index is not None:
-            details.append(f"a={self.tool_rotation_index}")
-        return self.kind.value + (f"({', '.join(details)})" if details else "")
-
     def state_mask(self, problem: PathProblem) -> BoolArray | None:
         """States ``(A, B, K)`` the mode allows at every pose (``None``: all of them)."""
         rotations, parameters, branches = problem.state_shape

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -141,34 +142,34 @@ class PathProblem:
         object.__setattr__(self, "segment_break", segment_break)
         object.__setattr__(self, "branch_change_cost_rad", cost)
 
-    @property
+    @cached_property
     def n_poses(self) -> int:
         """P, the number of poses (layers)."""
         return int(self.values.shape[0])
 
-    @property
+    @cached_property
     def state_shape(self) -> tuple[int, int, int]:
         """``(A, B, K)``: tool rotations, parameter values and branches per pose."""
         _, rotations, parameters, branches = self.values.shape
         return int(rotations), int(parameters), int(branches)
 
-    @property
+    @cached_property
     def n_states(self) -> int:
         """A·B·K, the number of states per pose."""
         rotations, parameters, branches = self.state_shape
         return rotations * parameters * branches
 
-    @property
+    @cached_property
     def n_joints(self) -> int:
         """Length of each joint vector in ``q``."""
         return int(self.q.shape[4])
 
-    @property
+    @cached_property
     def parameter_spacing_rad(self) -> float:
         """δβ = 2π/B (rad)."""
         return 2.0 * math.pi / self.state_shape[1]
 
-    @property
+    @cached_property
     def tool_rotation_spacing_rad(self) -> float:
         """δa, the tool-rotation grid spacing (rad); 0 when A = 1."""
         rotations = self.state_shape[0]
@@ -176,14 +177,14 @@ class PathProblem:
             return 0.0
         return float((self.tool_rotation_rad[-1] - self.tool_rotation_rad[0]) / (rotations - 1))
 
-    @property
+    @cached_property
     def parameter_radius(self) -> int:
         """Largest allowed parameter step in grid steps, at most B // 2 (the whole circle)."""
         parameters = self.state_shape[1]
         steps = (self.max_parameter_step_rad + ANGLE_STEP_TOLERANCE_RAD) / self.parameter_spacing_rad
         return int(min(math.floor(steps), parameters // 2)) if math.isfinite(steps) else parameters // 2
 
-    @property
+    @cached_property
     def tool_rotation_radius(self) -> int:
         """Largest allowed tool-rotation step in grid steps, at most A − 1."""
         rotations = self.state_shape[0]

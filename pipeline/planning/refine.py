@@ -38,6 +38,7 @@ from enum import Enum
 
 import cvxpy as cp
 import numpy as np
+from scipy import sparse
 
 from pipeline.planning.modes import ModeKind
 from pipeline.planning.problem import ANGLE_STEP_TOLERANCE_RAD, BoolArray, FloatArray, IntArray, PathProblem
@@ -114,7 +115,7 @@ class _Refiner:
     """State shared by the iterations of one refinement."""
 
     def __init__(self, problem: PathProblem, plan: GridPlan, evaluate: Evaluate, step_rad: float) -> None:
-        self.problem, self.plan, self.evaluate_fn, self.step_rad = problem, plan, evaluate, step_rad
+        self.problem, self.evaluate_fn, self.step_rad = problem, evaluate, step_rad
         self.sign = 1.0 if problem.maximise else -1.0
         self.poses = np.arange(problem.n_poses)
         self.branch = plan.path[:, 2].copy()
@@ -126,7 +127,10 @@ class _Refiner:
         self.linked = ~problem.segment_break[1:]  # transitions p-1 -> p that carry limits
         self.evaluate_s = 0.0
 
-    def evaluate(self, pose: IntArray, tool: FloatArray, beta: FloatArray, branch: IntArray) -> tuple:
+    def evaluate(
+        self, pose: IntArray, tool: FloatArray, beta: FloatArray, branch: IntArray
+    ) -> tuple[FloatArray, FloatArray, BoolArray]:
+        """The caller's evaluate, with β wrapped onto the grid's circle, timed."""
         start = time.perf_counter()
         wrapped = self.problem.parameter_rad[0] + np.mod(beta - self.problem.parameter_rad[0], 2 * math.pi)
         terms, q, valid = self.evaluate_fn(pose, tool, wrapped, branch)
@@ -134,6 +138,7 @@ class _Refiner:
         return np.asarray(terms, dtype=float), np.asarray(q, dtype=float), np.asarray(valid, dtype=bool)
 
     def state_values(self, terms: FloatArray) -> FloatArray:
+        """Each state's value: its worst term."""
         out: FloatArray = terms.min(axis=1) if self.problem.maximise else terms.max(axis=1)
         return out
 
@@ -146,6 +151,7 @@ class _Refiner:
         return _Path(tool, beta, terms, q, values, float(np.min(self.sign * values)))
 
     def limits_met(self, tool: FloatArray, beta: FloatArray, q: FloatArray) -> bool:
+        """Every limit holds on the true path (angular steps with the documented slack)."""
         problem, linked = self.problem, self.linked
         low, high = problem.tool_rotation_rad[0], problem.tool_rotation_rad[-1]
         if np.any(tool < low - ANGLE_STEP_TOLERANCE_RAD) or np.any(tool > high + ANGLE_STEP_TOLERANCE_RAD):
@@ -170,21 +176,13 @@ class _Refiner:
         terms, q, valid = self.evaluate(pose, tool, beta, branch)
         terms, q, valid = (x.reshape((4, count) + x.shape[1:]) for x in (terms, q, valid))
         gradients = []
-        for plus, minus, centre_terms, centre_q in ((0, 1, current.terms, current.q), (2, 3, current.terms, current.q)):
-            ok_plus, ok_minus = valid[plus], valid[minus]
-            both = (ok_plus & ok_minus)[:, None]
-            terms_slope = np.where(
-                both,
-                (terms[plus] - terms[minus]) / (2 * h),
-                np.where(ok_plus[:, None], (terms[plus] - centre_terms) / h, (centre_terms - terms[minus]) / h),
-            )
-            q_slope = np.where(
-                both,
-                (q[plus] - q[minus]) / (2 * h),
-                np.where(ok_plus[:, None], (q[plus] - centre_q) / h, (centre_q - q[minus]) / h),
-            )
-            neither = ~(ok_plus | ok_minus)[:, None]
-            gradients += [np.where(neither, 0.0, terms_slope), np.where(neither, 0.0, q_slope)]
+        for plus, minus in ((0, 1), (2, 3)):  # tool rotation, then β
+            ok_plus, ok_minus = valid[plus][:, None], valid[minus][:, None]
+            for sampled, centre in ((terms, current.terms), (q, current.q)):
+                central = (sampled[plus] - sampled[minus]) / (2 * h)
+                one_sided = np.where(ok_plus, (sampled[plus] - centre) / h, (centre - sampled[minus]) / h)
+                slope = np.where(ok_plus & ok_minus, central, one_sided)
+                gradients.append(np.where(ok_plus | ok_minus, slope, 0.0))  # neither side valid: no slope
         return _Gradients(*gradients)
 
 
@@ -344,11 +342,9 @@ class _Program:
         return (d_tool, d_beta, float(self.z.value)), seconds
 
 
-def _selection(count: int, index: IntArray) -> FloatArray:
-    """Matrix ``(count, len(index))`` putting variable j at row ``index[j]``."""
-    out = np.zeros((count, index.size))
-    out[index, np.arange(index.size)] = 1.0
-    return out
+def _selection(count: int, index: IntArray) -> sparse.csr_matrix:
+    """Sparse matrix ``(count, len(index))`` putting variable j at row ``index[j]``."""
+    return sparse.csr_matrix((np.ones(index.size), (index, np.arange(index.size))), shape=(count, index.size))
 
 
 def _columns(move: cp.Expression | FloatArray, count: int, width: int) -> cp.Expression | FloatArray:

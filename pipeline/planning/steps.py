@@ -1,7 +1,9 @@
 """One layer of each dynamic-programming recursion, exact under the joint-step limit.
 
-Both steps take the previous pose's array ``(A, B, K)`` (flat state index
-``(a·B + b)·K + k``), the transition's :class:`~pipeline.planning.modes.Rule`, its
+Both steps take the previous pose's values as a flat array ``(A·B·K + 1,)`` (flat state
+index ``(a·B + b)·K + k``) whose extra last slot holds the recursion's neutral value
+(−inf for the bottleneck, +inf for the motion) — the sentinel that failing edges of
+mixed targets point at — and the transition's :class:`~pipeline.planning.modes.Rule`, its
 :class:`~pipeline.planning.transitions.JointStepLayer` and the rule's
 :class:`~pipeline.planning.window_edges.WindowEdges`. They aggregate whole windows
 where every edge passes the joint step (or the rule has none), nothing where no edge
@@ -26,8 +28,9 @@ from pipeline.planning.window_edges import WindowEdges
 from pipeline.planning.windows import window_max, window_min_linear
 
 
-def best_predecessor(previous: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges) -> FloatArray:
-    """For every state, the largest ``previous`` value over its allowed predecessors."""
+def best_predecessor(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges) -> FloatArray:
+    """For every state ``(A, B, K)``, the largest previous value over its allowed predecessors."""
+    previous = previous_ext[: edges.sentinel].reshape(edges.problem.state_shape)
     window = window_max(window_max(previous, rule.parameter_radius, 1, True), rule.tool_radius, 0, False)
     if rule.branch_any:
         if layer.all_ok is None:
@@ -36,16 +39,14 @@ def best_predecessor(previous: FloatArray, rule: Rule, layer: JointStepLayer, ed
             best = np.where(layer.all_ok, window[:, :, None, :], -np.inf).max(axis=3)
     else:
         best = window if layer.all_ok is None else np.where(layer.all_ok, window, -np.inf)
-    if layer.mixed.size:
-        best = np.array(best)
-        sources = layer.sources if layer.sources is not None else edges.sources(layer.mixed)[0]
-        values = np.where(layer.passing, np.take(previous.reshape(-1), sources), -np.inf)
-        best.reshape(-1)[layer.mixed] = values.max(axis=0)
+    if layer.mixed.size:  # then all_ok is set, and best a fresh array
+        best.reshape(-1)[layer.mixed] = previous_ext.take(layer.masked_sources(edges)).max(axis=0)
     return best
 
 
-def least_motion(previous: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges) -> FloatArray:
-    """For every state, the least ``previous + motion`` over its allowed predecessors."""
+def least_motion(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges) -> FloatArray:
+    """For every state ``(A, B, K)``, the least previous + transition motion over its allowed predecessors."""
+    previous = previous_ext[: edges.sentinel].reshape(edges.problem.state_shape)
     value = window_min_linear(previous, rule.parameter_radius, 1, True, edges.beta_step)
     value = window_min_linear(value, rule.tool_radius, 0, False, edges.tool_step)
     if rule.branch_any:
@@ -55,29 +56,28 @@ def least_motion(previous: FloatArray, rule: Rule, layer: JointStepLayer, edges:
         value = candidates.min(axis=3)
     elif layer.all_ok is not None:
         value = np.where(layer.all_ok, value, np.inf)
-    if layer.mixed.size:
-        value = np.array(value)
-        sources = layer.sources if layer.sources is not None else edges.sources(layer.mixed)[0]
-        total = np.take(previous.reshape(-1), sources) + edges.motion(layer.mixed)
-        value.reshape(-1)[layer.mixed] = np.where(layer.passing, total, np.inf).min(axis=0)
+    if layer.mixed.size:  # then all_ok is set, and value a fresh array
+        total = previous_ext.take(layer.masked_sources(edges)) + edges.motion(layer.mixed)
+        value.reshape(-1)[layer.mixed] = total.min(axis=0)
     return value
 
 
 def least_motion_predecessor(
-    previous: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges, target: int
+    previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges, target: int
 ) -> int:
-    """The allowed predecessor (flat index) of least ``previous + motion`` into flat ``target``.
+    """The allowed predecessor (flat index) of least previous + transition motion into flat ``target``.
 
     Ties go to the smallest flat index. ``target`` must have a finite least motion.
     """
     sources, allowed, motion = edges.of_target(target)
     row = int(np.searchsorted(layer.mixed, target))
     if row < layer.mixed.size and layer.mixed[row] == target:
-        allowed = layer.passing[:, row]
+        sources = layer.masked_sources(edges)[:, row].astype(np.int64)
+        allowed = sources != edges.sentinel
     elif layer.all_ok is not None:
         if rule.branch_any:  # all_ok (A, B, K, K'): row ``target``, column the edge's source branch
             allowed = allowed & layer.all_ok.reshape(-1, edges.branches)[target][edges.dk]
         else:
             allowed = allowed & layer.all_ok.reshape(-1)[target]
-    total = np.where(allowed, np.take(previous.reshape(-1), sources) + motion, np.inf)
+    total = np.where(allowed, previous_ext.take(sources) + motion, np.inf)
     return int(sources[total == total.min()].min())

@@ -33,6 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pipeline.planning.modes import Rule
 from pipeline.planning.problem import BoolArray, FloatArray, IntArray, PathProblem
@@ -40,7 +41,7 @@ from pipeline.planning.window_edges import WindowEdges
 from pipeline.planning.windows import window_extrema
 
 # Candidate edges of mixed targets screened at once (bounds temporary memory), and the
-# most edges per layer whose sources are kept for the recursions.
+# most edges per layer kept as source indices (larger layers keep one bit per edge).
 _EDGES_PER_BATCH = 1 << 16
 _KEPT_EDGES = 1 << 14
 _ALL_TRUE = np.frombuffer(np.ones(8, dtype=np.bool_).tobytes(), dtype=np.uint64)[0]
@@ -54,19 +55,28 @@ class JointStepLayer:
     none); otherwise ``(A, B, K)`` (same-branch rules) or ``(A, B, K, K')`` (target
     branch, then source branch), True where every edge of that window passes; a False
     pair of a target not listed in ``mixed`` has no passing edge.
-    ``mixed`` (M,) lists the flat targets (ascending) resolved edge by edge instead,
-    ``passing`` ``(E, M)`` which of their window edges pass (grid and joint step), and
-    ``sources`` ``(E, M)`` those edges' flat sources when the layer is small enough to
-    keep them (``None``: recompute them with the rule's window edges).
+    ``mixed`` (M,) lists the flat targets (ascending) resolved edge by edge instead.
+    Their window edges ``(E, M)`` are kept either as flat ``sources`` with every edge
+    that fails (off the grid or over the joint-step limit) replaced by the sentinel
+    index ``n_states``, or — for large layers — as ``packed`` bits of which edges pass.
     """
 
     all_ok: BoolArray | None
     mixed: IntArray
-    passing: BoolArray
     sources: IntArray | None
+    packed: NDArray[np.uint8] | None
+
+    def masked_sources(self, edges: WindowEdges) -> IntArray:
+        """Sources ``(E, M)`` of the mixed targets, failing edges at the sentinel ``n_states``."""
+        if self.sources is not None:
+            return self.sources
+        sources, _ = edges.sources(self.mixed)
+        passing = np.unpackbits(self.packed, axis=0, count=edges.count).astype(bool)
+        out: IntArray = np.where(passing, sources, edges.sentinel)
+        return out
 
 
-UNCHECKED = JointStepLayer(None, np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=bool), None)
+UNCHECKED = JointStepLayer(None, np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=np.int64), None)
 
 
 def _largest_step(q_target: FloatArray, q_source: FloatArray) -> FloatArray:
@@ -128,9 +138,10 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
     picks = [slice(k, k + 1) for k in range(branches)] if rule.branch_any else [slice(None)]
     all_ok = np.zeros(target_ok.shape + ((branches,) if rule.branch_any else ()), dtype=bool)
     mixed = np.zeros(target_ok.shape, dtype=bool)
+    up, down = np.empty_like(target), np.empty_like(target)
     for k, pick in enumerate(picks):
-        up = w_high[:, :, :, pick] - target  # per joint: max over the window of q_i(s) − q_i(t)
-        down = target - w_low[:, :, :, pick]  # per joint: max over the window of q_i(t) − q_i(s)
+        np.subtract(w_high[:, :, :, pick], target, out=up)  # per joint: max over the window of q_i(s) − q_i(t)
+        np.subtract(target, w_low[:, :, :, pick], out=down)  # per joint: max over the window of q_i(t) − q_i(s)
         every = _all_lanes(np.maximum(up, down) <= sure_pass)  # NaN (no source) fails
         all_ok[(Ellipsis, k) if rule.branch_any else (Ellipsis,)] = every & target_ok
         if rule.branch_any:  # other branches are often wholly out of reach: spare their edges
@@ -141,10 +152,14 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
     layer_of, targets = np.divmod(np.flatnonzero(mixed), problem.n_states)
     passing, sources = _mixed_passing(problem, pose, block, layer_of, targets, edges, margin)
     bounds = np.searchsorted(layer_of, np.arange(count + 1))
+    small = np.diff(bounds) * edges.count <= _KEPT_EDGES
+    kept = np.where(passing, sources, edges.sentinel).astype(edges.index_type) if small.any() else sources
     layers = []
     for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
-        kept = sources[:, lo:hi].astype(edges.index_type) if (hi - lo) * edges.count <= _KEPT_EDGES else None
-        layers.append(JointStepLayer(all_ok[i], targets[lo:hi], np.ascontiguousarray(passing[:, lo:hi]), kept))
+        if small[i]:
+            layers.append(JointStepLayer(all_ok[i], targets[lo:hi], kept[:, lo:hi], None))
+        else:
+            layers.append(JointStepLayer(all_ok[i], targets[lo:hi], None, np.packbits(passing[:, lo:hi], axis=0)))
     return layers
 
 
@@ -173,8 +188,8 @@ def _mixed_passing(
     for start in range(0, targets.size, batch):
         part = slice(start, start + batch)
         sources, inside = edges.sources(targets[part])  # (E, F)
-        q_source = np.take(rows, sources + layer_of[part] * states, axis=0)  # (E, F, lanes)
-        q_target = np.take(rows, (layer_of[part] + 1) * states + targets[part], axis=0)  # (F, lanes)
+        q_source = rows.take(sources + layer_of[part] * states, axis=0)  # (E, F, lanes)
+        q_target = rows.take((layer_of[part] + 1) * states + targets[part], axis=0)  # (F, lanes)
         step = np.abs(q_source - q_target)  # NaN for absent sources
         sure = inside & _all_lanes(step <= sure_pass)
         near = inside & ~sure & _all_lanes(step <= maybe_pass)
@@ -183,8 +198,8 @@ def _mixed_passing(
             column = close[1] + start
             q_rows = problem.q.reshape(-1, problem.n_joints)  # a view: PathProblem keeps q C-contiguous
             source_pose = pose - 1 + layer_of[column]
-            exact_source = np.take(q_rows, source_pose * states + sources[close], axis=0)
-            exact_target = np.take(q_rows, (source_pose + 1) * states + targets[column], axis=0)
+            exact_source = q_rows.take(source_pose * states + sources[close], axis=0)
+            exact_target = q_rows.take((source_pose + 1) * states + targets[column], axis=0)
             sure[close] = _largest_step(exact_target, exact_source) <= limit
         out[:, part] = sure
         all_sources[:, part] = sources

@@ -41,7 +41,9 @@ class WindowEdges:
         self._source_b = ((self.db[:, None] + np.arange(parameters)) % parameters) * branches
         self._source_k = self.dk if rule.branch_any else None
         self.parameters, self.branches = parameters, branches
-        self.index_type = np.uint16 if problem.n_states <= np.iinfo(np.uint16).max else np.uint32
+        # Failing edges point at this extra slot, which holds the recursion's neutral value.
+        self.sentinel = problem.n_states
+        self.index_type = np.uint16 if self.sentinel <= np.iinfo(np.uint16).max else np.uint32
         # Constants of the least-motion recursion.
         self.beta_step = problem.parameter_spacing_rad
         self.tool_step = problem.tool_rotation_spacing_rad
@@ -57,12 +59,12 @@ class WindowEdges:
         rotations, parameters, branches = self.problem.state_shape
         a, rest = np.divmod(targets, parameters * branches)
         b, k = np.divmod(rest, branches)
-        sources = np.take(self._source_b, b, axis=1)
+        sources = self._source_b.take(b, axis=1)
         sources += k if self._source_k is None else self._source_k[:, None]
         if rotations == 1:
             return sources, np.broadcast_to(self._inside[:, :1], sources.shape)
-        sources += np.take(self._source_a, a, axis=1)
-        return sources, np.take(self._inside, a, axis=1)
+        sources += self._source_a.take(a, axis=1)
+        return sources, self._inside.take(a, axis=1)
 
     def of_target(self, target: int) -> tuple[IntArray, BoolArray, FloatArray]:
         """Sources (E,), on-grid flags and motion of the edges into one flat ``target``."""

@@ -27,7 +27,8 @@ from pipeline.planning.problem import FloatArray
 
 
 def _clamp(radius: int, size: int, periodic: bool) -> int:
-    return max(0, min(radius, size // 2 if periodic else size - 1))
+    largest = size // 2 if periodic else size - 1
+    return radius if radius < largest else largest
 
 
 def _extend(x: np.ndarray, radius: int, periodic: bool, fill: float | int) -> np.ndarray:

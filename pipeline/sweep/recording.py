@@ -12,8 +12,9 @@ Everything goes to an explicit :class:`rerun.RecordingStream`:
 - ``placement/g<j>/<scenario>`` for studies that vary ``base.x_m`` or ``base.y_m``:
   the worst objective value of the ``plan`` and ``standard`` scenarios over the base
   positions (columns: x ascending, rows: y descending), one group ``g<j>`` per
-  combination of the other parameters; ``…/missing`` greys cells without a value
-  and ``…/cells`` labels each cell with its position and value.
+  combination of the other parameters: ``…/value`` an RGB image on viridis (one
+  scale for all heat maps of the study, cells without a value grey) and ``…/cells``
+  each cell's value as a label.
 
 :func:`make_blueprint` opens the curves on the ``span_mm`` timeline and the heat maps
 in tabs.
@@ -49,7 +50,9 @@ PALETTE = (
     (31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
     (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207),
 )  # fmt: skip
-_MISSING_GREY = (90, 90, 90, 255)
+_MISSING_GREY = (120, 120, 120)
+# Matplotlib's viridis at 0, 1/4, 1/2, 3/4 and 1, interpolated linearly in between.
+_VIRIDIS = ((68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37))
 _STANDARD_WIDTH, _REDUNDANT_WIDTH, _PLAN_WIDTH = 1.0, 3.0, 2.0
 TITLES = {"lambda_sat": "λ_sat", "stiffness_n_per_m": "stiffness (N/m)", "condition_number": "condition number"}
 
@@ -90,6 +93,11 @@ def placement_groups(study: Study, results: Sequence[VariantResult]) -> list[Hea
     return groups
 
 
+def _axes_note(group: HeatMapGroup) -> str:
+    return (f"x {group.x_m[0]:g} → {group.x_m[-1]:g} m left to right, "
+            f"y {group.y_m[0]:g} → {group.y_m[-1]:g} m top to bottom")  # fmt: skip
+
+
 def make_blueprint(study: Study, results: Sequence[VariantResult]) -> rrb.Blueprint:
     """The layout: Fig. 7 curves and the plans' curves on top, placement heat maps below."""
     index = index_name(study.task.objective.kind)
@@ -104,7 +112,7 @@ def make_blueprint(study: Study, results: Sequence[VariantResult]) -> rrb.Bluepr
     maps = [
         rrb.Spatial2DView(
             origin=f"/placement/{group.name}/{scenario}",
-            name=f"worst {title}, {scenario} {parameters_label(group.fixed)}".strip(),
+            name=f"worst {title}, {scenario} {parameters_label(group.fixed)} ({_axes_note(group)})",
         )
         for group in groups
         for scenario in SCENARIOS
@@ -146,6 +154,18 @@ def log_curves(rec: rr.RecordingStream, study: Study, results: Sequence[VariantR
         _log_series(rec, f"plans/{entity}", span_mm, result.plan_values, result.label, color, _PLAN_WIDTH)
 
 
+def heat_map_colors(values: FloatArray, low: float, high: float) -> np.ndarray:
+    """RGB ``uint8`` colours ``(..., 3)`` of ``values`` on viridis from ``low`` to ``high``
+    (ends clipped); NaN (no value) is grey."""
+    span = high - low if high > low else 1.0
+    position = np.clip((np.nan_to_num(values, nan=low) - low) / span, 0.0, 1.0)
+    anchors = np.linspace(0.0, 1.0, len(_VIRIDIS))
+    channels = [np.interp(position, anchors, np.asarray(_VIRIDIS, dtype=float)[:, c]) for c in range(3)]
+    rgb = np.rint(np.stack(channels, axis=-1)).astype(np.uint8)
+    rgb[np.isnan(values)] = _MISSING_GREY
+    return rgb
+
+
 def log_heat_maps(rec: rr.RecordingStream, study: Study, results: Sequence[VariantResult]) -> None:
     """The placement heat maps (nothing unless the study places the base in x or y)."""
     groups = placement_groups(study, results)
@@ -154,25 +174,18 @@ def log_heat_maps(rec: rr.RecordingStream, study: Study, results: Sequence[Varia
     every = np.concatenate([group.values[s].ravel() for group in groups for s in SCENARIOS])
     finite = every[np.isfinite(every)]
     low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-    legend = rr.AnnotationContext([(0, "value", (0, 0, 0, 0)), (1, "missing", _MISSING_GREY)])
-    rec.log("placement", legend, static=True)
     for group in groups:
         for scenario in SCENARIOS:
             image = group.values[scenario]
             entity = f"placement/{group.name}/{scenario}"
-            shown = np.clip(image, low, high).astype(np.float32)
-            scale = [low, high if high > low else low + 1.0]
-            rec.log(f"{entity}/value", rr.DepthImage(shown, meter=1.0, colormap="viridis", depth_range=scale),
-                    static=True)  # fmt: skip
-            missing = rr.SegmentationImage(np.isnan(image).astype(np.uint8), draw_order=1.0)
-            rec.log(f"{entity}/missing", missing, static=True)
+            rgb = heat_map_colors(image, low, high)
+            height, width = image.shape  # given, so that a single row or column is not squeezed away
+            picture = rr.Image(bytes=rgb.tobytes(), width=width, height=height, color_model="RGB", datatype="u8")
+            rec.log(f"{entity}/value", picture, static=True)
             rows, columns = np.indices(image.shape)
-            labels = [
-                f"x={group.x_m[c]:g} y={group.y_m[r]:g}: {image[r, c]:.4g}"
-                for r, c in zip(rows.ravel(), columns.ravel(), strict=True)
-            ]
+            labels = ["—" if np.isnan(v) else f"{v:.3g}" for v in image.ravel()]
             centres = np.column_stack([columns.ravel() + 0.5, rows.ravel() + 0.5])
-            rec.log(f"{entity}/cells", rr.Points2D(centres, radii=0.05, labels=labels, draw_order=2.0), static=True)
+            rec.log(f"{entity}/cells", rr.Points2D(centres, radii=0.02, labels=labels, draw_order=2.0), static=True)
 
 
 def write_study_recording(path: Path, study: Study, results: Sequence[VariantResult]) -> Path:

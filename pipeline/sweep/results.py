@@ -103,10 +103,10 @@ def table_of(study: Study, results: Sequence[VariantResult]) -> pa.Table:
     columns: dict[str, pa.Array] = {"variant": pa.array([r.index for r in results], pa.int64())}
     columns["label"] = pa.array([r.label for r in results], pa.string())
     for axis in study.axes:
-        values = [parameter_json(r.parameters[axis.name]) for r in results]
-        columns[axis.name] = pa.array(values, _parameter_type(axis.name))
+        parameters = [parameter_json(r.parameters[axis.name]) for r in results]
+        columns[axis.name] = pa.array(parameters, _parameter_type(axis.name))
     for name, kind in _TRAILING:
-        values = [getattr(r, name) for r in results]
+        values: list[Any] = [getattr(r, name) for r in results]
         if name == "status":
             values = [r.status.value for r in results]
         elif kind == pa.list_(pa.float64()):

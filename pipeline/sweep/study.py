@@ -61,6 +61,8 @@ DEFAULT_MAX_VARIANTS = 1_000
 _MAX_LISTED_PROBLEMS = 10
 # Relative slack when checking that a range is a whole number of steps.
 _STEP_TOLERANCE = 1e-9
+# Decimals kept of a range's interior values (1e-12 m or deg: far below any resolution).
+RANGE_DECIMALS = 12
 
 # Every parameter a study can vary, in the order of the Cartesian product.
 AXIS_ORDER = (
@@ -143,14 +145,17 @@ class RangeModel(_StudyModel):
         return self
 
     def values(self) -> tuple[float, ...]:
-        """The range's values, ascending."""
+        """The range's values, ascending, rounded to :data:`RANGE_DECIMALS` decimals so
+        that ``{start: -0.2, stop: 0.2, count: 5}`` gives ``0.1``, not ``0.10000000000000003``."""
         if self.step is not None:
             count = int(round((self.stop - self.start) / self.step)) + 1
-            return tuple(self.start + k * self.step for k in range(count - 1)) + (self.stop,)
-        count = self.count or 1
+            inner = [self.start + k * self.step for k in range(1, count - 1)]
+        else:
+            count = self.count or 1
+            inner = [self.start + (self.stop - self.start) * k / (count - 1) for k in range(1, count - 1)]
         if count == 1:
             return (self.start,)
-        return tuple(self.start + (self.stop - self.start) * k / (count - 1) for k in range(count))
+        return (self.start, *(round(v, RANGE_DECIMALS) for v in inner), self.stop)
 
 
 def _axis_form(data: Any) -> str | None:

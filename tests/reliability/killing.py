@@ -1,7 +1,8 @@
 """SIGKILL ``plan run`` at seeded random moments and check what it leaves behind.
 
 Each kill starts ``plan run TASK --out <outputs>/<name>`` (``--force`` for the
-``replace`` scenario, whose folder already holds a complete run) and kills it either
+``replace`` scenario, whose folder already holds a complete run; two runs go at a
+time, into different folders of the same outputs folder) and kills it either
 a uniform random time after start ("timed") or a uniform random time after its
 staging folder appears, that is while it writes its files ("writing"). Afterwards
 the run folder must hold a complete run or nothing, the only other traces may be the
@@ -18,6 +19,7 @@ import signal
 import subprocess
 import time
 from collections import Counter
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -42,8 +44,8 @@ class Kill:
     problems: list[str] = field(default_factory=list)
 
 
-def _leftover_pattern(name: str) -> re.Pattern[str]:
-    return re.compile(rf"^\.{re.escape(name)}\.(?:tmp-\d+-[0-9a-f]+|old-[0-9a-f]+|lock)$")
+# What a killed run may leave beside its folder until the next run cleans it up.
+_TRACE = re.compile(r"^\.(?P<name>.+)\.(?:tmp-\d+-[0-9a-f]+|old-[0-9a-f]+|lock)$")
 
 
 def _staging_started(outputs: Path, name: str) -> bool:
@@ -51,8 +53,12 @@ def _staging_started(outputs: Path, name: str) -> bool:
     return any(entry.startswith(prefix) for entry in os.listdir(outputs))
 
 
-def kill_once(task: Path, outputs: Path, name: str, moment: str, delay_s: float, earlier: dict[str, str]) -> Kill:
-    """Run ``plan run`` into ``<outputs>/<name>``, SIGKILL it at ``moment`` + ``delay_s``, inspect."""
+def kill_once(
+    task: Path, outputs: Path, name: str, moment: str, delay_s: float, earlier: dict[str, str], names: set[str]
+) -> Kill:
+    """Run ``plan run`` into ``<outputs>/<name>``, SIGKILL it at ``moment`` + ``delay_s``, inspect.
+
+    Hidden traces are allowed only for the run folders in ``names`` (this series' runs)."""
     args = [str(PLAN), "run", str(task), "--out", str(outputs / name), "--quiet"]
     if name == REPLACE:
         args.append("--force")
@@ -72,8 +78,8 @@ def kill_once(task: Path, outputs: Path, name: str, moment: str, delay_s: float,
     if finished and process.returncode != 0:
         problems.append(f"the run ended by itself with exit code {process.returncode}")
     final = outputs / name
-    pattern = _leftover_pattern(name)
-    traces = sorted(e.name for e in outputs.iterdir() if e.name.startswith(".") and pattern.match(e.name))
+    hidden = [(entry.name, _TRACE.match(entry.name)) for entry in outputs.iterdir() if entry.name.startswith(".")]
+    traces = sorted(text for text, match in hidden if match and match["name"] == name)
     if final.exists():
         state = "complete"
         problems += complete_run_problems(final)
@@ -83,7 +89,7 @@ def kill_once(task: Path, outputs: Path, name: str, moment: str, delay_s: float,
         state = "absent"
         if name == REPLACE:
             problems.append("the run being replaced is gone, and not set aside")
-    others = sorted(e.name for e in outputs.iterdir() if e.name.startswith(".") and not pattern.match(e.name))
+    others = sorted(text for text, match in hidden if not (match and match["name"] in names))
     if others:
         problems.append(f"unexpected hidden entries {others}")
     if digests(outputs / "earlier") != earlier:
@@ -93,16 +99,23 @@ def kill_once(task: Path, outputs: Path, name: str, moment: str, delay_s: float,
 
 def kill_runs(task: Path, outputs: Path, count: int, seed: int, full_run_s: float) -> list[Kill]:
     """``count`` kills alternating timed and writing moments, half of them replacing
-    ``<outputs>/replace``; ``outputs`` must hold ``earlier`` and ``replace`` complete runs
+    ``<outputs>/replace``, two runs at a time (a new folder and ``replace``, into the
+    same outputs folder); ``outputs`` must hold ``earlier`` and ``replace`` complete runs
     and ``full_run_s`` is how long a whole run takes."""
     rng = np.random.default_rng(seed)
     earlier = digests(outputs / "earlier")
-    kills = []
+    names = {REPLACE} | {f"run-{index:04d}" for index in range(count)}
+    plans = []
     for index in range(count):
         moment = "timed" if index % 2 == 0 else "writing"
         delay = float(rng.uniform(0.0, full_run_s if moment == "timed" else WRITE_WINDOW_S))
         name = REPLACE if index % 4 in (1, 2) else f"run-{index:04d}"
-        kills.append(kill_once(task, outputs, name, moment, delay, earlier))
+        plans.append((name, moment, delay))
+    kills: list[Kill] = []
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        for start in range(0, count, 2):
+            pair = [pool.submit(kill_once, task, outputs, *plan, earlier, names) for plan in plans[start : start + 2]]
+            kills += [future.result() for future in pair]
     return kills
 
 

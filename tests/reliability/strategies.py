@@ -544,7 +544,9 @@ def _unknown_key(draw: st.DrawFn, doc: Doc) -> bytes:
     path = draw(st.sampled_from(mappings))
     target = value_at(doc, path)
     key = draw(st.sampled_from(list(target))) if target else "name"
-    typo = draw(st.sampled_from((key[:-1], key.upper(), key + "s", key.replace("_", "-"), "extra")))
+    # Misspellings, and keys that look like rich markup (the CLI prints them in its message).
+    typo = draw(st.sampled_from((key[:-1], key.upper(), key + "s", key.replace("_", "-"), "extra", "[/]",
+                                 f"[bold]{key}[/bold]")))  # fmt: skip
     if typo in target:
         typo += "_x"
     return dump(replaced(doc, path, {**target, typo: 1.0}) if path else {**doc, typo: 1.0}).encode()

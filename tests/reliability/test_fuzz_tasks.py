@@ -8,6 +8,8 @@ project's InputError with a well-formed message, or an infeasibility (see
 
 from __future__ import annotations
 
+import os
+import tempfile
 import time
 from pathlib import Path
 
@@ -67,14 +69,20 @@ def test_mutated_documents_plan_or_fail_cleanly(folder: Path, mutation: str) -> 
     check()
 
 
+# Where the code-running tags of the CLI examples would leave their mark (strategies are
+# built before fixtures exist, so this is a fixed path).
+CLI_MARKER = Path(tempfile.gettempdir()) / f"plan-reliability-cli-marker-{os.getpid()}"
+
+
 @settings(FUZZ, max_examples=12)
-@given(document=st.sampled_from(KINDS).flatmap(lambda kind: fuzzed_documents(kind, Path("/nonexistent/marker"))))
+@given(document=st.sampled_from(KINDS).flatmap(lambda kind: fuzzed_documents(kind, CLI_MARKER)))
 def test_the_cli_agrees_with_the_in_process_outcome(folder: Path, document: FuzzedDocument) -> None:
     path = folder / "cli.yaml"
     path.write_bytes(document.data)
     outcome = run_task_file(path)
     out = folder / f"run-{time.monotonic_ns()}"
     result = invoke(["run", str(path), "--out", str(out), "--quiet"])
+    assert not CLI_MARKER.exists(), "a tag in a task file ran code"
     expected = {"planned": 0, "infeasible": 3, "input_error": 2, "unreachable": 2}[outcome.kind]
     assert result.exception is None or isinstance(result.exception, SystemExit), result.exception
     if expected == 0:

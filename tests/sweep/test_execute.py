@@ -32,7 +32,7 @@ def run(study: Study, folder: Path, **options: object) -> execute.StudyRun:
 
 def comparable(path: Path) -> dict[str, list[object]]:
     """The table's columns without the wall times."""
-    table = pq.read_table(path).to_pydict()
+    table: dict[str, list[object]] = pq.read_table(path).to_pydict()
     table.pop("seconds")
     return table
 

@@ -9,6 +9,7 @@ import math
 import os
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import jsonschema
 import numpy as np
@@ -23,7 +24,7 @@ from pipeline.sweep.archive import METADATA_NAME, STUDY_TOPIC, VARIANTS_TOPIC
 from pipeline.sweep.execute import prepare_folder, run_study
 from pipeline.sweep.journal import JOURNAL_NAME, Journal
 from pipeline.sweep.outcome import VariantResult
-from pipeline.sweep.recording import placement_groups
+from pipeline.sweep.recording import heat_map_colors, placement_groups
 from pipeline.sweep.results import METADATA_KEY
 from pipeline.sweep.study import Study, load_study
 from pipeline.sweep.writer import StudyFiles, write_study_files
@@ -60,7 +61,8 @@ def test_parquet_holds_every_row_exactly(planned: tuple[Study, tuple[VariantResu
     rows = table.to_pylist()
     for row, result in zip(rows, results, strict=True):
         assert (row["variant"], row["key"], row["status"]) == (result.index, result.key, result.status.value)
-        assert (row["tool.offset_m"], row["base.x_m"]) == (result.parameters["tool.offset_m"], result.parameters["base.x_m"])
+        assert row["tool.offset_m"] == result.parameters["tool.offset_m"]
+        assert row["base.x_m"] == result.parameters["base.x_m"]
         for name in ("standard_worst_lambda_sat", "plan_worst_condition_number", "redundant_worst", "seconds"):
             assert same(row[name], getattr(result, name)), name
         assert all(same(a, b) for a, b in zip(row["redundant_values"], result.redundant_values, strict=True))
@@ -77,27 +79,30 @@ def test_csv_matches_parquet(files: StudyFiles) -> None:
     assert rows[0] == list(table[0])
     for cells, row in zip(rows[1:], table, strict=True):
         record = dict(zip(rows[0], cells, strict=True))
-        assert all(same(float(a), b) for a, b in zip(record["redundant_values"].split(";"), row["redundant_values"], strict=True))
+        cells = record["redundant_values"].split(";")
+        assert all(same(float(a), b) for a, b in zip(cells, row["redundant_values"], strict=True))
         assert same(float(record["plan_worst_lambda_sat"]), row["plan_worst_lambda_sat"])
         assert record["error"] == (row["error"] or "")
         assert record["plan_feasible"] == ("true" if row["plan_feasible"] else "false")
     assert rows[1][rows[0].index("redundant_values")].startswith("inf;")
 
 
-def test_the_archive_validates_and_round_trips(planned: tuple[Study, tuple[VariantResult, ...]], files: StudyFiles) -> None:
+def test_the_archive_validates_and_round_trips(planned: tuple[Study, tuple[VariantResult, ...]],
+                                               files: StudyFiles) -> None:  # fmt: skip
     study, results = planned
     with open(files.mcap, "rb") as stream:
         reader = make_reader(stream, validate_crcs=True, decoder_factories=[JsonDecoderFactory()])
         summary = reader.get_summary()
         assert summary is not None
         schemas = {s.id: s for s in summary.schemas.values()}
-        messages: dict[str, list[object]] = {STUDY_TOPIC: [], VARIANTS_TOPIC: []}
+        messages: dict[str, list[tuple[int, int, Any]]] = {STUDY_TOPIC: [], VARIANTS_TOPIC: []}
         for schema, channel, message, decoded in reader.iter_decoded_messages():
             assert schema is not None and schema.encoding == "jsonschema" and channel.message_encoding == "json"
             jsonschema.validate(decoded, json.loads(schemas[schema.id].data))
             messages[channel.topic].append((message.log_time, message.sequence, decoded))
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
-    assert [schemas[c.schema_id].name for c in summary.channels.values()] == ["pipeline.sweep.Study", "pipeline.sweep.Variant"]
+    names = [schemas[c.schema_id].name for c in summary.channels.values()]
+    assert names == ["pipeline.sweep.Study", "pipeline.sweep.Variant"]
     (_, _, document), = messages[STUDY_TOPIC]
     assert document["name"] == "small-study" and document["variant_count"] == 6
     rows = messages[VARIANTS_TOPIC]
@@ -167,7 +172,17 @@ def test_the_recording_has_the_curves_and_the_heat_maps(planned: tuple[Study, tu
                     f"/plans/v{result.index:03d}"}  # fmt: skip
         assert expected <= paths if result.plan_feasible else not expected & paths
     for group in ("g0", "g1"):  # one heat map per tool offset
-        assert {f"/placement/{group}/plan/value", f"/placement/{group}/standard/missing"} <= paths
+        assert {f"/placement/{group}/plan/value", f"/placement/{group}/standard/cells"} <= paths
+
+
+def test_heat_map_colours() -> None:
+    values = np.array([[1.0, 2.0, np.nan], [0.5, 3.0, 1.5]])
+    rgb = heat_map_colors(values, 1.0, 2.0)
+    assert rgb.dtype == np.uint8 and rgb.shape == (2, 3, 3)
+    assert rgb[0, 0].tolist() == [68, 1, 84] and rgb[1, 0].tolist() == [68, 1, 84]  # low end, and below it
+    assert rgb[0, 1].tolist() == [253, 231, 37] and rgb[1, 1].tolist() == [253, 231, 37]  # high end, and above
+    assert rgb[1, 2].tolist() == [33, 145, 140]  # the middle of the scale
+    assert rgb[0, 2].tolist() == [120, 120, 120]  # no value
 
 
 def test_heat_map_cells_hold_the_rows_worst_values(planned: tuple[Study, tuple[VariantResult, ...]]) -> None:

@@ -53,11 +53,9 @@ def test_ranges_by_count_and_by_step(tmp_path: Path) -> None:
     study = load_study(write_files(tmp_path, text))
     offsets = study.axis("tool.offset_m").values  # type: ignore[union-attr]
     xs = study.axis("base.x_m").values  # type: ignore[union-attr]
-    # Exact ends, interior values within one rounding of the decimal (1e-15 m).
-    assert offsets[0] == 0.0 and offsets[-1] == 0.1 and len(offsets) == 3
-    assert math.isclose(offsets[1], 0.05, abs_tol=1e-15)
-    assert len(xs) == 5 and xs[0] == -0.2 and xs[-1] == 0.2
-    assert all(math.isclose(a, b, abs_tol=1e-15) for a, b in zip(xs, (-0.2, -0.1, 0.0, 0.1, 0.2), strict=True))
+    # The ends as typed, the interior rounded to 12 decimals: the decimals a person means.
+    assert offsets == (0.0, 0.05, 0.1)
+    assert xs == (-0.2, -0.1, 0.0, 0.1, 0.2)
     assert study.variant_count == 15
 
 
@@ -82,7 +80,8 @@ def test_the_fingerprint_follows_the_base_task_and_the_axes(tmp_path: Path) -> N
 
 
 def test_unknown_key_suggests_the_closest(tmp_path: Path) -> None:
-    fails(tmp_path, edit("offset_m:", "ofset_m:"), 5, "vary.tool.ofset_m", "unknown key 'ofset_m'; did you mean 'offset_m'?")
+    message = "unknown key 'ofset_m'; did you mean 'offset_m'?"
+    fails(tmp_path, edit("offset_m:", "ofset_m:"), 5, "vary.tool.ofset_m", message)
 
 
 def test_not_a_number_in_a_list(tmp_path: Path) -> None:
