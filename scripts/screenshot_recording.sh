@@ -167,14 +167,17 @@ async function settle(minS, maxS, interval = 3) {
   }
 }
 const PARK = [1100, 17]; // an empty spot of the top bar, away from every widget
-// Click a panel toggle until the screen changes (a click the slow viewer drops is retried).
-async function toggle(x, y, name) {
+// Click a panel toggle until the settled screen differs from `before` (the slow
+// viewer sometimes drops a click); returns the new settled screen.
+async function toggle(x, y, name, before) {
   for (let attempt = 0; attempt < 4; attempt++) {
-    await move(...PARK);
-    const before = await settle(0, 60, 1.5);
     await click(x, y);
     await move(...PARK);
-    if ((await settle(0, 60, 1.5)) !== before) return log(`${name} toggled`);
+    const after = await settle(0, 120, 1.5);
+    if (after !== before) {
+      log(`${name} toggled`);
+      return after;
+    }
   }
   throw new Error(`the ${name} toggle did not respond`);
 }
@@ -194,14 +197,14 @@ await sleep(1);
 await click(400, 864); // the time cursor's text field in the time panel
 await key("a", "KeyA", 65, 2); // Ctrl+A
 for (const c of String(pose)) await key(c, `Digit${c}`, 48 + Number(c), 0, c);
-await key("Enter", "Enter", 13, 0, "\r");
+await key("Enter", "Enter", 13);
 await click(...PARK); // leave the text field
+let screen = await settle(0, 120, 1.5);
 log(`time cursor on pose ${pose}, heat-map tab ${tabIndex} in front`);
-await toggle(1520, 17, "blueprint panel");
-await toggle(1548, 17, "time panel");
-await toggle(1576, 17, "selection panel");
-await move(...PARK);
-writeFileSync(out, Buffer.from(await settle(3, 60), "base64"));
+screen = await toggle(1520, 17, "blueprint panel", screen);
+screen = await toggle(1548, 17, "time panel", screen);
+screen = await toggle(1576, 17, "selection panel", screen);
+writeFileSync(out, Buffer.from(screen, "base64"));
 log("captured");
 ws.close();
 EOF

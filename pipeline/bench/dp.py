@@ -17,8 +17,9 @@ The baseline is :func:`pipeline.planning.edgewise.solve_edgewise`, the same two
 recursions checking every edge, run in the same process on the first poses of the
 same problem and extrapolated per pose; its answer on that slice is compared with the
 planner's (``agree``). ``seconds`` is the planner's wall time for the whole problem
-(building and validating the problem excluded: ``build_seconds``); ``peak_mib`` comes
-from a second, traced run (tracing slows numpy), beside ``input_mib`` of the arrays.
+(building and validating the problem excluded: ``build_seconds``), ``cpu_seconds`` its
+process CPU time (what a busy shared machine inflates least); ``peak_mib`` comes from
+a second, traced run (tracing slows numpy), beside ``input_mib`` of the arrays.
 """
 
 from __future__ import annotations
@@ -118,8 +119,10 @@ def _run(name: str, sizes: tuple[int, int, int, int], joint_step_rad: float, bas
     problem = synthetic_problem(*sizes, seed=5, max_joint_step_rad=joint_step_rad)
     build_seconds = time.perf_counter() - start
     with single_blas_thread():
+        cpu_start = time.process_time()
         with measure(trace_memory=False) as ours:
             plan = solve(problem)
+        cpu_seconds = time.process_time() - cpu_start
         with measure() as traced:
             solve(problem)
         head = problem.head(baseline_poses)
@@ -147,6 +150,7 @@ def _run(name: str, sizes: tuple[int, int, int, int], joint_step_rad: float, bas
         ),
         extra={
             "seconds": ours.seconds,
+            "cpu_seconds": cpu_seconds,
             "bottleneck_seconds": plan.timings.bottleneck_s,
             "tie_break_seconds": plan.timings.tie_break_s,
             "baseline_seconds_extrapolated": baseline_seconds,

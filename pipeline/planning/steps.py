@@ -7,7 +7,8 @@ mixed targets point at — and the transition's :class:`~pipeline.planning.modes
 :class:`~pipeline.planning.transitions.JointStepLayer` and the rule's
 :class:`~pipeline.planning.window_edges.WindowEdges`. They aggregate whole windows
 where every edge passes the joint step (or the rule has none), nothing where no edge
-passes, and the passing edges one by one for the mixed targets:
+passes, and the passing edges one by one for the mixed targets; values at invalid
+targets are left for the caller to mask:
 
 * :func:`best_predecessor`: the largest previous bottleneck value over the allowed
   predecessors (−inf: none);
@@ -38,8 +39,10 @@ def best_predecessor(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer
         else:
             best = np.where(layer.all_ok, window[:, :, None, :], -np.inf).max(axis=3)
     else:
-        best = window if layer.all_ok is None else np.where(layer.all_ok, window, -np.inf)
-    if layer.mixed.size:  # then all_ok is set, and best a fresh array
+        best = window
+    if layer.mixed.size:
+        if not best.flags.writeable or np.may_share_memory(best, previous_ext):
+            best = best.copy()  # never write into the caller's previous values
         best.reshape(-1)[layer.mixed] = previous_ext.take(layer.masked_sources(edges)).max(axis=0)
     return best
 
@@ -54,9 +57,9 @@ def least_motion(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, ed
         if layer.all_ok is not None:
             candidates = np.where(layer.all_ok, candidates, np.inf)
         value = candidates.min(axis=3)
-    elif layer.all_ok is not None:
-        value = np.where(layer.all_ok, value, np.inf)
-    if layer.mixed.size:  # then all_ok is set, and value a fresh array
+    if layer.mixed.size:
+        if not value.flags.writeable or np.may_share_memory(value, previous_ext):
+            value = value.copy()  # never write into the caller's previous values
         total = previous_ext.take(layer.masked_sources(edges)) + edges.motion(layer.mixed)
         value.reshape(-1)[layer.mixed] = total.min(axis=0)
     return value
@@ -74,10 +77,7 @@ def least_motion_predecessor(
     if row < layer.mixed.size and layer.mixed[row] == target:
         sources = layer.masked_sources(edges)[:, row].astype(np.int64)
         allowed = sources != edges.sentinel
-    elif layer.all_ok is not None:
-        if rule.branch_any:  # all_ok (A, B, K, K'): row ``target``, column the edge's source branch
-            allowed = allowed & layer.all_ok.reshape(-1, edges.branches)[target][edges.dk]
-        else:
-            allowed = allowed & layer.all_ok.reshape(-1)[target]
+    elif layer.all_ok is not None:  # (A, B, K, K'): row ``target``, column the edge's source branch
+        allowed = allowed & layer.all_ok.reshape(-1, edges.branches)[target][edges.dk]
     total = np.where(allowed, previous_ext.take(sources) + motion, np.inf)
     return int(sources[total == total.min()].min())

@@ -9,11 +9,10 @@ every valid source ``(a', b', k')`` inside the rule's tool and parameter windows
 because rounded subtraction is monotone in each argument and maxima select elements.
 The windowed extrema cost ``O(log window)`` array operations
 (:mod:`pipeline.planning.windows`), vectorised over a chunk of poses, and sort every
-(target, source branch) pair into: every edge passes the joint-step limit (``all_ok``),
-or — for pairs across branches, where it is common — none does (for some joint the
-whole window lies beyond the limit on one side), or mixed. Targets with a mixed pair
-are resolved edge by edge over all their
-:class:`~pipeline.planning.window_edges.WindowEdges`.
+(target, source branch) pair into: every edge passes the joint-step limit, or — for
+pairs across branches, where it is common — none does (for some joint the whole window
+lies beyond the limit on one side), or mixed. Targets with a mixed pair are resolved
+edge by edge over all their :class:`~pipeline.planning.window_edges.WindowEdges`.
 
 The screening runs in float32 (half the memory traffic), joints last and padded to 8
 lanes so that a state's comparisons read as one 64-bit word, with a proven margin. For
@@ -51,11 +50,11 @@ _ALL_TRUE = np.frombuffer(np.ones(8, dtype=np.bool_).tobytes(), dtype=np.uint64)
 class JointStepLayer:
     """The joint-step structure of the transition into one pose.
 
-    ``all_ok`` is ``None`` when every window edge passes the joint step (the rule has
-    none); otherwise ``(A, B, K)`` (same-branch rules) or ``(A, B, K, K')`` (target
-    branch, then source branch), True where every edge of that window passes; a False
-    pair of a target not listed in ``mixed`` has no passing edge.
-    ``mixed`` (M,) lists the flat targets (ascending) resolved edge by edge instead.
+    ``mixed`` (M,) lists the flat targets (ascending) resolved edge by edge. For every
+    other valid target: with ``all_ok`` ``None`` (same-branch rules, or no joint-step
+    limit) every edge of its window passes; with ``all_ok`` ``(A, B, K, K')`` (rules
+    across branches: target branch, then source branch) the window of a pair passes
+    wholly where True and not at all where False. Invalid targets are never resolved.
     Their window edges ``(E, M)`` are kept either as flat ``sources`` with every edge
     that fails (off the grid or over the joint-step limit) replaced by the sentinel
     index ``n_states``, or — for large layers — as ``packed`` bits of which edges pass.
@@ -127,28 +126,31 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
     # multiple of 8 so that 8 comparisons read as one 64-bit word; NaN marks absent states.
     lanes = 8 * -(-problem.n_joints // 8)
     block = np.zeros(ok.shape + (lanes,), dtype=np.float32)
-    block[..., : problem.n_joints] = problem.q[pose - 1 : pose + count]
+    with np.errstate(over="ignore", invalid="ignore"):  # whatever absent states hold is masked next
+        block[..., : problem.n_joints] = problem.q[pose - 1 : pose + count]
     block[~ok] = np.nan
     source, target = block[:-1], block[1:]
     w_high, w_low = window_extrema(source, rule.parameter_radius, 2, True)
     w_high = window_extrema(w_high, rule.tool_radius, 1, False)[0]
     w_low = window_extrema(w_low, rule.tool_radius, 1, False)[1]
     target_ok = ok[1:]
-    branches = ok.shape[3]
-    picks = [slice(k, k + 1) for k in range(branches)] if rule.branch_any else [slice(None)]
-    all_ok = np.zeros(target_ok.shape + ((branches,) if rule.branch_any else ()), dtype=bool)
-    mixed = np.zeros(target_ok.shape, dtype=bool)
     up, down = np.empty_like(target), np.empty_like(target)
-    for k, pick in enumerate(picks):
-        np.subtract(w_high[:, :, :, pick], target, out=up)  # per joint: max over the window of q_i(s) − q_i(t)
-        np.subtract(target, w_low[:, :, :, pick], out=down)  # per joint: max over the window of q_i(t) − q_i(s)
-        every = _all_lanes(np.maximum(up, down) <= sure_pass)  # NaN (no source) fails
-        all_ok[(Ellipsis, k) if rule.branch_any else (Ellipsis,)] = every & target_ok
-        if rule.branch_any:  # other branches are often wholly out of reach: spare their edges
-            nothing = _any_lane(np.minimum(up, down) < sure_fail)
+    if rule.branch_any:
+        branches = ok.shape[3]
+        all_ok: BoolArray | None = np.zeros(target_ok.shape + (branches,), dtype=bool)
+        mixed = np.zeros(target_ok.shape, dtype=bool)
+        for k in range(branches):
+            np.subtract(w_high[:, :, :, k : k + 1], target, out=up)  # per joint: max over the window of q_i(s) − q_i(t)
+            np.subtract(target, w_low[:, :, :, k : k + 1], out=down)  # per joint: max over the window of q_i(t) − q_i(s)
+            every = _all_lanes(np.maximum(up, down) <= sure_pass)  # NaN (no source) fails
+            nothing = _any_lane(np.minimum(up, down) < sure_fail)  # other branches are often wholly out of reach
+            all_ok[..., k] = every & target_ok
             mixed |= target_ok & ~every & ~nothing
-        else:
-            mixed |= target_ok & ~every
+    else:
+        all_ok = None  # every valid target not listed as mixed passes its whole window
+        np.subtract(w_high, target, out=up)
+        np.subtract(target, w_low, out=down)
+        mixed = target_ok & ~_all_lanes(np.maximum(up, down) <= sure_pass)
     layer_of, targets = np.divmod(np.flatnonzero(mixed), problem.n_states)
     passing, sources = _mixed_passing(problem, pose, block, layer_of, targets, edges, margin)
     bounds = np.searchsorted(layer_of, np.arange(count + 1))
@@ -156,10 +158,11 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
     kept = np.where(passing, sources, edges.sentinel).astype(edges.index_type) if small.any() else sources
     layers = []
     for i, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
+        pairs = None if all_ok is None else all_ok[i]
         if small[i]:
-            layers.append(JointStepLayer(all_ok[i], targets[lo:hi], kept[:, lo:hi], None))
+            layers.append(JointStepLayer(pairs, targets[lo:hi], kept[:, lo:hi], None))
         else:
-            layers.append(JointStepLayer(all_ok[i], targets[lo:hi], None, np.packbits(passing[:, lo:hi], axis=0)))
+            layers.append(JointStepLayer(pairs, targets[lo:hi], None, np.packbits(passing[:, lo:hi], axis=0)))
     return layers
 
 

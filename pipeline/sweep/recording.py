@@ -118,7 +118,7 @@ def make_blueprint(study: Study, results: Sequence[VariantResult]) -> rrb.Bluepr
         for scenario in SCENARIOS
     ]
     return rrb.Blueprint(
-        rrb.Vertical(top, rrb.Tabs(*maps), row_shares=[1, 1]), rrb.TimePanel(timeline=SPAN_TIMELINE),
+        rrb.Vertical(top, rrb.Tabs(*maps), row_shares=[1, 2]), rrb.TimePanel(timeline=SPAN_TIMELINE),
         collapse_panels=False,
     )  # fmt: skip
 
@@ -185,7 +185,8 @@ def log_heat_maps(rec: rr.RecordingStream, study: Study, results: Sequence[Varia
             rows, columns = np.indices(image.shape)
             labels = ["—" if np.isnan(v) else f"{v:.3g}" for v in image.ravel()]
             centres = np.column_stack([columns.ravel() + 0.5, rows.ravel() + 0.5])
-            rec.log(f"{entity}/cells", rr.Points2D(centres, radii=0.02, labels=labels, draw_order=2.0), static=True)
+            marks = rr.Points2D(centres, radii=0.02, colors=[(0, 0, 0)], labels=labels, draw_order=2.0)
+            rec.log(f"{entity}/cells", marks, static=True)
 
 
 def write_study_recording(path: Path, study: Study, results: Sequence[VariantResult]) -> Path:

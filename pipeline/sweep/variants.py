@@ -113,12 +113,11 @@ def designed_tool(tool: Tool, design: TcpDesign | None, parameters: Mapping[str,
     (required when a design parameter is varied, unless all three are)."""
     tcp = tool.tcp
     if any(name in parameters for name in TCP_DESIGN_AXES):
-        offset = parameters.get("tool.offset_m", design.offset_m if design else None)
-        tilt_deg = parameters.get("tool.tilt_deg", math.degrees(design.tilt_rad) if design else None)
-        length = parameters.get("tool.length_m", design.length_m if design else None)
-        if offset is None or tilt_deg is None or length is None:
-            raise ValueError("a TCP design parameter is varied but the base TCP is not a design")
-        tcp = tcp_from_offset_tilt(_number(offset), math.radians(_number(tilt_deg)), _number(length))
+        tcp = tcp_from_offset_tilt(
+            _design_value(parameters, "tool.offset_m", 1.0, design.offset_m if design else None),
+            _design_value(parameters, "tool.tilt_deg", math.pi / 180.0, design.tilt_rad if design else None),
+            _design_value(parameters, "tool.length_m", 1.0, design.length_m if design else None),
+        )
     com = parameters.get("tool.com_m", tool.com_m)
     if not isinstance(com, tuple):
         raise TypeError(f"expected a centre of mass [x, y, z], got {com!r}")
@@ -128,6 +127,15 @@ def designed_tool(tool: Tool, design: TcpDesign | None, parameters: Mapping[str,
         mass_kg=_number(parameters.get("tool.mass_kg", tool.mass_kg)),
         com_m=(float(com[0]), float(com[1]), float(com[2])),
     )
+
+
+def _design_value(parameters: Mapping[str, ParameterValue], name: str, to_si: float, base: float | None) -> float:
+    """The design parameter ``name`` in SI units: the variant's (times ``to_si``), else the base TCP's."""
+    if name in parameters:
+        return _number(parameters[name]) * to_si  # x · (π/180) is exactly math.radians(x)
+    if base is None:  # excluded by the study's validation
+        raise ValueError(f"{name} is not varied and the base TCP is not given by design parameters")
+    return base
 
 
 def _yaw_matrix(yaw_rad: float) -> FloatArray:

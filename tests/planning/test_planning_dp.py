@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -153,3 +154,22 @@ def test_minimised_index_minimises_the_worst_value() -> None:
     assert solve(problem).worst_value == 2.0  # b = 1 then b = 0: max(2, 1)
     assert solve(problem, Mode.constant()).worst_value == 5.0  # min over b of max(5, 1), (2, 7), (9, 3)
     assert solve(problem, Mode.fixed(2)).worst_value == 9.0
+
+
+@pytest.mark.parametrize("garbage", [1e300, math.inf, math.nan, -7.0])
+def test_whatever_invalid_states_hold_is_ignored(garbage: float) -> None:
+    problem = random_problem(3, max_poses=4, max_parameters=6)
+    q = problem.q.copy()
+    q[~problem.valid] = garbage
+    values = problem.values.copy()
+    values[~problem.valid] = garbage
+    dirty = PathProblem(**{**{f: getattr(problem, f) for f in (
+        "maximise", "valid", "parameter_rad", "tool_rotation_rad", "max_parameter_step_rad",
+        "max_tool_rotation_step_rad", "max_joint_step_rad", "allow_branch_change", "segment_break",
+        "branch_change_cost_rad")}, "q": q, "values": values})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plan = solve(dirty)
+    reference = solve(problem)
+    assert plan.feasible == reference.feasible
+    assert np.array_equal(plan.path, reference.path)

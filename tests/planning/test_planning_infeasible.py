@@ -140,3 +140,38 @@ def test_relaxations_are_ordered_by_relative_increase() -> None:
     assert (joint.limit, parameter.limit) == (Limit.JOINT_STEP, Limit.PARAMETER_STEP)
     assert joint.required == 0.6 and parameter.required == pytest.approx(2 * SPACING, abs=1e-12)
     assert explanation.limit is Limit.JOINT_STEP  # ×1.5 beats ×2
+
+
+_RELAXED_FIELD = {
+    Limit.PARAMETER_STEP: "max_parameter_step_rad",
+    Limit.TOOL_ROTATION_STEP: "max_tool_rotation_step_rad",
+    Limit.JOINT_STEP: "max_joint_step_rad",
+}
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_explanations_of_random_problems_hold(seed: int) -> None:
+    """The blocked pose is the first the planner cannot reach, and each relaxation opens it."""
+    from planning_instances import modes_for, random_problem
+
+    problem = random_problem(seed, max_poses=5)
+    for mode in modes_for(problem, seed):
+        plan = solve(problem, mode)
+        if plan.feasible:
+            continue
+        explanation = plan.explanation
+        assert explanation is not None
+        pose = explanation.pose_index
+        if pose:
+            assert solve(problem.head(pose), mode).feasible
+        assert not solve(problem.head(pose + 1), mode).feasible
+        for relaxation in explanation.relaxations:
+            head = problem.head(pose + 1)
+            if relaxation.limit in _RELAXED_FIELD:
+                relaxed = dataclasses.replace(head, **{_RELAXED_FIELD[relaxation.limit]: relaxation.required})
+                assert solve(relaxed, mode).feasible
+            elif relaxation.limit is Limit.BRANCH_CHANGE:
+                assert solve(dataclasses.replace(head, allow_branch_change=True), mode).feasible
+            else:
+                assert relaxation.limit is Limit.MODE
+                assert solve(head, Mode.varying()).feasible

@@ -81,9 +81,11 @@ CASES = {
                                 ((0.3, 0.5, 0.0, Q4_INSIDE, 0.2, 0.5, 0.0),), singular=(None,)),
     "boundary_outside": EdgeCase("workspace boundary: wrist point 1e-9 m beyond the reach", (_STRETCHED,),
                                  outward_m=1e-9, exit_codes=frozenset({2})),
-    # E1 = q3 = 0 is a grid value, so the grid state is the configuration itself, A1 and A4 at their limits.
+    # E1 = q3 = 0 is a grid value, so the grid state is the configuration itself, A1 (and A4) at the limit.
     "joint_limit": EdgeCase("joint limits: A1 = +170 deg and A4 = -120 deg exactly",
                             ((Q1_MAX, 0.7, 0.0, -Q4_MAX, 0.5, 1.0, 0.2),), parameterisation="e1", singular=(None,)),
+    "joint_limit_a1": EdgeCase("joint limit: A1 = +170 deg exactly", ((Q1_MAX, 0.7, 0.0, -1.2, 0.5, 1.0, 0.2),),
+                               parameterisation="e1", mode="fixed", singular=(None,)),
 }  # fmt: skip
 
 
