@@ -15,8 +15,8 @@
 #   "redundant" scenario (thick) optimises every hole on its own over (tool rotation
 #   a_tcp × β). The table reports both, and between them the plan of the whole row
 #   under the base task's step limits.
-# - The base task's grid is kept (β every 5°, a_tcp every 15°): a variant takes 3-4 s,
-#   the study about 15 s on two cores.
+# - The base task's grid is kept (β every 5°, a_tcp every 15°): a variant takes 3-4 s on
+#   an idle core, so the study runs in well under a minute on two.
 #
 # Run: plan sweep tasks/study_design.yaml
 name: design

@@ -23,8 +23,9 @@ float32 window extremum is the rounding of the float64 one. Hence a float32 extr
 ``≤ L − m`` proves every float64 edge ``≤ L``, and one ``< −L − m`` proves every edge
 ``< −L``. Edges of mixed targets are screened the same way, and those within ``m`` of
 the limit are checked in float64. The result therefore agrees exactly with checking
-every edge in float64. Thresholds are float64 scalars so that comparisons run in
-float64.
+every edge in float64. The thresholds are float32 values rounded outwards (the largest
+float32 ≤ L − m, the smallest ≥ L + m), so float32 comparisons with them are exact
+and no weaker than the bounds.
 """
 
 from __future__ import annotations
@@ -87,6 +88,18 @@ def _largest_step(q_target: FloatArray, q_source: FloatArray) -> FloatArray:
     return out
 
 
+def _float32_at_most(value: float) -> np.float32:
+    """The largest float32 not above ``value``: comparing float32 arrays with it stays exact."""
+    out = np.float32(value)
+    return np.nextafter(out, np.float32(-np.inf)) if float(out) > value else out
+
+
+def _float32_at_least(value: float) -> np.float32:
+    """The smallest float32 not below ``value``."""
+    out = np.float32(value)
+    return np.nextafter(out, np.float32(np.inf)) if float(out) < value else out
+
+
 def screening_margin(problem: PathProblem) -> float:
     """The float32 screening margin m = 5·Q·2⁻²⁴ (rad), plus the float32 subnormal spacing."""
     return 5.0 * problem.joint_bound_rad * 2.0**-24 + 2.0**-149
@@ -120,8 +133,8 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
     if not rule.checks_joints:
         return [UNCHECKED] * count
     margin = screening_margin(problem)
-    sure_pass = np.float64(rule.joint_limit_rad - margin)
-    sure_fail = np.float64(-rule.joint_limit_rad - margin)
+    sure_pass = _float32_at_most(rule.joint_limit_rad - margin)
+    sure_fail = _float32_at_most(-rule.joint_limit_rad - margin)
     # Joint angles in float32, padded with zero lanes (which pass every test) to a
     # multiple of 8 so that 8 comparisons read as one 64-bit word; NaN marks absent states.
     lanes = 8 * -(-problem.n_joints // 8)
@@ -183,7 +196,7 @@ def _mixed_passing(
     """
     states, lanes = problem.n_states, block.shape[-1]
     limit = edges.rule.joint_limit_rad
-    sure_pass, maybe_pass = np.float64(limit - margin), np.float64(limit + margin)
+    sure_pass, maybe_pass = _float32_at_most(limit - margin), _float32_at_least(limit + margin)
     rows = block.reshape(-1, lanes)
     out = np.zeros((edges.count, targets.size), dtype=bool)
     all_sources = np.zeros((edges.count, targets.size), dtype=np.int64)

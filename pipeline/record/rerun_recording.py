@@ -107,12 +107,11 @@ def make_blueprint(record: RunRecord) -> rrb.Blueprint:
     heatmap = record.heatmap
     branches = branches_shown(record)
     if heatmap is not None and branches:
+        planned = int(np.bincount(heatmap.path_branch).argmax())  # the branch most of the path is on
         right.append(
             rrb.Tabs(
-                *[
-                    rrb.Spatial2DView(origin=f"/heatmap/branch_{k}", name=f"{heatmap.index_name} branch {k}")
-                    for k in branches
-                ]
+                *[rrb.Spatial2DView(origin=f"/heatmap/branch_{k}", name=f"branch {k}") for k in branches],
+                active_tab=branches.index(planned) if planned in branches else 0,
             )
         )
     return rrb.Blueprint(
@@ -180,6 +179,8 @@ def _log_path(rec: rr.RecordingStream, record: RunRecord) -> None:
     force, moment = record.wrench_base[:, :3], record.wrench_base[:, 3:]
     arrows = (("force", force, (214, 39, 40), "N"), ("moment", moment, (148, 103, 189), "N·m"))
     for name, vectors, color, unit in arrows:
+        if not np.any(vectors):  # a zero moment (or force) has no arrow to draw
+            continue
         rec.log(f"path/wrench/{name}", base, static=True)
         magnitude = np.linalg.norm(vectors, axis=-1)
         rec.send_columns(
@@ -199,9 +200,9 @@ def _series(values: Sequence[float | None]) -> FloatArray:
 
 
 def _log_scalars(
-    rec: rr.RecordingStream, entity: str, values: FloatArray, name: str, color: tuple[int, int, int]
+    rec: rr.RecordingStream, entity: str, values: FloatArray, name: str, color: tuple[int, int, int], width: float = 1.5
 ) -> None:
-    rec.log(entity, rr.SeriesLines(names=name, colors=color), static=True)
+    rec.log(entity, rr.SeriesLines(names=name, colors=color, widths=width), static=True)
     rec.send_columns(entity, indexes=[_time_column(values.size)], columns=rr.Scalars.columns(scalars=values))
 
 
@@ -210,7 +211,8 @@ def _log_plots(rec: rr.RecordingStream, record: RunRecord) -> None:
     rows = summary["poses"]
     kind = _objective_kind(record)
     for index, field in INDEX_FIELDS.items():
-        _log_scalars(rec, f"plots/{index}/plan", _series([row[field] for row in rows]), "plan", _PLAN_COLOR)
+        # Drawn wide, so it stays visible where a baseline coincides with the plan.
+        _log_scalars(rec, f"plots/{index}/plan", _series([row[field] for row in rows]), "plan", _PLAN_COLOR, 4.0)
     for name, color in BASELINE_COLORS.items():
         _log_scalars(rec, f"plots/{kind}/{name}", _series(summary["baselines"][name]["values"]), name, color)
     usage = np.abs(record.joint_torques_nm) / record.tau_max_nm
@@ -251,7 +253,8 @@ def _log_heatmap(rec: rr.RecordingStream, record: RunRecord) -> None:
             rr.DepthImage(shown, meter=1.0, colormap="viridis", depth_range=[low, high if high > low else low + 1.0]),
             static=True,
         )
-        mask = rr.SegmentationImage(np.isnan(image).astype(np.uint8), draw_order=1.0)
+        # Opaque: a translucent mask would let the NaN cells' colour-map end show through.
+        mask = rr.SegmentationImage(np.isnan(image).astype(np.uint8), opacity=1.0, draw_order=1.0)
         rec.log(f"{entity}/infeasible", mask, static=True)
         on_branch = np.flatnonzero(heatmap.path_branch == k)
         strips = _path_strips(on_branch, heatmap.path_parameter_index[on_branch])
