@@ -21,7 +21,15 @@ from pipeline.exceptions import UnreachablePoseError
 from pipeline.grid import SampledGrid
 from pipeline.gravity import gravity_torques
 from pipeline.ik_srs import ik_e1, ik_swivel
-from pipeline.indices import cartesian_compliance, condition_number, deflection, directional_stiffness, force_capacity
+from pipeline.indices import (
+    cartesian_compliance,
+    condition_number,
+    deflection,
+    directional_stiffness,
+    force_capacity_from_torques,
+    joint_torques_per_wrench,
+)
+from pipeline.indices.branches import branch_gravity_torques, branch_signs, flip
 from pipeline.kinematics import chain_frames, tcp_jacobians
 from pipeline.robots.model import FloatArray
 from pipeline.robots.planar3 import PlanarArm
@@ -100,13 +108,49 @@ def _rotations_about_z(angles: FloatArray) -> FloatArray:
     return out
 
 
+def _shared_branch_geometry(
+    task: Task, q: FloatArray, finite: np.ndarray, wrench_base: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None]:
+    """Torques and conditioning of the 8 swivel branches from one reference configuration.
+
+    At a fixed swivel angle the branches are flips of one another
+    (:mod:`pipeline.indices.branches`, tested against the IK): their Jacobians differ by
+    column signs, so the condition number and ``C_x`` are shared and ``Jᵀ w`` changes
+    sign per joint, while gravity follows from the reference frames by one product.
+    ``q (N, 8, 7)`` holds NaN for branches outside the limits; the reference is any
+    finite branch flipped back to branch 0. Returns ``τ_g (N, 8, n)``, ``τ_w = Jᵀ w
+    (N, 8, n)``, the condition number ``(N, 8)`` and ``C_x (N, 1, 6, 6)`` (``None``
+    without identified joint stiffness).
+    """
+    robot, tool = task.robot, task.tool
+    rows = np.arange(q.shape[0])
+    first = np.argmax(finite, axis=-1)
+    reference = flip(np.where(finite.any(axis=-1)[:, None], q[rows, first], 0.0), first)
+    frames = chain_frames(robot, reference)
+    jac = tcp_jacobians(robot, tool, reference, frames)
+    signs = branch_signs(robot)
+    tau_g = branch_gravity_torques(robot, task.masses, tool, frames, signs)
+    tau_w = joint_torques_per_wrench(jac, wrench_base)[:, None, :] * signs.joint_axes
+    cond = np.broadcast_to(condition_number(jac)[:, None], finite.shape)
+    stiffness_q = robot.joint_stiffness_nm_per_rad
+    compliance = None if stiffness_q is None else cartesian_compliance(jac, np.asarray(stiffness_q))[:, None]
+    return tau_g, tau_w, cond, compliance
+
+
 def evaluate_states(
-    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
+    task: Task,
+    arrays: TaskArrays,
+    pose_index: np.ndarray,
+    tool_rotation: FloatArray,
+    parameter: FloatArray,
+    branch_structure: bool = True,
 ) -> StateEvaluation:
     """Solve the IK and every index at N states given as ``(N,)`` arrays.
 
     The tool rotation (rad, about the TCP z axis) of non-drill poses is taken as 0
     whatever is passed; ``parameter`` is β or E1 (rad) per the task's parameterisation.
+    With ``branch_structure`` (swivel parameterisation only) the Jacobian-based indices
+    are computed once per state and shared by its 8 branches; without it, per branch.
     """
     robot, tool = task.robot, task.tool
     pose_index = np.asarray(pose_index, dtype=np.int64)
@@ -127,21 +171,26 @@ def evaluate_states(
     eta = np.where(np.isnan(eta), fallback, eta)
 
     finite = np.isfinite(q).all(axis=-1)
-    q_eval = np.where(finite[..., None], q, 0.0)
-    frames = chain_frames(robot, q_eval)
-    jac = tcp_jacobians(robot, tool, q_eval, frames)
-    tau_g = gravity_torques(robot, task.masses, tool, q_eval, frames)
-    tau_max = np.asarray(robot.tau_max_nm)
-    w = wrench_base[:, None, :]
-    cap = force_capacity(jac, tau_g, -tau_max, tau_max, w)
-    cond = condition_number(jac)
     nan = np.where(finite, 1.0, np.nan)
+    w = wrench_base[:, None, :]
+    if branch_structure and task.redundancy.parameterisation is Parameterisation.SWIVEL:
+        tau_g, tau_w, cond, compliance = _shared_branch_geometry(task, q, finite, wrench_base)
+    else:
+        q_eval = np.where(finite[..., None], q, 0.0)
+        frames = chain_frames(robot, q_eval)
+        jac = tcp_jacobians(robot, tool, q_eval, frames)
+        tau_g = gravity_torques(robot, task.masses, tool, q_eval, frames)
+        tau_w = joint_torques_per_wrench(jac, w)
+        cond = condition_number(jac)
+        stiffness_q = robot.joint_stiffness_nm_per_rad
+        compliance = None if stiffness_q is None else cartesian_compliance(jac, np.asarray(stiffness_q))
+    tau_max = np.asarray(robot.tau_max_nm)
+    cap = force_capacity_from_torques(tau_w, tau_g, -tau_max, tau_max)
     stiffness = np.full(finite.shape, np.nan)
     shift = np.full(finite.shape, np.nan)
-    if robot.joint_stiffness_nm_per_rad is not None:
-        compliance = cartesian_compliance(jac, np.asarray(robot.joint_stiffness_nm_per_rad))
-        stiffness = directional_stiffness(compliance, eta[:, None, :]) * nan
-        shift = np.linalg.norm(deflection(compliance, w)[..., :3], axis=-1) * nan
+    if compliance is not None:
+        stiffness = directional_stiffness(compliance, np.broadcast_to(eta[:, None, :], compliance.shape[:-2] + (3,))) * nan
+        shift = np.linalg.norm(deflection(compliance, np.broadcast_to(w, compliance.shape[:-2] + (6,)))[..., :3], axis=-1) * nan
     singular = sol.wrist_singular | sol.shoulder_singular[..., None] | sol.elbow_singular[..., None]
     return StateEvaluation(
         q=q,
@@ -155,7 +204,7 @@ def evaluate_states(
         stiffness_n_per_m=stiffness,
         condition_number=cond * nan,
         deflection_m=shift,
-        torque_nm=(tau_g + cap.tau_wrench) * nan[..., None],
+        torque_nm=(tau_g + tau_w) * nan[..., None],
         tcp=tcp,
         wrench_base=wrench_base,
     )

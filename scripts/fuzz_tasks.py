@@ -25,7 +25,7 @@ from hypothesis import HealthCheck, Phase, given, seed, settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.reliability.outcomes import Outcome, run_task_file  # noqa: E402
+from tests.reliability.outcomes import FAILURES, Outcome, run_task_file  # noqa: E402
 from tests.reliability.strategies import KINDS, SHARES, FuzzedDocument, fuzzed_documents  # noqa: E402
 
 
@@ -74,6 +74,7 @@ def main() -> int:
     parser.add_argument("--count", type=int, default=10_000, help="documents to run (default 10000)")
     parser.add_argument("--seed", type=int, default=0, help="hypothesis seed (default 0)")
     parser.add_argument("--show", type=int, default=5, help="failures to print in full (default 5)")
+    parser.add_argument("--keep", type=Path, default=None, help="folder to write every failing document to")
     args = parser.parse_args()
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="fuzz-tasks-") as folder:
@@ -87,16 +88,21 @@ def main() -> int:
     warned = Counter(w for _, o in results for w in o.warnings)
     print(f"documents run: {len(results)} ({len(digests)} distinct), seed {args.seed}, {seconds:.0f} s")
     print("outcomes: " + ", ".join(f"{k} {n}" for k, n in sorted(kinds.items())))
-    columns = ("planned", "infeasible", "unreachable", "input_error", "failure")
-    print(f"{'mutation':<18}" + "".join(f"{c:>13}" for c in columns))
+    columns = ("planned", "infeasible", "unreachable", "input_error", *FAILURES)
+    print(f"{'mutation':<18}" + "".join(f"{c:>12}" for c in columns))
     for mutation, counts in sorted(by_mutation.items()):
-        print(f"{mutation:<18}" + "".join(f"{counts[c]:>13}" for c in columns))
-    print(f"failures (tracebacks, malformed messages, bad outputs): {len(failures)}")
+        print(f"{mutation:<18}" + "".join(f"{counts[c]:>12}" for c in columns))
+    print("failures: " + ", ".join(f"{kind} {kinds[kind]}" for kind in FAILURES) + f" (total {len(failures)})")
     print(f"code-running tags executed: {'YES' if ran_code else 'no'}")
     if warned:
         print("warnings raised while running documents (documents):")
         for text, n in warned.most_common(10):
             print(f"  {n:>6}  {text[:150]}")
+    if args.keep is not None and failures:
+        args.keep.mkdir(parents=True, exist_ok=True)
+        for index, (document, _) in enumerate(failures):
+            (args.keep / f"failure-{index:04d}-{document.mutation}.yaml").write_bytes(document.data)
+        print(f"failing documents written to {args.keep}/")
     for document, outcome in failures[: args.show]:
         print(f"\n--- failure after mutation {document.mutation}; document:\n{document.data[:2000]!r}\n{outcome.detail}")
     return 1 if failures or ran_code else 0

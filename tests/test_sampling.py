@@ -119,3 +119,22 @@ def test_planar_grid_reproduces_the_direct_force_capacity() -> None:
     branch0 = grid.lambda_sat[0, :, 0, 0]
     assert np.nanmin(branch0) == pytest.approx(0.3546, abs=1e-3)
     assert np.nanmax(branch0) == pytest.approx(0.8606, abs=1e-3)
+
+
+def test_shared_branch_geometry_equals_per_branch_evaluation(holes: Task) -> None:
+    # The fast path (indices computed once per swivel state, shared by the 8 branch
+    # flips) against the straightforward per-branch kinematics, on random states.
+    arrays = task_arrays(holes)
+    rng = np.random.default_rng(7)
+    n = 400
+    pose = rng.integers(len(holes.poses), size=n)
+    tool = rng.uniform(-np.pi, np.pi, n)
+    beta = rng.uniform(-np.pi, np.pi, n)
+    fast = evaluate_states(holes, arrays, pose, tool, beta)
+    slow = evaluate_states(holes, arrays, pose, tool, beta, branch_structure=False)
+    np.testing.assert_array_equal(fast.valid, slow.valid)
+    assert fast.valid.sum() > 500
+    for name, atol in (("lambda_sat", 1e-9), ("condition_number", 1e-9), ("stiffness_n_per_m", 1e-6), ("deflection_m", 1e-15)):
+        np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), rtol=1e-10, atol=atol, err_msg=name)
+    np.testing.assert_allclose(fast.torque_nm, slow.torque_nm, rtol=0, atol=1e-9)  # N·m
+    np.testing.assert_array_equal(fast.saturating_joint[fast.valid], slow.saturating_joint[slow.valid])

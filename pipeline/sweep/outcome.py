@@ -10,9 +10,9 @@ Three scenarios are reported, following seed 001 §IV (Fig. 7):
   redundancy space ... for each hole position").
 - **plan**: the path ``plan run`` plans in the base task's mode (refined off the grid
   where refinement improved it, evaluated exactly), whose step limits bind
-  consecutive poses. It is never worse than the standard scenario; the redundant
-  scenario bounds it on the grid, and refinement off the grid may pass that bound by
-  up to the grid's resolution.
+  consecutive poses. It is never worse than the standard scenario (a standard path is
+  one of its candidates); the redundant scenario bounds it on the grid, and
+  refinement off the grid may pass that bound slightly.
 
 Per-pose series (``standard_values``, ``plan_values``, ``redundant_values``) hold the
 objective's index (``objective_index``, e.g. ``lambda_sat``); the worst values of all

@@ -161,7 +161,7 @@ def heat_map_colors(values: FloatArray, low: float, high: float) -> np.ndarray:
     position = np.clip((np.nan_to_num(values, nan=low) - low) / span, 0.0, 1.0)
     anchors = np.linspace(0.0, 1.0, len(_VIRIDIS))
     channels = [np.interp(position, anchors, np.asarray(_VIRIDIS, dtype=float)[:, c]) for c in range(3)]
-    rgb = np.rint(np.stack(channels, axis=-1)).astype(np.uint8)
+    rgb: np.ndarray = np.rint(np.stack(channels, axis=-1)).astype(np.uint8)
     rgb[np.isnan(values)] = _MISSING_GREY
     return rgb
 

@@ -6,7 +6,7 @@ run record), then builds the summary and every archive message without writing
 files. The only acceptable outcomes (:data:`ACCEPTED`) are a plan whose outputs pass
 :func:`record_problems`, the project's :class:`~pipeline.exceptions.InputError` whose
 message passes :func:`input_error_problems`, or an infeasibility. Anything else is a
-``failure`` carrying the traceback or the list of problems.
+failure (:data:`FAILURES`) carrying the traceback or the list of problems.
 """
 
 from __future__ import annotations
@@ -29,6 +29,9 @@ from pipeline.sampling import SINGULAR_CONDITION_NUMBER
 from pipeline.tasks import load_task
 
 ACCEPTED = frozenset({"planned", "infeasible", "input_error", "unreachable"})
+# The failures: an exception that is not the project's, an error message without its
+# location, outputs that do not fit their models or hold an unexplained NaN.
+FAILURES = ("traceback", "bad_message", "bad_output")
 NULL_REASONS = "null_reasons"
 
 # Pose-row indices and the null reasons each may carry in a planned pose: λ_sat is
@@ -83,12 +86,12 @@ def run_task_file(path: Path) -> Outcome:
         except InputError as error:
             problems = input_error_problems(error, path)
             kind = "unreachable" if isinstance(error, UnreachablePoseError) else "input_error"
-            outcome = Outcome(kind, str(error)) if not problems else Outcome("failure", "\n".join(problems))
+            outcome = Outcome(kind, str(error)) if not problems else Outcome("bad_message", "\n".join(problems))
         except Exception:  # noqa: BLE001 - every other exception is the failure being counted
-            outcome = Outcome("failure", traceback.format_exc())
+            outcome = Outcome("traceback", traceback.format_exc())
         else:
             problems = record_problems(record)
-            outcome = Outcome("planned") if not problems else Outcome("failure", "\n".join(problems))
+            outcome = Outcome("planned") if not problems else Outcome("bad_output", "\n".join(problems))
     seen = tuple(sorted({f"{w.category.__name__}: {w.message}" for w in caught}))
     return Outcome(outcome.kind, outcome.detail, seen)
 
@@ -96,7 +99,7 @@ def run_task_file(path: Path) -> Outcome:
 def _infeasible(error: InfeasiblePlanError) -> Outcome:
     text = str(error)
     if not text.strip() or error.exit_code != 3:
-        return Outcome("failure", f"infeasibility without an explanation or exit code 3: {text!r}")
+        return Outcome("bad_message", f"infeasibility without an explanation or exit code 3: {text!r}")
     return Outcome("infeasible", text)
 
 

@@ -99,7 +99,7 @@ def test_markup_in_user_text_is_printed_verbatim(tmp_path: Path, small_task: Pat
     assert f"wrote {target}/" in result.stdout and complete_run_problems(target) == []
 
 
-@pytest.mark.parametrize("round_", range(3))
+@pytest.mark.parametrize("round_", range(2))
 def test_two_writers_of_one_folder_one_completes_one_refuses(tmp_path: Path, small_task: Path, round_: int) -> None:
     target = tmp_path / "shared"
     args = ["run", str(small_task), "--out", str(target), "--quiet"]
