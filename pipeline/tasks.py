@@ -55,6 +55,9 @@ Robot = SerialArm | PlanarArm
 _MAX_LISTED_PROBLEMS = 10
 # Planar poses: how far (m, unit vectors) they may leave the plane z = 0.
 _PLANE_TOLERANCE = 1e-9
+# Farthest TCP from the flange (m): far beyond any end-effector of these arms, and it
+# keeps Jacobians finite (an offset of 1e308 m overflows them).
+MAX_TCP_DISTANCE_M = 10.0
 
 
 class PoseKind(str, Enum):
@@ -351,6 +354,10 @@ class _TaskBuilder:
             matrix[:3, :3] = spec.tcp.rotation()
             matrix[:3, 3] = spec.tcp.position_m
             tcp = tuple(tuple(float(v) for v in row) for row in matrix)
+        distance = math.hypot(*(row[3] for row in tcp[:3]))  # no overflow, unlike a sum of squares
+        if not distance <= MAX_TCP_DISTANCE_M:
+            raise self.error(f"the TCP is {distance:.4g} m from the flange, more than {MAX_TCP_DISTANCE_M} m",
+                             ("tool", "tcp"))  # fmt: skip
         tool = Tool(
             name=spec.name,
             mass_kg=spec.mass_kg,

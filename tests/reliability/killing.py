@@ -5,8 +5,9 @@ Each kill starts ``plan run TASK --out <outputs>/<name>`` (``--force`` for the
 time, into different folders of the same outputs folder) and kills it either
 a uniform random time after start ("timed") or a uniform random time after its
 staging folder appears, that is while it writes its files ("writing"). Afterwards
-the run folder must hold a complete run or nothing, the only other traces may be the
-hidden staging, lock and set-aside entries that the next run cleans up, and the
+the run folder must hold a complete run or nothing (the replaced folder: the old run
+byte for byte, or the new one complete), the only other traces may be the hidden
+staging, lock and set-aside entries that the next run cleans up, and the
 earlier run in the same outputs folder must be byte-for-byte unchanged. Shared by
 ``tests/reliability/test_kill_runs.py`` and ``scripts/kill_runs.py``.
 """
@@ -39,7 +40,10 @@ class Kill:
     name: str  # the run folder's name below the outputs folder
     moment: str  # "timed" or "writing"
     delay_s: float
-    state: str  # "complete", "absent", "set-aside" (an old run moved aside, restored by the next run)
+    # New folders: "complete" or "absent". The replaced folder: "kept" (the old run, byte for
+    # byte), "replaced" (a complete new run) or "set-aside" (the old run moved aside, which
+    # the next run puts back).
+    state: str
     finished: bool  # the run ended by itself before the signal
     problems: list[str] = field(default_factory=list)
 
@@ -53,12 +57,9 @@ def _staging_started(outputs: Path, name: str) -> bool:
     return any(entry.startswith(prefix) for entry in os.listdir(outputs))
 
 
-def kill_once(
-    task: Path, outputs: Path, name: str, moment: str, delay_s: float, earlier: dict[str, str], names: set[str]
-) -> Kill:
-    """Run ``plan run`` into ``<outputs>/<name>``, SIGKILL it at ``moment`` + ``delay_s``, inspect.
-
-    Hidden traces are allowed only for the run folders in ``names`` (this series' runs)."""
+def _kill(task: Path, outputs: Path, name: str, moment: str, delay_s: float) -> tuple[bool, int]:
+    """Run ``plan run`` into ``<outputs>/<name>`` and SIGKILL it at ``moment`` + ``delay_s``;
+    returns whether it ended by itself first, and its exit code."""
     args = [str(PLAN), "run", str(task), "--out", str(outputs / name), "--quiet"]
     if name == REPLACE:
         args.append("--force")
@@ -73,35 +74,41 @@ def kill_once(
     finished = process.poll() is not None
     if not finished:
         process.send_signal(signal.SIGKILL)
-    process.wait()
-    problems = []
-    if finished and process.returncode != 0:
-        problems.append(f"the run ended by itself with exit code {process.returncode}")
+    return finished, process.wait()
+
+
+def _inspect(
+    outputs: Path, name: str, before: dict[str, str], earlier: dict[str, str], names: set[str]
+) -> tuple[str, list[str]]:
+    """The state of ``<outputs>/<name>`` after its run was killed (no writer running) and
+    what is wrong; ``before`` holds the folder's digests before the run (empty if none)."""
     final = outputs / name
     hidden = [(entry.name, _TRACE.match(entry.name)) for entry in outputs.iterdir() if entry.name.startswith(".")]
     traces = sorted(text for text, match in hidden if match and match["name"] == name)
+    problems = []
     if final.exists():
-        state = "complete"
         problems += complete_run_problems(final)
+        state = "complete" if not before else "kept" if digests(final) == before else "replaced"
     elif any(".old-" in trace for trace in traces):
         state = "set-aside"
     else:
         state = "absent"
-        if name == REPLACE:
+        if before:
             problems.append("the run being replaced is gone, and not set aside")
     others = sorted(text for text, match in hidden if not (match and match["name"] in names))
     if others:
         problems.append(f"unexpected hidden entries {others}")
     if digests(outputs / "earlier") != earlier:
         problems.append("the earlier run changed")
-    return Kill(name, moment, delay_s, state, finished, problems)
+    return state, problems
 
 
 def kill_runs(task: Path, outputs: Path, count: int, seed: int, full_run_s: float) -> list[Kill]:
     """``count`` kills alternating timed and writing moments, half of them replacing
     ``<outputs>/replace``, two runs at a time (a new folder and ``replace``, into the
-    same outputs folder); ``outputs`` must hold ``earlier`` and ``replace`` complete runs
-    and ``full_run_s`` is how long a whole run takes."""
+    same outputs folder), each pair inspected once both have ended; ``outputs`` must
+    hold ``earlier`` and ``replace`` complete runs and ``full_run_s`` is how long a
+    whole run takes."""
     rng = np.random.default_rng(seed)
     earlier = digests(outputs / "earlier")
     names = {REPLACE} | {f"run-{index:04d}" for index in range(count)}
@@ -113,9 +120,16 @@ def kill_runs(task: Path, outputs: Path, count: int, seed: int, full_run_s: floa
         plans.append((name, moment, delay))
     kills: list[Kill] = []
     with ThreadPoolExecutor(max_workers=2) as pool:
-        for start in range(0, count, 2):
-            pair = [pool.submit(kill_once, task, outputs, *plan, earlier, names) for plan in plans[start : start + 2]]
-            kills += [future.result() for future in pair]
+        for first in range(0, count, 2):
+            pair = plans[first : first + 2]
+            before = {name: digests(outputs / name) if (outputs / name).is_dir() else {} for name, _, _ in pair}
+            ended = [pool.submit(_kill, task, outputs, *plan) for plan in pair]
+            results = [future.result() for future in ended]
+            for (name, moment, delay), (finished, code) in zip(pair, results, strict=True):
+                state, problems = _inspect(outputs, name, before[name], earlier, names)
+                if finished and code != 0:
+                    problems.append(f"the run ended by itself with exit code {code}")
+                kills.append(Kill(name, moment, delay, state, finished, problems))
     return kills
 
 

@@ -161,7 +161,8 @@ def generators(draw: st.DrawFn, first: list[float], budget: int) -> tuple[dict[s
     if kind == "grid":
         per_row = draw(st.integers(1, budget))
         rows = draw(st.integers(1, max(1, budget // per_row)))
-        block: dict[str, Any] = {"first_m": first, "pitch_m": [pitch, draw(_vector(-0.05, 0.05))], "count": [per_row, rows]}
+        second_pitch = draw(_vector(-0.05, 0.05))
+        block: dict[str, Any] = {"first_m": first, "pitch_m": [pitch, second_pitch], "count": [per_row, rows]}
         if draw(st.booleans()):
             block["serpentine"] = draw(st.booleans())
         return {"grid": block}, per_row * rows
@@ -260,7 +261,8 @@ def task_documents(draw: st.DrawFn) -> Doc:
 def objectives(draw: st.DrawFn, robot: SerialArm) -> dict[str, Any]:
     """An ``objective:`` block the robot supports (stiffness needs identified joint stiffness)."""
     stiff = robot.joint_stiffness_nm_per_rad is not None
-    goal = draw(st.sampled_from(("lambda_sat", "stiffness", "condition_number") if stiff else ("lambda_sat", "condition_number")))
+    goals = ("lambda_sat", "stiffness", "condition_number") if stiff else ("lambda_sat", "condition_number")
+    goal = draw(st.sampled_from(goals))
     out: dict[str, Any] = {"minimise": goal} if goal == "condition_number" else {"maximise": goal}
     if draw(st.integers(0, 3)) == 0:
         out["stiffness_direction"] = draw(_vector(-1.0, 1.0).filter(lambda v: math.hypot(*v) > 1e-3))

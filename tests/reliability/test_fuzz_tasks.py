@@ -159,7 +159,8 @@ def test_object_and_foreign_tags_are_input_errors_on_their_line(tmp_path: Path, 
 
 def test_a_tag_directive_cannot_smuggle_a_python_tag(tmp_path: Path) -> None:
     path = tmp_path / "directive.yaml"
-    path.write_text("%TAG !py! tag:yaml.org,2002:python/\n---\n" + SMALL_TASK.replace("step_deg: 30", "step_deg: !py!name:os.system"))
+    body = SMALL_TASK.replace("step_deg: 30", "step_deg: !py!name:os.system")
+    path.write_text("%TAG !py! tag:yaml.org,2002:python/\n---\n" + body)
     with pytest.raises(InputError, match=r"Python object tags \(!!python/name:os.system\)") as caught:
         load_task(path)
     assert caught.value.line == 11
@@ -210,3 +211,20 @@ def test_control_characters_and_invalid_utf8_are_input_errors(tmp_path: Path, ra
     with pytest.raises(InputError, match="control character|not valid UTF-8") as caught:
         load_task(path)
     assert (caught.value.file, caught.value.line) == (str(path), line)
+
+
+@pytest.mark.parametrize(
+    "tcp", ["{offset_m: -1.7976931348623157e308, tilt_deg: 9.6, length_m: 0.1}",
+            "{position_m: [0.0, 1.0e200, 0.1], quaternion_wxyz: [1.0, 0.0, 0.0, 0.0]}"],
+)  # fmt: skip
+def test_a_tcp_beyond_any_tool_is_an_input_error_not_an_overflow(tmp_path: Path, tcp: str) -> None:
+    # Found by scripts/fuzz_tasks.py: such an offset overflowed the Jacobians and the
+    # eigenvalue solver raised LinAlgError (a traceback).
+    path = tmp_path / "far.yaml"
+    path.write_text(SMALL_TASK.replace("  tcp: {position_m: [0.0, 0.0, 0.1], quaternion_wxyz: [1.0, 0.0, 0.0, 0.0]}",
+                                       f"  tcp: {tcp}"))  # fmt: skip
+    expected = r"field 'tool.tcp': the TCP is 1(\.\d+)?e\+(308|200) m from the flange"
+    with pytest.raises(InputError, match=expected) as caught:
+        load_task(path)
+    assert caught.value.line == 6
+    assert run_task_file(path).kind == "input_error"
