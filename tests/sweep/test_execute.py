@@ -44,13 +44,14 @@ def assert_same_tables(a: dict[str, list[object]], b: dict[str, list[object]]) -
             # Same code and inputs in another process: equal to rounding (1e-12 relative), NaN where NaN.
             np.testing.assert_allclose(np.array(b[name], dtype=float), np.array(column, dtype=float), rtol=1e-12)
         else:
-            assert b[name] == column, name
+            assert b[name] == column, (name, column, b[name])
 
 
 def check_rows(results: tuple[VariantResult, ...]) -> None:
     assert [r.index for r in results] == list(range(6))
     statuses = [r.status for r in results]
-    assert statuses == [Status.PLANNED, Status.PLANNED, Status.FAILED, Status.PLANNED, Status.PLANNED, Status.FAILED]
+    expected = [Status.PLANNED, Status.PLANNED, Status.FAILED, Status.PLANNED, Status.PLANNED, Status.FAILED]
+    assert statuses == expected, [(r.label, r.status.value, r.error) for r in results]
     failed = results[UNREACHABLE]
     assert failed.error is not None and "small.yaml" in failed.error and "out of reach" in failed.error
     assert np.isnan(failed.redundant_values).all() and len(failed.redundant_values) == 3
