@@ -30,7 +30,7 @@ variants convert them.
 :func:`load_study` validates the file and its base task and returns a
 :class:`Study`. Every problem raises :class:`~pipeline.exceptions.InputError` naming
 the study file, the line and the field path, e.g.
-``tasks/study_design.yaml:12, field 'vary.tool.tilt_deg[1]': must be a number``;
+``tasks/studies/design.yaml:12, field 'vary.tool.tilt_deg[1]': must be a number``;
 problems in the base task name the base task file.
 """
 

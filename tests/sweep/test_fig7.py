@@ -1,6 +1,6 @@
 """Seed 001 Fig. 7: λ_sat along the hole span for six end-effector designs, standard vs redundant.
 
-``tasks/study_design.yaml`` varies the offset l ∈ {0, 0.05, 0.10} m and tilt
+``tasks/studies/design.yaml`` varies the offset l ∈ {0, 0.05, 0.10} m and tilt
 θ ∈ {30°, 40°} of the drill on ``tasks/holes.yaml``. The paper: in the standard
 scenario "the robot is getting weaker with regard to the wrench as l and θ increase",
 a behaviour that "becomes less obvious when full exploitation of redundancy is
@@ -23,7 +23,7 @@ from pipeline.sweep.outcome import Status, VariantResult
 from pipeline.sweep.study import Study, load_study
 from pipeline.sweep.variants import expand_study
 
-STUDY = Path(__file__).parents[2] / "tasks" / "study_design.yaml"
+STUDY = Path(__file__).parents[2] / "tasks" / "studies" / "design.yaml"
 OFFSETS_M = (0.0, 0.05, 0.10)
 TILTS_DEG = (30.0, 40.0)
 

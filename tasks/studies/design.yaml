@@ -18,9 +18,9 @@
 # - The base task's grid is kept (β every 5°, a_tcp every 15°): a variant takes 3-4 s on
 #   an idle core, so the study runs in well under a minute on two.
 #
-# Run: plan sweep tasks/study_design.yaml
+# Run: plan sweep tasks/studies/design.yaml
 name: design
-task: holes.yaml
+task: ../holes.yaml
 vary:
   tool:
     offset_m: [0.0, 0.05, 0.10]

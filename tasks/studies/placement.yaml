@@ -16,9 +16,9 @@
 # - Grid coarsened through the study (β every 10°, tool rotation every 30°, instead of
 #   the base task's 5° and 15°): 50 variants of about 2 s each on an idle core.
 #
-# Run: plan sweep tasks/study_placement.yaml
+# Run: plan sweep tasks/studies/placement.yaml
 name: placement
-task: holes.yaml
+task: ../holes.yaml
 redundancy: {step_deg: 10, tool_rotation_step_deg: 30}
 vary:
   base:
