@@ -166,8 +166,13 @@ def evaluate_states(
     wrench_base = np.where(arrays.wrench_in_tcp[pose_index, None], rotated, wrench)
     eta = arrays.eta[pose_index]
     force = wrench_base[:, :3]
-    norm = np.linalg.norm(force, axis=-1, keepdims=True)
-    fallback = np.where(norm > 0, force / np.where(norm > 0, norm, 1.0), rot[:, :, 2])
+    # The force's direction, scaled by its largest component first so that huge finite
+    # forces (1e308 N) do not overflow the norm; none (TCP z) for a zero or infinite force.
+    scale = np.max(np.abs(force), axis=-1, keepdims=True)
+    usable = np.isfinite(scale) & (scale > 0)
+    scaled = force / np.where(usable, scale, 1.0)
+    norm = np.linalg.norm(scaled, axis=-1, keepdims=True)
+    fallback = np.where(usable, scaled / np.where(usable, norm, 1.0), rot[:, :, 2])
     eta = np.where(np.isnan(eta), fallback, eta)
 
     finite = np.isfinite(q).all(axis=-1)

@@ -3,10 +3,12 @@
 Uses the harness of ``tests/reliability/killing.py`` on the small task of
 ``tests/reliability/conftest.py``: half the kills at a uniform random time after
 start, half a uniform random time after the run's staging folder appears (while it
-writes); a quarter of the runs replace an existing run with ``--force``. After every
-kill the run folder must hold a complete run or nothing and the earlier run beside
-it must be byte-for-byte unchanged; after the series one more run must clean up every
-trace. Prints the counts; exits 1 on any problem.
+writes); half of the runs replace an existing run with ``--force``, and two runs go
+at a time into the same outputs folder. After every kill a new run folder must hold
+a complete run or nothing, the replaced one the old run byte for byte or a complete
+new one, and the earlier run beside them must be byte-for-byte unchanged; after the
+series one more run must clean up every trace. Prints the counts; exits 1 on any
+problem.
 
     .venv/bin/python scripts/kill_runs.py --count 200 --seed 1
 """

@@ -185,6 +185,8 @@ def run_directory(final: Path, *, force: bool = False) -> Iterator[Path]:
         raise OutputError(f"{final} is being written by another process (lock {lock.path} is held)")
     try:
         _clean_leftovers(parent, final.name)
+        if final.exists() and not final.is_dir():
+            raise OutputError(f"{final} exists and is not a folder; --force replaces only an earlier run folder")
         if final.exists() and not force:
             raise OutputError(f"{final} already exists; choose another folder or pass --force to replace it")
         staging = parent / f".{final.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}"

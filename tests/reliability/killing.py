@@ -52,8 +52,9 @@ class Kill:
 _TRACE = re.compile(r"^\.(?P<name>.+)\.(?:tmp-\d+-[0-9a-f]+|old-[0-9a-f]+|lock)$")
 
 
-def _staging_started(outputs: Path, name: str) -> bool:
-    prefix = f".{name}.tmp-"
+def _staging_started(outputs: Path, name: str, pid: int) -> bool:
+    """Whether process ``pid`` has made its staging folder (earlier runs' leftovers aside)."""
+    prefix = f".{name}.tmp-{pid}-"
     return any(entry.startswith(prefix) for entry in os.listdir(outputs))
 
 
@@ -66,7 +67,7 @@ def _kill(task: Path, outputs: Path, name: str, moment: str, delay_s: float) -> 
     process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     start = time.perf_counter()
     if moment == "writing":
-        while process.poll() is None and not _staging_started(outputs, name):
+        while process.poll() is None and not _staging_started(outputs, name, process.pid):
             time.sleep(_POLL_S)
         start = time.perf_counter()
     while process.poll() is None and time.perf_counter() - start < delay_s:

@@ -37,12 +37,13 @@ NULL_REASONS = "null_reasons"
 # Pose-row indices and the null reasons each may carry in a planned pose: λ_sat is
 # unbounded when no joint saturates along the wrench, the condition number infinite
 # at an exact singularity, the stiffness infinite along a direction the arm cannot
-# yield in; "nan" only where the robot has no identified joint stiffness.
+# yield in, the deflection (µm) infinite under a wrench near the float range (1e308 N);
+# "nan" only where the robot has no identified joint stiffness.
 _POSE_REASONS = {
     "lambda_sat": {"inf"},
     "condition_number": {"inf"},
     "stiffness_n_per_m": {"inf"},
-    "deflection_um": set(),
+    "deflection_um": {"inf"},
 }
 _NO_STIFFNESS_REASONS = {"stiffness_n_per_m": {"nan"}, "deflection_um": {"nan"}}
 _FEASIBLE_SERIES = ("refined", "grid_optimum", "upper_bound")  # finite or +inf at every pose

@@ -228,3 +228,12 @@ def test_a_tcp_beyond_any_tool_is_an_input_error_not_an_overflow(tmp_path: Path,
         load_task(path)
     assert caught.value.line == 6
     assert run_task_file(path).kind == "input_error"
+
+
+def test_a_huge_finite_force_plans_or_fails_cleanly(tmp_path: Path) -> None:
+    # Found by scripts/fuzz_tasks.py: 1.8e308 N overflowed the norm of the force, the
+    # default stiffness direction became zero and the stiffness index raised ValueError.
+    path = tmp_path / "huge.yaml"
+    path.write_text(SMALL_TASK.replace("force_n: [0.0, 0.0, -40.0]", "force_n: [1.7976931348623157e308, 0.0, 0.0]"))
+    outcome = run_task_file(path)
+    assert outcome.accepted, outcome.detail

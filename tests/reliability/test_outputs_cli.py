@@ -34,20 +34,15 @@ def test_a_file_where_the_run_folder_should_be_is_exit_2(tmp_path: Path, small_t
     blocker.write_text("keep me\n")
     result = invoke(["run", str(small_task), "--out", str(blocker), "--quiet"])
     assert clean_error(result.exit_code, result.stderr) == []
-    assert f"{blocker} already exists; choose another folder or pass --force" in result.stderr
+    assert f"{blocker} exists and is not a folder; --force replaces only an earlier run folder" in result.stderr
     assert blocker.read_text() == "keep me\n" and _leftovers(tmp_path) == []
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="pipeline/record/output_dir.py run_directory: with --force over a regular file the file is "
-    "renamed aside, the run published, then shutil.rmtree(file) fails: exit 2 although the run was written, "
-    "and the file survives only as a hidden .run.old-* that the next run deletes",
-)
 def test_force_over_a_regular_file_refuses_and_keeps_the_file(tmp_path: Path, small_task: Path) -> None:
     blocker = tmp_path / "run"
     blocker.write_text("keep me\n")
     result = invoke(["run", str(small_task), "--out", str(blocker), "--force", "--quiet"])
+    assert "exists and is not a folder" in result.stderr
     assert clean_error(result.exit_code, result.stderr) == []
     assert blocker.is_file() and blocker.read_text() == "keep me\n" and _leftovers(tmp_path) == []
 
