@@ -259,6 +259,13 @@ def sweep(
     resume: Annotated[
         bool, typer.Option(help="Resume the interrupted study in --out, skipping the variants it finished.")
     ] = False,
+    columns: Annotated[
+        str | None,
+        typer.Option(
+            help="Results table columns, comma-separated: variant, parameters, status, standard, plan, redundant, "
+            "gain, seconds (parameters and plan always shown)."
+        ),
+    ] = None,
     quiet: QuietOption = False,
 ) -> None:
     """Plan every variant of a design or placement study; write its table, archive and recording.
@@ -268,9 +275,10 @@ def sweep(
     """
     from pipeline.sweep import VariantStatus, load_study
     from pipeline.sweep.execute import check_executor, prepare_folder, run_study
-    from pipeline.sweep.terminal import progress_reporter, results_table
+    from pipeline.sweep.terminal import dropped_note, parse_sweep_columns, results_table, variant_reporter
 
     with user_errors():
+        chosen = parse_sweep_columns(columns) if columns is not None else None
         study = load_study(study_file)
         check_executor(scheduler, workers)
         folder = prepare_folder(study, out=out, resume=resume)
@@ -279,12 +287,17 @@ def sweep(
                 f"study {study.name}: {study.variant_count} variants in {folder}/", highlight=False, soft_wrap=True
             )
         try:
-            with progress_reporter(console, quiet, study.variant_count, bar_console=error_console) as progress:
+            with stage_bars(error_console, quiet) as stages:
+                bar = None if stages is None else stages("variants")
+                progress = variant_reporter(console, quiet, bar, study.variant_count)
                 done = run_study(study, folder, scheduler=scheduler, workers=workers, progress=progress)
         except KeyboardInterrupt:
             raise interrupted(f"interrupted: resume with plan sweep {study_file} --resume --out {folder}") from None
     if not quiet:
-        console.print(results_table(done))
+        table, dropped = results_table(done, console.width, chosen)
+        console.print(table)
+        if dropped:
+            console.print(dropped_note(dropped, console.width), highlight=False)
     failed = sum(1 for r in done.results if r.status in (VariantStatus.FAILED, VariantStatus.LOST))
     console.print(
         f"wrote {done.folder}/ (results.parquet, results.csv, study.mcap, study.rrd); "

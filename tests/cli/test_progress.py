@@ -62,9 +62,9 @@ def test_plan_run_with_stderr_to_a_file_writes_no_bar(tmp_path: Path) -> None:
     assert result.stderr == ""
 
 
-def test_sweep_draws_its_bar_on_the_stderr_console_and_its_lines_on_stdout() -> None:
+def test_sweep_draws_the_stage_bar_on_stderr_and_its_lines_on_stdout() -> None:
     from pipeline.sweep.outcome import VariantResult, VariantStatus
-    from pipeline.sweep.terminal import progress_reporter
+    from pipeline.sweep.terminal import variant_reporter
 
     nan = float("nan")
     result = VariantResult(
@@ -77,10 +77,22 @@ def test_sweep_draws_its_bar_on_the_stderr_console_and_its_lines_on_stdout() -> 
     stdout = io.StringIO()
     lines = Console(file=stdout, width=100)
     bars, stderr = _terminal()
-    with progress_reporter(lines, False, 1, bar_console=bars) as progress:
+    with stage_bars(bars, quiet=False) as stages:
+        assert stages is not None
+        progress = variant_reporter(lines, False, stages("variants"), 1)
         assert progress is not None
         progress(result, 1, 1)
     assert "[1/1] offset 0.05: failed — boom" in stdout.getvalue()
     assert "variants" in stderr.getvalue() and "offset 0.05" not in stderr.getvalue()
-    with progress_reporter(lines, True, 1, bar_console=bars) as quiet:
+    with stage_bars(bars, quiet=True) as quiet:
         assert quiet is None
+
+
+def test_plan_sweep_with_stderr_to_a_file_writes_no_bar(tmp_path: Path) -> None:
+    from tests.sweep.conftest import SMALL_STUDY, write_files
+
+    study = write_files(tmp_path, SMALL_STUDY.replace("[-0.05, 0.05, 2.0]", "[2.0]"))  # two quick failures
+    command = [str(Path(sys.executable).parent / "plan"), "sweep", str(study), "--workers", "0"]
+    result = subprocess.run([*command, "--out", str(tmp_path / "run")], capture_output=True, text=True, check=False)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == "" and "[2/2] offset_m=0.1 x_m=2: failed" in result.stdout
