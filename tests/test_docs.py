@@ -1,4 +1,7 @@
-"""Every Python code block of docs/api.md and docs/mcap.md runs, in order, as printed."""
+"""Every Python code block of docs/api.md, docs/mcap.md and docs/viewer.md runs, in order, as printed.
+
+A block fenced ```python catalog (docs/viewer.md) needs an extra package the tests do not install.
+"""
 
 from __future__ import annotations
 
@@ -55,3 +58,22 @@ def test_the_mcap_page_runs(
     write_run(record_of(plan_task(task, refine=False)), out=tmp_path / MCAP_RUN)
     run_blocks("mcap.md", tmp_path, monkeypatch)
     assert re.search(r"^0 h0 \d+\.\d+ \[", capsys.readouterr().out, re.MULTILINE)
+
+
+def test_the_viewer_page_runs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    task = task_from_dict({
+        "name": "drill_plate", "robot": "iiwa14",
+        "redundancy": {"parameterisation": "swivel", "step_deg": 30},
+        "objective": {"maximise": "lambda_sat"},
+        "limits": {"max_parameter_step_deg": 60, "max_joint_step_deg": 60},
+        "poses": [{"name": f"h{k}", "position_m": [0.5, 0.05 * k, 0.4], "approach": [0, 0, -1], "kind": "drill",
+                   "wrench": {"force_n": [0, 0, 40], "frame": "tcp"}} for k in range(2)],
+    })  # fmt: skip
+    write_run(record_of(plan_task(task, refine=False)), out=tmp_path / MCAP_RUN)
+    run_blocks("viewer.md", tmp_path, monkeypatch)
+    out = capsys.readouterr().out
+    assert re.search(r"^\[\(0, \d+\.\d+\), \(1, \d+\.\d+\)\]$", out, re.MULTILINE)
+    assert "**Heat map of λ_sat** per IK branch (one tab each)." in out
+    assert "['β (deg)', 'pose', 'branch'] [12, 2, 8]" in out

@@ -5,9 +5,12 @@ sequence timeline (pose ``i`` at ``i``), bulk series through ``send_columns``:
 
 - ``robot/<robot name>/…``: the robot, imported once (static) from its URDF text;
   ``robot/joints/<joint>``: each actuated joint's parent-from-child transform per pose,
-  on the URDF's named frames, so the model moves along the plan.
+  on the URDF's named frames, so the model moves along the plan; ``robot/shape/…``:
+  the links drawn as their collision solids (:mod:`pipeline.record.rerun_arm`).
 - ``path/line``, ``path/targets``: the planned TCP positions (static);
-  ``path/tcp``: axes on the frame ``planned_tcp``, placed per pose by
+  ``path/labels``: the pose names of the poses at least :data:`LABEL_SPACING_M` apart
+  (static, so labels do not overlap); ``path/current``: the current pose with its name
+  (on the timeline); ``path/tcp``: axes on the frame ``planned_tcp``, placed per pose by
   ``path/tcp_transform``; ``path/wrench/force`` and ``path/wrench/moment``: the wrench
   the tool applies, as arrows from the TCP (base frame, lengths scaled, see labels).
 - ``plots/<index>/<series>``: λ_sat, stiffness (N/m) and condition number of the plan,
@@ -17,10 +20,8 @@ sequence timeline (pose ``i`` at ``i``), bulk series through ``send_columns``:
   series when the task models its cell (:mod:`pipeline.record.rerun_cell`).
 - ``warnings``: the run's warnings (``summary["warnings"]``) as a markdown document,
   shown in its own view above the plots when there are any.
-- ``heatmap/branch_<k>/index``: the heat map over (β row × pose column) of branch
-  ``k``, colour-mapped (``heatmap/branch_<k>/infeasible`` greys infeasible cells),
-  with the planned path's stay on the branch in ``…/path`` (runs of consecutive
-  poses) and ``…/visits`` (every visited cell), and the current pose in ``…/current``.
+- ``heatmap/…``: the heat map per IK branch with its axes, legend and tensor
+  (:mod:`pipeline.record.rerun_heatmap`).
 
 3-D content lives in the URDF's base frame ``link_0``. :func:`make_blueprint` lays
 the views out so the recording opens ready to read.
@@ -41,14 +42,15 @@ from pipeline.geometry import quaternions_xyzw
 from pipeline.indices.registry import ALWAYS_REPORTED, INDEX_SPECS
 from pipeline.record.channels import BASE_FRAME
 from pipeline.record.output_dir import atomic_write_bytes
+from pipeline.record.rerun_arm import hidden_urdf_geometry, log_arm_shape
 from pipeline.record.rerun_cell import has_cell, log_cell
+from pipeline.record.rerun_heatmap import TIMELINE, branches_shown, log_heatmap
 from pipeline.record.run_record import RunRecord
 from pipeline.record.summary import BASELINE_NAMES, normalised_summary
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
-from pipeline.types import FloatArray, IntArray
+from pipeline.types import FloatArray
 
 APPLICATION_ID = "plan"
-TIMELINE = "pose"
 TCP_FRAME = "planned_tcp"
 # Plot entity names are the objective kinds of task files ("stiffness"), valued by the pose-row field.
 INDEX_FIELDS = {spec.kind.value: spec.field for spec in ALWAYS_REPORTED}
@@ -62,7 +64,11 @@ BASELINE_COLORS = dict(
 )
 _PLAN_COLOR = (0, 0, 0)
 _ARROW_LENGTH_M = 0.25  # the largest force (and moment) along the path is drawn this long
-_INFEASIBLE_GREY = (90, 90, 90, 255)
+# Pose names closer than this (m) to a labelled pose get no static label: at the default
+# camera the 3-D view spans about 1.5 m in some 900 pixels, and a 7-character label
+# such as "hole-07" takes about 60 of them (0.1 m); the current pose is always labelled.
+LABEL_SPACING_M = 0.12
+_CURRENT_COLOR = (220, 30, 30)
 
 
 @dataclass(frozen=True)
@@ -93,14 +99,9 @@ def plot_indices(record: RunRecord) -> list[str]:
     return list(INDEX_FIELDS) + ([] if kind in INDEX_FIELDS else [kind])
 
 
-def branches_shown(record: RunRecord) -> list[int]:
-    """Branches of the heat map with a feasible cell or a visit of the path."""
-    heatmap = record.heatmap
-    if heatmap is None:
-        return []
-    feasible = ~np.all(np.isnan(heatmap.values), axis=(0, 1))
-    visited = np.isin(np.arange(heatmap.values.shape[2]), heatmap.path_branch)
-    return [int(k) for k in np.flatnonzero(feasible | visited)]
+def _row_share(view: rrb.Container | rrb.View) -> int:
+    """Height share of a right-hand view: text views (warnings, legend) get a quarter of a plot's."""
+    return 1 if isinstance(view, rrb.TextDocumentView) else 4
 
 
 def make_blueprint(record: RunRecord) -> rrb.Blueprint:
@@ -120,23 +121,19 @@ def make_blueprint(record: RunRecord) -> rrb.Blueprint:
     branches = branches_shown(record)
     if heatmap is not None and branches:
         planned = int(np.bincount(heatmap.path_branch).argmax())  # the branch most of the path is on
-        right.append(
-            rrb.Tabs(
-                *[rrb.Spatial2DView(origin=f"/heatmap/branch_{k}", name=f"branch {k}") for k in branches],
-                active_tab=branches.index(planned) if planned in branches else 0,
-            )
-        )
+        tabs: list[rrb.View] = [rrb.Spatial2DView(origin=f"/heatmap/branch_{k}", name=f"branch {k}") for k in branches]
+        tabs.append(rrb.TensorView(origin="/heatmap/tensor", name="all branches (tensor)"))
+        right.append(rrb.Tabs(*tabs, active_tab=branches.index(planned) if planned in branches else 0))
+        right.append(rrb.TextDocumentView(origin="/heatmap/legend", name="heat map legend"))
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(
                 origin="/",
-                contents=["+ /robot/**", "+ /path/**", "+ /cell/**", "+ /tf_static"],
+                contents=["+ /robot/**", *hidden_urdf_geometry(record), "+ /path/**", "+ /cell/**", "+ /tf_static"],
                 name=f"{record.robot_name}: {record.task_name}",
                 spatial_information=rrb.SpatialInformation(target_frame=BASE_FRAME),
             ),
-            rrb.Vertical(
-                *right, row_shares=[1 if i == 0 and record.summary.get("warnings") else 4 for i in range(len(right))]
-            ),
+            rrb.Vertical(*right, row_shares=[_row_share(view) for view in right]),
             column_shares=[3, 2],
         ),
         rrb.TimePanel(timeline=TIMELINE),
@@ -172,13 +169,34 @@ def _arrow_vectors(vectors: FloatArray) -> FloatArray:
     return vectors * (_ARROW_LENGTH_M / largest) if largest > 0 else vectors
 
 
+def spaced_labels(positions: FloatArray, spacing_m: float) -> list[int]:
+    """Indices of the poses to label: along the path, each pose at least ``spacing_m`` (m,
+    base frame) from every pose labelled before it; the first pose is always labelled."""
+    chosen: list[int] = []
+    for i, point in enumerate(positions):
+        if not chosen or np.min(np.linalg.norm(positions[chosen] - point, axis=-1)) >= spacing_m:
+            chosen.append(i)
+    return chosen
+
+
 def _log_path(rec: rr.RecordingStream, record: RunRecord) -> None:
     positions = record.tcp_poses[:, :3, 3]
     names = [row["name"] for row in record.summary["poses"]]
     count = record.pose_count
     base = rr.CoordinateFrame(BASE_FRAME)
     rec.log("path/line", rr.LineStrips3D([positions], colors=[_PLAN_COLOR]), base, static=True)
-    rec.log("path/targets", rr.Points3D(positions, labels=names, radii=0.006), base, static=True)
+    rec.log("path/targets", rr.Points3D(positions, radii=0.006), base, static=True)
+    shown = spaced_labels(positions, LABEL_SPACING_M)
+    labels = rr.Points3D(positions[shown], labels=[names[i] for i in shown], radii=0.006, show_labels=True)
+    rec.log("path/labels", labels, base, static=True)
+    rec.log("path/current", base, static=True)
+    rec.send_columns(
+        "path/current",
+        indexes=[_time_column(count)],
+        columns=rr.Points3D.columns(
+            positions=positions, labels=names, radii=np.full(count, 0.012), colors=np.tile(_CURRENT_COLOR, (count, 1))
+        ),
+    )
     rec.log("path/tcp", rr.TransformAxes3D(axis_length=0.08), rr.CoordinateFrame(TCP_FRAME), static=True)
     rec.send_columns(
         "path/tcp_transform",
@@ -236,56 +254,6 @@ def _log_plots(rec: rr.RecordingStream, record: RunRecord) -> None:
     _log_scalars(rec, "plots/torque_usage/limit", np.ones(record.pose_count), "limit", (200, 0, 0))
 
 
-def _path_strips(poses: IntArray, rows: IntArray) -> list[FloatArray]:
-    """Runs of consecutive pose indices as 2-D pixel-centre strips (x = pose, y = row index)."""
-    if poses.size == 0:
-        return []
-    breaks = np.flatnonzero(np.diff(poses) != 1) + 1
-    points = np.column_stack([poses + 0.5, rows + 0.5])
-    return [strip for strip in np.split(points, breaks) if len(strip) > 0]
-
-
-def _log_heatmap(rec: rr.RecordingStream, record: RunRecord) -> None:
-    heatmap = record.heatmap
-    branches = branches_shown(record)
-    if heatmap is None or not branches:
-        return
-    finite = heatmap.values[np.isfinite(heatmap.values)]
-    low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-    rec.log(
-        "heatmap",
-        rr.AnnotationContext([(0, "feasible", (0, 0, 0, 0)), (1, "infeasible", _INFEASIBLE_GREY)]),
-        static=True,
-    )
-    count = record.pose_count
-    for k in branches:
-        image = heatmap.values[:, :, k].T  # rows: parameter samples, columns: poses
-        shown = np.clip(image, low, high).astype(np.float32)  # ±inf drawn at the ends of the scale
-        entity = f"heatmap/branch_{k}"
-        rec.log(
-            f"{entity}/index",
-            rr.DepthImage(shown, meter=1.0, colormap="viridis", depth_range=[low, high if high > low else low + 1.0]),
-            static=True,
-        )
-        # Opaque: a translucent mask would let the NaN cells' colour-map end show through.
-        mask = rr.SegmentationImage(np.isnan(image).astype(np.uint8), opacity=1.0, draw_order=1.0)
-        rec.log(f"{entity}/infeasible", mask, static=True)
-        on_branch = np.flatnonzero(heatmap.path_branch == k).astype(np.int64)
-        strips = _path_strips(on_branch, heatmap.path_parameter_index[on_branch])
-        rec.log(f"{entity}/path", rr.LineStrips2D(strips, colors=[(255, 255, 255)], draw_order=2.0), static=True)
-        visits = heatmap.path_branch == k
-        points = np.column_stack([np.arange(count) + 0.5, heatmap.path_parameter_index + 0.5])[visits]
-        marks = rr.Points2D(points, radii=0.2, colors=[(255, 255, 255)], draw_order=2.0)
-        rec.log(f"{entity}/visits", marks, static=True)
-        rec.send_columns(
-            f"{entity}/current",
-            indexes=[_time_column(count)],
-            columns=rr.Points2D.columns(
-                positions=points, radii=np.full(len(points), 0.35), colors=np.tile((255, 0, 0), (len(points), 1))
-            ).partition(visits.astype(int)),
-        )
-
-
 def log_warnings(rec: rr.RecordingStream, record: RunRecord) -> None:
     """Log the run's warnings as one static markdown document at ``warnings`` (nothing when none)."""
     warnings = record.summary.get("warnings") or []
@@ -301,9 +269,10 @@ def log_run(rec: rr.RecordingStream, record: RunRecord) -> None:
     rec.send_recording_name(f"{record.task_name} ({record.robot_name})")
     log_warnings(rec, record)
     _log_robot(rec, record)
+    log_arm_shape(rec, record)
     _log_path(rec, record)
     _log_plots(rec, record)
-    _log_heatmap(rec, record)
+    log_heatmap(rec, record)
     log_cell(rec, record)
 
 

@@ -54,3 +54,17 @@ def blueprint_views(path: Path) -> dict[str, str]:
                 if values:
                     found[chunk.entity_path] = values[-1][0]
     return {origins[view]: names.get(view, "") for view in origins}
+
+
+def view_queries(path: Path) -> list[list[str]]:
+    """The content queries (entity path filter lines) of every view of the recording's blueprint."""
+    reader = rr.chunk.RrdReader(path)
+    (store,) = reader.blueprints()
+    queries = []
+    for chunk in reader.stream(store=store):
+        batch = chunk.to_record_batch()
+        if "ViewContents:query" in batch.schema.names:
+            queries += [
+                value[0] if len(value) == 1 else value for value in batch.column("ViewContents:query").to_pylist()
+            ]
+    return [list(q) for q in queries if q]

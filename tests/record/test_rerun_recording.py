@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import rerun as rr
 
-from pipeline.record.rerun_recording import branches_shown, write_recording
+from pipeline.record.rerun_heatmap import column_width
+from pipeline.record.rerun_recording import LABEL_SPACING_M, branches_shown, spaced_labels, write_recording
 from pipeline.record.run_record import RunRecord
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
 
@@ -93,9 +94,11 @@ def test_the_heat_map_masks_infeasible_cells_and_marks_the_path(saved: tuple[Run
     assert heatmap is not None
     ((_, (mask,)),) = column(path, "/heatmap/branch_5/infeasible", "SegmentationImage:buffer")
     ((_, (form,)),) = column(path, "/heatmap/branch_5/infeasible", "SegmentationImage:format")
-    assert (form["height"], form["width"]) == (heatmap.parameter_rad.size, record.pose_count)
+    width = column_width(heatmap)
+    assert width == 4  # 24 rows, 6 poses: each pose column 4 pixels wide, a square image
+    assert (form["height"], form["width"]) == (heatmap.parameter_rad.size, record.pose_count * width)
     grid = np.array(mask, dtype=np.uint8).reshape(form["height"], form["width"])
-    np.testing.assert_array_equal(grid, np.isnan(heatmap.values[:, :, 5].T))
+    np.testing.assert_array_equal(grid, np.repeat(np.isnan(heatmap.values[:, :, 5].T), width, axis=1))
     rows = column(path, "/heatmap/branch_5/current", "Points2D:positions")
     assert [pose for pose, _ in rows] == list(range(record.pose_count))  # empty rows clear the marker
     current = [(pose, value) for pose, value in rows if value]
@@ -103,7 +106,8 @@ def test_the_heat_map_masks_infeasible_cells_and_marks_the_path(saved: tuple[Run
     assert visits.size > 0
     assert [pose for pose, _ in current] == visits.tolist()
     np.testing.assert_allclose(
-        [v[0] for _, v in current], np.column_stack([visits + 0.5, heatmap.path_parameter_index[visits] + 0.5])
+        [v[0] for _, v in current],
+        np.column_stack([(visits + 0.5) * width, heatmap.path_parameter_index[visits] + 0.5]),
     )
 
 
@@ -128,5 +132,35 @@ def test_the_blueprint_lays_out_the_robot_plots_and_a_heat_map_per_branch(saved:
     shown = branches_shown(record)
     assert 5 in shown
     heat_maps = {f"/heatmap/branch_{k}" for k in shown}
-    assert set(views) == {"/"} | plots | heat_maps, sorted(views)
+    assert set(views) == {"/"} | plots | heat_maps | {"/heatmap/tensor", "/heatmap/legend"}, sorted(views)
+    assert views["/heatmap/tensor"] == "all branches (tensor)" and views["/heatmap/legend"] == "heat map legend"
     assert views["/plots/lambda_sat"] == "λ_sat" and views["/heatmap/branch_5"] == "branch 5"
+
+
+def test_static_pose_labels_keep_their_distance_and_the_current_pose_is_labelled(
+    saved: tuple[RunRecord, Path],
+) -> None:
+    record, path = saved
+    names = [row["name"] for row in record.summary["poses"]]
+    positions = record.tcp_poses[:, :3, 3]
+    ((_, labels),) = column(path, "/path/labels", "Points3D:labels")
+    ((_, shown),) = column(path, "/path/labels", "Points3D:positions")
+    chosen = spaced_labels(positions, LABEL_SPACING_M)
+    assert list(labels) == [names[i] for i in chosen]
+    np.testing.assert_allclose(shown, positions[chosen], atol=1e-6)
+    assert column(path, "/path/targets", "Points3D:labels") == []  # the dots themselves carry no label
+    current = column(path, "/path/current", "Points3D:labels")
+    assert current == [(p, [name]) for p, name in enumerate(names)]
+
+
+def test_labels_are_spaced_along_the_path() -> None:
+    row = np.column_stack([np.zeros(13), np.linspace(-0.3, 0.3, 13), np.zeros(13)])  # holes 0.05 m apart
+    assert spaced_labels(row, 0.12) == [0, 3, 6, 9, 12]
+    rng = np.random.default_rng(3)
+    points = rng.uniform(-0.5, 0.5, (200, 3))
+    chosen = spaced_labels(points, 0.2)
+    gaps = np.linalg.norm(points[chosen][:, None] - points[chosen][None], axis=-1)
+    assert np.all(gaps[~np.eye(len(chosen), dtype=bool)] >= 0.2)  # no two labels closer than the spacing
+    nearest = np.min(np.linalg.norm(points[:, None] - points[chosen][None], axis=-1), axis=1)
+    assert np.all(nearest < 0.2 + 1e-12)  # and every pose is near a label: none could be added
+    assert chosen[0] == 0

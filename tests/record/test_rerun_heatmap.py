@@ -1,0 +1,84 @@
+"""The heat maps' axes, legend and tensor in the recording (read back from the .rrd)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.record.rerun_heatmap import column_width, legend_text
+from pipeline.record.rerun_recording import write_recording
+from pipeline.record.run_record import RunRecord
+
+from .conftest import build_record
+from .rrd_content import column
+
+pytestmark = pytest.mark.filterwarnings("error")  # rerun reports bad data as warnings
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory: pytest.TempPathFactory) -> tuple[RunRecord, Path]:
+    record = build_record()
+    path = write_recording(record, tmp_path_factory.mktemp("rrd") / "plan.rrd")
+    assert path is not None
+    return record, path
+
+
+def test_the_legend_names_the_axes_ranges_colours_and_unit(saved: tuple[RunRecord, Path]) -> None:
+    record, path = saved
+    ((_, (text,)),) = column(path, "/heatmap/legend", "TextDocument:text")
+    assert text == legend_text(record)
+    assert "x, left to right: pose 0 … 5 (hole_0 … hole_5)" in text
+    assert "y, top to bottom: β -180° … 165°, step 15°" in text  # the record's 24 samples of β
+    assert "No tool rotation is sampled" in text
+    assert "Colour: lambda_sat (no unit), viridis from dark purple" in text and "(higher is better)" in text
+    assert "grey: infeasible" in text and "red dot: the current pose" in text
+    heatmap = record.heatmap
+    assert heatmap is not None
+    finite = heatmap.values[np.isfinite(heatmap.values)]
+    assert f"{finite.min():.4g} to yellow {finite.max():.4g}" in text
+
+
+def test_the_legend_says_which_tool_rotations_a_cell_is_best_over() -> None:
+    record = build_record()
+    redundancy = {"tool_rotation_min_rad": -math.pi, "tool_rotation_max_rad": math.radians(165),
+                  "tool_rotation_step_rad": math.radians(15)}  # fmt: skip
+    summary = {**record.summary, "objective": {**record.summary["objective"], "parameterisation": "e1"}}
+    text = legend_text(
+        replace(record, task_document={**record.task_document, "redundancy": redundancy}, summary=summary)
+    )
+    assert "best over the 24 tool rotations -180° … 165° (step 15°)" in text
+    assert "y, top to bottom: E1 -180°" in text
+
+
+def test_each_branch_image_has_labelled_axes(saved: tuple[RunRecord, Path]) -> None:
+    record, path = saved
+    heatmap = record.heatmap
+    assert heatmap is not None
+    ((_, labels),) = column(path, "/heatmap/branch_5/axes", "Points2D:labels")
+    ((_, positions),) = column(path, "/heatmap/branch_5/axes", "Points2D:positions")
+    ticks = ["-180°", "-135°", "-90°", "-45°", "0°", "45°", "90°", "135°"]
+    # 4-pixel pose columns: every second pose, so the pose ticks stay 8 pixels apart
+    assert list(labels) == [*ticks, "0", "2", "4", "β (deg) ↓", "pose →"]
+    rows = [p[1] - 0.5 for p in positions[: len(ticks)]]
+    np.testing.assert_allclose(np.degrees(heatmap.parameter_rad[np.array(rows, dtype=int)]), np.arange(-180, 136, 45))
+    assert all(p[0] < 0 for p in positions[: len(ticks)])  # left of the image
+    width = column_width(heatmap)
+    poses = positions[len(ticks) : len(ticks) + 3]
+    np.testing.assert_allclose([p[0] for p in poses], (np.arange(0, 6, 2) + 0.5) * width)
+    assert all(p[1] > heatmap.parameter_rad.size for p in poses)  # under the image
+
+
+def test_the_tensor_names_its_dimensions_and_colour_range(saved: tuple[RunRecord, Path]) -> None:
+    record, path = saved
+    heatmap = record.heatmap
+    assert heatmap is not None
+    ((_, (data,)),) = column(path, "/heatmap/tensor", "Tensor:data")
+    assert list(data["names"]) == ["β (deg)", "pose", "branch"]
+    assert list(data["shape"]) == [24, 6, 8]
+    ((_, (value_range,)),) = column(path, "/heatmap/tensor", "Tensor:value_range")
+    finite = heatmap.values[np.isfinite(heatmap.values)]
+    np.testing.assert_allclose(value_range, [finite.min(), finite.max()], rtol=1e-6)
