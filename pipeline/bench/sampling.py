@@ -24,7 +24,7 @@ from pipeline.sampling.sampler import (
     sample_task,
     task_arrays,
 )
-from pipeline.tasks.task import RedundancyGrid, Task, load_task
+from pipeline.tasks.task import RedundancySampling, Task, load_task
 
 HOLES = Path(__file__).resolve().parents[2] / "tasks" / "holes.yaml"
 _LOOP_STATES = 300
@@ -33,14 +33,14 @@ _LOOP_STATES = 300
 def _holes(step_deg: float | None, rotation_step_deg: float | None, poses: int | None) -> Task:
     task = load_task(HOLES)
     red = task.redundancy
-    grid = RedundancyGrid(
+    sampling = RedundancySampling(
         parameterisation=red.parameterisation,
         step_rad=math.radians(step_deg) if step_deg else red.step_rad,
         tool_rotation_min_rad=red.tool_rotation_min_rad,
         tool_rotation_max_rad=red.tool_rotation_max_rad,
         tool_rotation_step_rad=math.radians(rotation_step_deg) if rotation_step_deg else red.tool_rotation_step_rad,
     )
-    return dataclasses.replace(task, redundancy=grid, poses=task.poses[:poses] if poses else task.poses)
+    return dataclasses.replace(task, redundancy=sampling, poses=task.poses[:poses] if poses else task.poses)
 
 
 def _loop_seconds_per_state(task: Task, states: int) -> float:

@@ -139,8 +139,8 @@ class TaskPose:
 
 
 @dataclass(frozen=True)
-class RedundancyGrid:
-    """The redundancy to explore at every pose (rad).
+class RedundancySampling:
+    """How the redundancy is sampled at every pose (rad): the settings the grid is built from.
 
     The 1-D parameter (β or E1) is sampled over ``[-π, π)`` at ``step_rad``; for drill
     poses the free rotation about the tool z axis is sampled over
@@ -207,7 +207,7 @@ class Task:
     robot: Robot
     masses: MassSet
     tool: Tool
-    redundancy: RedundancyGrid
+    redundancy: RedundancySampling
     objective: Objective
     limits: PathLimits
     mode: PlanMode
@@ -489,7 +489,7 @@ class _TaskBuilder:
         )
         return masses, Tool()
 
-    def _redundancy(self, model: TaskDocument, planar: bool, poses: list[TaskPose], tool: Tool) -> RedundancyGrid:
+    def _redundancy(self, model: TaskDocument, planar: bool, poses: list[TaskPose], tool: Tool) -> RedundancySampling:
         spec = model.redundancy
         path = ("redundancy",)
         if planar:
@@ -525,8 +525,8 @@ class _TaskBuilder:
                     line_path=path,
                     key=True,
                 )
-            return RedundancyGrid(parameterisation, step_rad, 0.0, 0.0, 0.0, spec.swivel_reference)
-        return RedundancyGrid(
+            return RedundancySampling(parameterisation, step_rad, 0.0, 0.0, 0.0, spec.swivel_reference)
+        return RedundancySampling(
             parameterisation,
             step_rad,
             math.radians(rotation.min_deg),

@@ -19,21 +19,21 @@ from pipeline.sampling.sampler import (
     sample_task,
     task_arrays,
 )
-from pipeline.tasks.task import RedundancyGrid, Task, load_task, parse_task
+from pipeline.tasks.task import RedundancySampling, Task, load_task, parse_task
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 
 
 def _coarse(task: Task, step_deg: float, rotation_step_deg: float, poses: int) -> Task:
     red = task.redundancy
-    grid = RedundancyGrid(
+    sampling = RedundancySampling(
         red.parameterisation,
         math.radians(step_deg),
         red.tool_rotation_min_rad,
         red.tool_rotation_max_rad,
         math.radians(rotation_step_deg),
     )
-    return dataclasses.replace(task, redundancy=grid, poses=task.poses[:poses])
+    return dataclasses.replace(task, redundancy=sampling, poses=task.poses[:poses])
 
 
 @pytest.fixture(scope="module")
