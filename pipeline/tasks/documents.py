@@ -465,6 +465,8 @@ class HolesModel(StrictModel):
     count: Count
 
 
+# The hole pattern (pipeline.tasks.generators.hole_pattern). Each generator model is named after its
+# YAML key (holes, grid, line, arc), and the name is the schema's $defs key, so it stays GridModel.
 class GridModel(StrictModel):
     """count[1] rows of count[0] points: first_m + i pitch_m[0] + j pitch_m[1], row by row."""
 

@@ -1,4 +1,4 @@
-"""Pose generators: positions of hole rows, hole grids, straight lines and circular arcs.
+"""Pose generators: positions of hole rows, hole patterns, straight lines and circular arcs.
 
 Every function returns the positions ``(n, 3)`` (m, base frame) in path order,
 computed without a Python loop over the points. Sampled curves include both ends
@@ -53,8 +53,10 @@ def hole_row(first_m: FloatArray, pitch_m: FloatArray, count: int) -> FloatArray
     return out
 
 
-def hole_grid(first_m: FloatArray, pitch_m: FloatArray, count: tuple[int, int], serpentine: bool) -> FloatArray:
-    """A grid of ``count[1]`` rows of ``count[0]`` points, row by row, shape ``(n, 3)``.
+def hole_pattern(first_m: FloatArray, pitch_m: FloatArray, count: tuple[int, int], serpentine: bool) -> FloatArray:
+    """A hole pattern of ``count[1]`` rows of ``count[0]`` points, row by row, shape ``(n, 3)``.
+
+    The ``generate: grid:`` block of a task file (:class:`~pipeline.tasks.documents.GridModel`).
 
     Point ``(i, j)`` (``i`` along a row, ``j`` the row) is
     ``first_m + i pitch_m[0] + j pitch_m[1]``. With ``serpentine`` every odd row runs

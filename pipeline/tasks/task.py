@@ -49,7 +49,7 @@ from pipeline.tasks.frames import frame_pose, resolve_frames
 from pipeline.tasks.generators import (
     MAX_POINTS,
     arc_points,
-    hole_grid,
+    hole_pattern,
     hole_row,
     line_points,
 )
@@ -621,9 +621,9 @@ def _generator_points(form: GeneratorModel) -> FloatArray:
     if form.holes is not None:
         return hole_row(np.asarray(form.holes.first_m), np.asarray(form.holes.pitch_m), form.holes.count)
     if form.grid is not None:
-        grid = form.grid
-        counts = (grid.count[0], grid.count[1])
-        return hole_grid(np.asarray(grid.first_m), np.asarray(grid.pitch_m), counts, grid.serpentine)
+        pattern = form.grid
+        counts = (pattern.count[0], pattern.count[1])
+        return hole_pattern(np.asarray(pattern.first_m), np.asarray(pattern.pitch_m), counts, pattern.serpentine)
     if form.line is not None:
         return line_points(np.asarray(form.line.start_m), np.asarray(form.line.end_m), form.line.spacing_m)
     arc = form.arc

@@ -11,7 +11,7 @@ from pipeline.exceptions import InputError
 from pipeline.tasks.generators import (
     MAX_POINTS,
     arc_points,
-    hole_grid,
+    hole_pattern,
     hole_row,
     line_points,
 )
@@ -36,7 +36,7 @@ def test_hole_row_of_one_is_the_first_point() -> None:
 def test_hole_grid_runs_row_by_row() -> None:
     first = np.array([0.5, -0.1, 0.7])
     pitch = np.array([[0.0, 0.1, 0.0], [0.05, 0.0, 0.0]])
-    points = hole_grid(first, pitch, (3, 2), serpentine=False)
+    points = hole_pattern(first, pitch, (3, 2), serpentine=False)
     expected = [
         [0.5, -0.1, 0.7], [0.5, 0.0, 0.7], [0.5, 0.1, 0.7],
         [0.55, -0.1, 0.7], [0.55, 0.0, 0.7], [0.55, 0.1, 0.7],
@@ -47,7 +47,7 @@ def test_hole_grid_runs_row_by_row() -> None:
 def test_serpentine_grid_reverses_odd_rows_so_every_step_is_one_pitch() -> None:
     first = np.array([0.5, -0.1, 0.7])
     pitch = np.array([[0.0, 0.1, 0.0], [0.05, 0.0, 0.0]])
-    points = hole_grid(first, pitch, (3, 3), serpentine=True)
+    points = hole_pattern(first, pitch, (3, 3), serpentine=True)
     expected = [
         [0.5, -0.1, 0.7], [0.5, 0.0, 0.7], [0.5, 0.1, 0.7],
         [0.55, 0.1, 0.7], [0.55, 0.0, 0.7], [0.55, -0.1, 0.7],
@@ -129,7 +129,7 @@ def test_arc_in_a_tilted_plane_keeps_its_radius_and_plane() -> None:
         (lambda: line_points(np.ones(3), np.ones(3), 0.1), "end_m", "same point"),
         (lambda: line_points(np.zeros(3), np.array([1.0, 0, 0]), 1e-6), "spacing_m", f"more than {MAX_POINTS}"),
         (lambda: hole_row(np.zeros(3), np.ones(3), MAX_POINTS + 1), "count", f"1 to {MAX_POINTS}"),
-        (lambda: hole_grid(np.zeros(3), np.ones((2, 3)), (101, 100), False), "count", r"101 × 100"),
+        (lambda: hole_pattern(np.zeros(3), np.ones((2, 3)), (101, 100), False), "count", r"101 × 100"),
     ],
 )  # fmt: skip
 def test_generator_errors_name_their_argument(call: object, field: str, message: str) -> None:
