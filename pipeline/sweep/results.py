@@ -83,7 +83,7 @@ def study_document(study: Study) -> dict[str, Any]:
         "task_source": task.source,
         "task_file_sha256": study.task_file_sha256,
         "robot": task.robot.name,
-        "grid_override_deg": dict(study.grid_override_deg),
+        "grid_override_deg": dict(study.redundancy_override_deg),
         "axes": [{"name": axis.name, "values": [parameter_json(v) for v in axis.values]} for axis in study.axes],
         "objective_index": index_spec(task.objective.kind).field,
         "maximise": index_spec(task.objective.kind).maximise,

@@ -206,8 +206,8 @@ class VaryModel(_StudyModel):
     base: BaseAxesModel | None = None
 
 
-class GridOverrideModel(_StudyModel):
-    """A grid for every variant instead of the base task's (deg)."""
+class RedundancyOverrideModel(_StudyModel):
+    """Redundancy sampling steps for every variant instead of the base task's (deg)."""
 
     step_deg: GridStep | None = Field(default=None, description="step of β or E1 (deg); must divide 360")
     tool_rotation_step_deg: GridStep | None = Field(default=None, description="step of the tool rotation (deg)")
@@ -221,7 +221,7 @@ class StudyDocument(_StudyModel):
     max_variants: Annotated[int, Strict(), Field(ge=1, le=MAX_VARIANTS)] = Field(
         default=DEFAULT_MAX_VARIANTS, description="refuse studies with more variants than this"
     )
-    redundancy: GridOverrideModel | None = None
+    redundancy: RedundancyOverrideModel | None = None
     vary: VaryModel
 
 
@@ -261,7 +261,7 @@ class Study:
     tcp_design: TcpDesign | None
     axes: tuple[Axis, ...]
     max_variants: int
-    grid_override_deg: dict[str, float]
+    redundancy_override_deg: dict[str, float]  # written as "grid_override_deg" (fingerprint, keys, archive)
 
     @property
     def variant_count(self) -> int:
@@ -279,7 +279,7 @@ class Study:
         document = {
             "name": self.name,
             "task_file_sha256": self.task_file_sha256,
-            "grid_override_deg": self.grid_override_deg,
+            "grid_override_deg": self.redundancy_override_deg,
             "axes": axes,
         }
         return hashlib.sha256(canonical_bytes(document)).hexdigest()
@@ -345,7 +345,7 @@ class _StudyBuilder:
         loaded = self._collect(problems, lambda: self._base_task(model))
         if loaded is not None:
             task, task_raw, task_doc = loaded
-            override = self._collect(problems, lambda: self._grid_override(model, task))
+            override = self._collect(problems, lambda: self._redundancy_override(model, task))
             design = _tcp_design(task_doc)
             if axes:
                 self._collect(problems, lambda: self._check_design(axes, design))
@@ -377,7 +377,7 @@ class _StudyBuilder:
             tcp_design=design,
             axes=axes,
             max_variants=model.max_variants,
-            grid_override_deg=override,
+            redundancy_override_deg=override,
         )
         if study.variant_count > model.max_variants:
             sizes = " × ".join(str(len(a.values)) for a in axes)
@@ -415,7 +415,7 @@ class _StudyBuilder:
             raise self.error(message, ("task",))
         return task, task_raw, task_doc
 
-    def _grid_override(self, model: StudyDocument, task: Task) -> dict[str, float]:
+    def _redundancy_override(self, model: StudyDocument, task: Task) -> dict[str, float]:
         spec = model.redundancy
         if spec is None:
             return {}

@@ -77,7 +77,7 @@ def variant_key(study: Study, parameters: Mapping[str, ParameterValue]) -> str:
     document = {
         "parameters": {name: parameter_json(value) for name, value in parameters.items()},
         "task_file_sha256": study.task_file_sha256,
-        "grid_override_deg": study.grid_override_deg,
+        "grid_override_deg": study.redundancy_override_deg,
     }
     return hashlib.sha256(canonical_bytes(document)).hexdigest()[:KEY_LENGTH]
 

@@ -74,7 +74,7 @@ def test_grid_override_replaces_the_base_grid(tmp_path: Path) -> None:
     assert grid.parameter_values().size == 6
     # -180 .. 120 deg at 120 deg steps: -180, -60, 60.
     assert [round(math.degrees(v), 9) for v in grid.tool_rotation_values()] == [-180.0, -60.0, 60.0]
-    assert study.grid_override_deg == {"step_deg": 60.0, "tool_rotation_step_deg": 120.0}
+    assert study.redundancy_override_deg == {"step_deg": 60.0, "tool_rotation_step_deg": 120.0}
 
 
 def test_the_fingerprint_follows_the_base_task_and_the_axes(tmp_path: Path) -> None:
