@@ -58,8 +58,8 @@ from pipeline.record.json_codec import canonical_bytes
 from pipeline.robots import ROBOTS
 from pipeline.robots.model import SerialArm
 from pipeline.tasks.documents import (
-    GridStep,
     Name,
+    SamplingStepDeg,
     StrictModel,
     Text,
     located_problem,
@@ -209,8 +209,8 @@ class VaryModel(_StudyModel):
 class RedundancyOverrideModel(_StudyModel):
     """Redundancy sampling steps for every variant instead of the base task's (deg)."""
 
-    step_deg: GridStep | None = Field(default=None, description="step of β or E1 (deg); must divide 360")
-    tool_rotation_step_deg: GridStep | None = Field(default=None, description="step of the tool rotation (deg)")
+    step_deg: SamplingStepDeg | None = Field(default=None, description="step of β or E1 (deg); must divide 360")
+    tool_rotation_step_deg: SamplingStepDeg | None = Field(default=None, description="step of the tool rotation (deg)")
 
 
 class StudyDocument(_StudyModel):

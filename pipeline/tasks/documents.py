@@ -52,8 +52,8 @@ ORIENTATION_TOLERANCE = 1e-4
 # |sin| of the angle between an approach and the parent x axis below which the parent
 # y axis is projected instead (approach_rotation).
 APPROACH_PARALLEL_TOLERANCE = 1e-6
-# Smallest grid step (deg): at most 3600 samples per redundancy axis.
-MIN_GRID_STEP_DEG = 0.1
+# Smallest redundancy sampling step (deg): at most 3600 samples per redundancy axis.
+MIN_SAMPLING_STEP_DEG = 0.1
 
 EulerConvention = Literal[
     "XYZ", "xyz", "XZY", "xzy", "YXZ", "yxz", "YZX", "yzx", "ZXY", "zxy", "ZYX", "zyx",
@@ -76,7 +76,7 @@ Vec4 = Annotated[list[Real], Field(min_length=4, max_length=4)]
 Mat3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
 Direction = Annotated[Vec3, AfterValidator(_nonzero)]
 NonNegativeVec3 = Annotated[list[NonNegative], Field(min_length=3, max_length=3)]
-GridStep = Annotated[float, Strict(), Field(ge=MIN_GRID_STEP_DEG, le=360)]
+SamplingStepDeg = Annotated[float, Strict(), Field(ge=MIN_SAMPLING_STEP_DEG, le=360)]
 Count = Annotated[int, Strict(), Field(ge=1, le=MAX_POINTS)]
 Name = Annotated[str, Strict(), Field(min_length=1, max_length=64, pattern=NAME_PATTERN)]
 Text = Annotated[str, Strict(), Field(min_length=1, max_length=200)]
@@ -299,7 +299,7 @@ class ToolRotationModel(StrictModel):
 
     min_deg: Real = Field(ge=-360, le=360)
     max_deg: Real = Field(ge=-360, le=360)
-    step_deg: GridStep
+    step_deg: SamplingStepDeg
 
     @model_validator(mode="after")
     def _whole_steps(self) -> ToolRotationModel:
@@ -326,7 +326,7 @@ class RedundancyModel(StrictModel):
         description="swivel: elbow swivel angle β (seed 000 §2.2); e1: joint-3 angle (KUKA's E1). "
         "Required for 7-DOF arms, absent for planar arms",
     )
-    step_deg: GridStep | None = Field(
+    step_deg: SamplingStepDeg | None = Field(
         default=None,
         description="grid step of β or E1 over [-180, 180) (deg); must divide 360",
     )
