@@ -14,7 +14,7 @@ from pipeline.geometry import EULER_CONVENTIONS
 from pipeline.robots import get_robot
 from pipeline.robots.model import Tool, tcp_from_offset_tilt
 from pipeline.robots.planar3 import PLANAR3
-from pipeline.tasks.documents import EulerConvention
+from pipeline.tasks.documents import EulerConvention, WrenchModel
 from pipeline.tasks.task import (
     ObjectiveKind,
     Parameterisation,
@@ -251,3 +251,9 @@ def test_four_decimal_rotation_matrix_is_projected_onto_a_rotation() -> None:
 def test_the_schema_offers_every_convention_the_code_knows() -> None:
     assert typing.get_args(EulerConvention) == EULER_CONVENTIONS
     assert len(set(EULER_CONVENTIONS)) == 24
+
+
+def test_the_schema_offers_exactly_the_wrench_frames_the_code_knows() -> None:
+    # The document spells the frames as a Literal (so the schema lists them); WrenchFrame is the one enum.
+    frames = typing.get_args(WrenchModel.model_fields["frame"].annotation)
+    assert sorted(frames) == sorted(frame.value for frame in WrenchFrame)
