@@ -33,7 +33,7 @@ def test_hole_row_of_one_is_the_first_point() -> None:
     np.testing.assert_array_equal(hole_row(np.array([1.0, 2.0, 3.0]), np.array([9.0, 9.0, 9.0]), 1), [[1.0, 2.0, 3.0]])
 
 
-def test_hole_grid_runs_row_by_row() -> None:
+def test_hole_pattern_runs_row_by_row() -> None:
     first = np.array([0.5, -0.1, 0.7])
     pitch = np.array([[0.0, 0.1, 0.0], [0.05, 0.0, 0.0]])
     points = hole_pattern(first, pitch, (3, 2), serpentine=False)
