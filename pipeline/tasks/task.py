@@ -49,7 +49,7 @@ from pipeline.tasks.frames import frame_pose, resolve_frames
 from pipeline.tasks.generators import (
     MAX_POINTS,
     arc_points,
-    hole_grid,
+    hole_pattern,
     hole_row,
     line_points,
 )
@@ -139,8 +139,8 @@ class TaskPose:
 
 
 @dataclass(frozen=True)
-class RedundancyGrid:
-    """The redundancy to explore at every pose (rad).
+class RedundancySampling:
+    """How the redundancy is sampled at every pose (rad): the settings the grid is built from.
 
     The 1-D parameter (β or E1) is sampled over ``[-π, π)`` at ``step_rad``; for drill
     poses the free rotation about the tool z axis is sampled over
@@ -207,7 +207,7 @@ class Task:
     robot: Robot
     masses: MassSet
     tool: Tool
-    redundancy: RedundancyGrid
+    redundancy: RedundancySampling
     objective: Objective
     limits: PathLimits
     mode: PlanMode
@@ -489,7 +489,7 @@ class _TaskBuilder:
         )
         return masses, Tool()
 
-    def _redundancy(self, model: TaskDocument, planar: bool, poses: list[TaskPose], tool: Tool) -> RedundancyGrid:
+    def _redundancy(self, model: TaskDocument, planar: bool, poses: list[TaskPose], tool: Tool) -> RedundancySampling:
         spec = model.redundancy
         path = ("redundancy",)
         if planar:
@@ -525,8 +525,8 @@ class _TaskBuilder:
                     line_path=path,
                     key=True,
                 )
-            return RedundancyGrid(parameterisation, step_rad, 0.0, 0.0, 0.0, spec.swivel_reference)
-        return RedundancyGrid(
+            return RedundancySampling(parameterisation, step_rad, 0.0, 0.0, 0.0, spec.swivel_reference)
+        return RedundancySampling(
             parameterisation,
             step_rad,
             math.radians(rotation.min_deg),
@@ -621,9 +621,9 @@ def _generator_points(form: GeneratorModel) -> FloatArray:
     if form.holes is not None:
         return hole_row(np.asarray(form.holes.first_m), np.asarray(form.holes.pitch_m), form.holes.count)
     if form.grid is not None:
-        grid = form.grid
-        counts = (grid.count[0], grid.count[1])
-        return hole_grid(np.asarray(grid.first_m), np.asarray(grid.pitch_m), counts, grid.serpentine)
+        pattern = form.grid
+        counts = (pattern.count[0], pattern.count[1])
+        return hole_pattern(np.asarray(pattern.first_m), np.asarray(pattern.pitch_m), counts, pattern.serpentine)
     if form.line is not None:
         return line_points(np.asarray(form.line.start_m), np.asarray(form.line.end_m), form.line.spacing_m)
     arc = form.arc
