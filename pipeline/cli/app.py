@@ -50,6 +50,14 @@ app = typer.Typer(
 console = Console(width=None if sys.stdout.isatty() or os.environ.get("COLUMNS") else 150)
 
 
+# What ``plan robots`` says the planar seed arm supports.
+PLANAR_SUPPORT = (
+    "  supports: plan sample (θ × 2 elbow branches: λ_sat and condition number; no joint stiffness is "
+    "published), e.g. plan sample examples/planar3.yaml; not plan run, sweep or export, which plan and "
+    "record 7-DOF arms (URDF, KUKA status/turn, 7-joint rows)"
+)
+
+
 def _version(value: bool) -> None:
     if value:
         console.print(f"plan {__version__}", highlight=False)
@@ -80,7 +88,7 @@ def robots() -> None:
         console.print(robot_lengths_line(robot))
     for planar in PLANAR_ROBOTS.values():
         console.print(planar_table(planar))
-        console.print("  plan sample only: plan run records 7-DOF arms", highlight=False)
+        console.print(PLANAR_SUPPORT, highlight=False, soft_wrap=True)
 
 
 @app.command()

@@ -74,8 +74,8 @@ def require_serial_arm(task: Task) -> None:
     """
     if not isinstance(task.robot, SerialArm):
         raise InputError(
-            f"robot {task.robot.name!r} is a planar seed model: use plan sample to see its landscape; "
-            "plan run records 7-DOF arms only",
+            f"robot {task.robot.name!r} is a planar seed model: plan sample shows its landscape "
+            "(e.g. plan sample examples/planar3.yaml); plan run plans and records 7-DOF arms only",
             file=task.source,
             field="robot",
         )

@@ -79,7 +79,14 @@ def test_version_robots_and_planar_sample_header() -> None:
     assert version.returncode == 0 and version.stdout.startswith("plan ")
     robots = plan("robots", columns=100)
     assert robots.returncode == 0 and "planar3: planar 3-DOF arm" in robots.stdout
-    sample = plan("sample", "tasks/planar3.yaml", "-q", columns=100)
+    support = " ".join(robots.stdout.split())  # undo the terminal's wrapping
+    assert "supports: plan sample (θ × 2 elbow branches" in support and "not plan run, sweep or export" in support
+    refused = plan("run", "examples/planar3.yaml", "--out", "/nonexistent/planar", columns=100)
+    assert refused.returncode == 2
+    message = " ".join(refused.stderr.split())
+    assert "plan sample shows its landscape (e.g. plan sample examples/planar3.yaml)" in message
+    assert not list((ROOT / "tasks").glob("planar*.yaml"))  # every task in tasks/ runs with plan run
+    sample = plan("sample", "examples/planar3.yaml", "-q", columns=100)
     assert sample.returncode == 0, sample.stderr
     assert "planar3: 1 poses × 360 pointing angles θ × 2 branches" in sample.stdout
     assert "none values" not in sample.stdout

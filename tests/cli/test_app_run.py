@@ -142,7 +142,7 @@ def test_every_example_task_samples_or_runs(tmp_path: Path) -> None:
         assert result.exit_code == 0, result.output
         rows = json.loads((tmp_path / name / "summary.json").read_text())["poses"]
         assert all(math.isfinite(row["condition_number"]) for row in rows)
-    result = runner.invoke(app, ["sample", str(TASKS / "planar3.yaml"), "--quiet"])
+    result = runner.invoke(app, ["sample", str(TASKS.parent / "examples" / "planar3.yaml"), "--quiet"])
     assert result.exit_code == 0 and "planar3" in result.output
 
 

@@ -125,7 +125,7 @@ def test_out_of_reach_pose_is_named_with_its_distance() -> None:
 
 
 def test_planar_grid_reproduces_the_direct_force_capacity() -> None:
-    task = load_task(TASKS / "planar3.yaml")
+    task = load_task(TASKS.parent / "examples" / "planar3.yaml")
     grid = sample_task(task)
     assert grid.shape == (1, 360, 1, 2)
     # Robot applies +f (the task file's reading): λ_sat over θ at 1° (tests/test_seed_figures.py

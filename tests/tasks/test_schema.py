@@ -14,7 +14,7 @@ from pipeline.tasks.safe_yaml import load_yaml
 from pipeline.tasks.schema import SCHEMA_PATH, main, render_task_schema, task_schema
 
 TASKS_DIR = Path(__file__).resolve().parents[2] / "tasks"
-TASKS = sorted(TASKS_DIR.glob("*.yaml"))
+TASKS = sorted(TASKS_DIR.glob("*.yaml")) + [TASKS_DIR.parent / "examples" / "planar3.yaml"]
 
 
 def test_committed_schema_equals_the_generated_one() -> None:

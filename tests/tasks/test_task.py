@@ -64,7 +64,7 @@ def test_every_example_task_loads_with_a_header_comment(path: Path) -> None:
 
 def test_examples_cover_the_four_use_cases_and_the_cell() -> None:
     names = sorted(p.name for p in TASKS.glob("*.yaml"))
-    assert names == ["contact.yaml", "holes.yaml", "holes_fixture.yaml", "milling.yaml", "planar3.yaml"]
+    assert names == ["contact.yaml", "holes.yaml", "holes_fixture.yaml", "milling.yaml"]
 
 
 def test_holes_task_in_si_units() -> None:
@@ -124,7 +124,7 @@ def test_contact_task_presses_down_with_40_newtons_at_constant_e1() -> None:
 
 
 def test_planar3_task_uses_the_planar_hook() -> None:
-    task = load_task(TASKS / "planar3.yaml")
+    task = load_task(TASKS.parent / "examples" / "planar3.yaml")
     assert task.robot is PLANAR3
     assert task.redundancy.parameterisation is Parameterisation.NONE
     assert task.redundancy.parameter_values().size == 1

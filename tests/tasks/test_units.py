@@ -44,6 +44,6 @@ def test_radian_like_tilt_and_euler_angles_are_located_warnings() -> None:
     assert warnings[1].pose is None  # hole-* names no single pose
 
 
-@pytest.mark.parametrize("name", ["holes", "milling", "contact", "planar3"])
+@pytest.mark.parametrize("name", ["holes", "milling", "contact", "../examples/planar3"])
 def test_the_examples_have_no_unit_warnings(name: str) -> None:
     assert load_task(TASKS / f"{name}.yaml").warnings == ()

@@ -10,6 +10,10 @@
 # - theta: the plane's normal is the TCP z axis and the TCP x axis points along the
 #   last link, so theta is the rotation about TCP z from the identity orientation:
 #   kind drill, with the tool rotation grid sampling theta every degree.
+#
+# Run: plan sample examples/planar3.yaml. It is kept out of tasks/ because plan run
+# plans and records 7-DOF arms only (the planar arm has no URDF, controller
+# conventions or 7-joint rows to record); plan robots lists what it supports.
 name: planar3
 robot: planar3
 redundancy:
