@@ -9,6 +9,7 @@ expressed in the robot's base frame; Jacobians are ``[linear; angular]`` (rows
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,29 +38,79 @@ class ChainFrames:
 
 
 def chain_frames(arm: SerialArm, q: FloatArray) -> ChainFrames:
-    """Compute the world frame of every link for configurations ``q[..., n]``."""
+    """Compute the world frame of every link for configurations ``q[..., n]``.
+
+    The products with the fixed joint-origin rotations and translations skip their
+    exact zeros (the iiwa's origins are signed axis permutations), working on one
+    contiguous array per matrix entry; the entries equal those of the plain matrix
+    products bit for bit whenever the fixed entries are 0 or ±1 (tested).
+    """
     q = np.asarray(q, dtype=float)
-    if q.shape[-1:] != (arm.n_joints,):
-        raise ValueError(f"q must have shape (..., {arm.n_joints}), got {q.shape}")
+    n = arm.n_joints
+    if q.shape[-1:] != (n,):
+        raise ValueError(f"q must have shape (..., {n}), got {q.shape}")
     lead = q.shape[:-1]
-    origin_rot = arm.origin_rotations()
-    origin_pos = arm.origin_translations()
-    cos_q, sin_q = np.cos(q), np.sin(q)
-    rotations = np.empty(lead + (arm.n_joints, 3, 3))
-    positions = np.empty(lead + (arm.n_joints, 3))
-    rot = np.broadcast_to(np.eye(3), lead + (3, 3))
-    pos = np.zeros(lead + (3,))
-    for i in range(arm.n_joints):
-        pos = pos + rot @ origin_pos[i]
-        fixed = rot @ origin_rot[i]
-        c = cos_q[..., i, None]
-        s = sin_q[..., i, None]
-        rotations[..., i, :, 0] = fixed[..., :, 0] * c + fixed[..., :, 1] * s
-        rotations[..., i, :, 1] = fixed[..., :, 1] * c - fixed[..., :, 0] * s
-        rotations[..., i, :, 2] = fixed[..., :, 2]
-        positions[..., i, :] = pos
-        rot = rotations[..., i, :, :]
-    return ChainFrames(rotations=rotations, positions=positions)
+    count = math.prod(lead)
+    cos_q, sin_q = np.cos(q).reshape(count, n), np.sin(q).reshape(count, n)
+    rotations = np.empty((count, n, 3, 3))
+    positions = np.empty((count, n, 3))
+    origin_rot, origin_pos = arm.origin_rotations(), arm.origin_translations()
+    rot_block, pos_block = np.empty((n, 3, 3, _FRAME_BLOCK)), np.empty((n, 3, _FRAME_BLOCK))
+    for start in range(0, count, _FRAME_BLOCK):
+        stop = min(count, start + _FRAME_BLOCK)
+        size = stop - start
+        rot_b, pos_b = rot_block[..., :size], pos_block[..., :size]
+        c_b, s_b = np.ascontiguousarray(cos_q[start:stop].T), np.ascontiguousarray(sin_q[start:stop].T)
+        _frames_block(origin_rot, origin_pos, c_b, s_b, rot_b, pos_b)
+        rotations[start:stop] = np.moveaxis(rot_b, -1, 0)
+        positions[start:stop] = np.moveaxis(pos_b, -1, 0)
+    return ChainFrames(rotations=rotations.reshape(lead + (n, 3, 3)), positions=positions.reshape(lead + (n, 3)))
+
+
+# Configurations per block of chain_frames: one row of every entry stays in cache.
+_FRAME_BLOCK = 2048
+
+
+def _frames_block(
+    origin_rot: FloatArray,
+    origin_pos: FloatArray,
+    cos_q: FloatArray,
+    sin_q: FloatArray,
+    rot_out: FloatArray,
+    pos_out: FloatArray,
+) -> None:
+    """Link frames of one block: ``cos_q, sin_q (n, m)`` → ``rot_out (n, 3, 3, m)``, ``pos_out (n, 3, m)``."""
+    # Entry (r, c) of the current link rotation and position, as arrays or exact scalars.
+    rot: list[list[FloatArray | float]] = [[float(r == c) for c in range(3)] for r in range(3)]
+    pos: list[FloatArray | float] = [0.0, 0.0, 0.0]
+    scratch = np.empty_like(cos_q[0])
+    for i in range(origin_rot.shape[0]):
+        for r in range(3):
+            pos_out[i, r] = pos[r] + _row_product(rot[r], origin_pos[i])
+        fixed = [[_row_product(rot[r], origin_rot[i][:, c]) for c in range(3)] for r in range(3)]
+        c, s = cos_q[i], sin_q[i]
+        for r in range(3):
+            x, y = rot_out[i, r, 0], rot_out[i, r, 1]
+            np.multiply(fixed[r][0], c, out=x)
+            x += np.multiply(fixed[r][1], s, out=scratch)
+            np.multiply(fixed[r][1], c, out=y)
+            y -= np.multiply(fixed[r][0], s, out=scratch)
+            rot_out[i, r, 2] = fixed[r][2]
+        rot = [[rot_out[i, r, k] for k in range(3)] for r in range(3)]
+        pos = [pos_out[i, r] for r in range(3)]
+
+
+def _row_product(row: list[FloatArray | float], column: FloatArray) -> FloatArray | float:
+    """``Σ_k row[k] column[k]`` over the non-zero ``column[k]``, in k order, plus 0.0.
+
+    The leading 0.0 is the accumulator a matrix product starts from: it turns a −0.0
+    into 0.0 exactly as the product does.
+    """
+    total: FloatArray | float = 0.0
+    for k in range(3):
+        if column[k] != 0.0:
+            total = total + row[k] * column[k]
+    return total
 
 
 def flange_poses(arm: SerialArm, q: FloatArray, frames: ChainFrames | None = None) -> FloatArray:

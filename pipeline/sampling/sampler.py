@@ -155,6 +155,27 @@ def solve_states(
     return ik_swivel(serial_arm(task.robot), flange, parameter, reference), tcp
 
 
+def wrench_and_direction(arrays: TaskArrays, pose_index: np.ndarray, tcp: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The task wrench in the base frame ``(N, 6)`` and the stiffness direction η ``(N, 3)`` of N states.
+
+    ``tcp (N, 4, 4)`` are the states' TCP targets (base frame). η is the pose's
+    direction where given, else the force's direction, else the TCP z axis.
+    """
+    rot = tcp[:, :3, :3]
+    wrench = arrays.wrench[pose_index]
+    wrench_base = np.where(arrays.wrench_in_tcp[pose_index, None], wrench_in_base(rot, wrench, "tcp"), wrench)
+    eta = arrays.eta[pose_index]
+    force = wrench_base[:, :3]
+    # The force's direction, scaled by its largest component first so that huge finite
+    # forces (1e308 N) do not overflow the norm; none (TCP z) for a zero or infinite force.
+    scale = np.max(np.abs(force), axis=-1, keepdims=True)
+    usable = np.isfinite(scale) & (scale > 0)
+    scaled = force / np.where(usable, scale, 1.0)
+    norm = np.linalg.norm(scaled, axis=-1, keepdims=True)
+    fallback = np.where(usable, scaled / np.where(usable, norm, 1.0), rot[:, :, 2])
+    return wrench_base, np.where(np.isnan(eta), fallback, eta)
+
+
 def evaluate_states(
     task: Task,
     arrays: TaskArrays,
@@ -176,19 +197,7 @@ def evaluate_states(
     pose_index = np.asarray(pose_index, dtype=np.int64)
     sol, tcp = solve_states(task, arrays, pose_index, tool_rotation, parameter)
     q = sol.q
-    rot = tcp[:, :3, :3]
-    wrench = arrays.wrench[pose_index]
-    wrench_base = np.where(arrays.wrench_in_tcp[pose_index, None], wrench_in_base(rot, wrench, "tcp"), wrench)
-    eta = arrays.eta[pose_index]
-    force = wrench_base[:, :3]
-    # The force's direction, scaled by its largest component first so that huge finite
-    # forces (1e308 N) do not overflow the norm; none (TCP z) for a zero or infinite force.
-    scale = np.max(np.abs(force), axis=-1, keepdims=True)
-    usable = np.isfinite(scale) & (scale > 0)
-    scaled = force / np.where(usable, scale, 1.0)
-    norm = np.linalg.norm(scaled, axis=-1, keepdims=True)
-    fallback = np.where(usable, scaled / np.where(usable, norm, 1.0), rot[:, :, 2])
-    eta = np.where(np.isnan(eta), fallback, eta)
+    wrench_base, eta = wrench_and_direction(arrays, pose_index, tcp)
 
     finite: np.ndarray = np.all(np.isfinite(q), axis=-1)
     nan = np.where(finite, 1.0, np.nan)
@@ -270,10 +279,12 @@ def sample_task(task: Task, progress: Callable[[int, int], None] | None = None) 
         g.ravel() for g in np.meshgrid(np.arange(n_p), np.arange(n_a), np.arange(n_b), indexing="ij")
     )
     total = p_idx.size
+    from pipeline.sampling.grid_states import grid_states  # it builds on this module
+
     flat: dict[str, np.ndarray] = {}
     for start in range(0, total, CHUNK_STATES):
         rows = slice(start, min(total, start + CHUNK_STATES))
-        ev = evaluate_states(task, arrays, p_idx[rows], rotations[a_idx[rows]], params[b_idx[rows]])
+        ev = grid_states(task, arrays, p_idx[rows], rotations[a_idx[rows]], params[b_idx[rows]])
         keep = arrays.drill[p_idx[rows]] | (a_idx[rows] == a0)
         for name in _GRID_FIELDS:
             value = getattr(ev, name)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -128,3 +129,52 @@ def test_elbow_lies_on_the_seed000_self_motion_circle(arm: SerialArm) -> None:
     off_plane = np.einsum("...i,...i", e - centre, np.cross(u, r))
     np.testing.assert_allclose(off_plane[:1000], 0.0, rtol=0, atol=1e-12)
     assert np.abs(off_plane[1000:]).max() > 0.1
+
+
+def _matrix_product_frames(arm: SerialArm, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Link rotations and origins by plain stacked matrix products, one joint at a time."""
+    rot = np.broadcast_to(np.eye(3), q.shape[:-1] + (3, 3))
+    pos = np.zeros(q.shape[:-1] + (3,))
+    rotations, positions = [], []
+    for i in range(arm.n_joints):
+        pos = pos + rot @ arm.origin_translations()[i]
+        fixed = rot @ arm.origin_rotations()[i]
+        c, s = np.cos(q[..., i, None]), np.sin(q[..., i, None])
+        columns = (fixed[..., 0] * c + fixed[..., 1] * s, fixed[..., 1] * c - fixed[..., 0] * s, fixed[..., 2])
+        rot = np.stack(columns, -1)
+        rotations.append(rot)
+        positions.append(pos)
+    return np.stack(rotations, -3), np.stack(positions, -2)
+
+
+@pytest.mark.parametrize("arm", ARMS)
+def test_chain_frames_equal_plain_matrix_products_bit_for_bit(arm: SerialArm) -> None:
+    # The iiwa's joint origins are signed axis permutations, so skipping their zero
+    # entries changes no bit; several block sizes and leading shapes, zeros and ±π included.
+    q = _random_q(31, (5000,))
+    q[:50] = 0.0
+    q[50:100, ::2] = math.pi
+    rotations, positions = _matrix_product_frames(arm, q)
+    frames = chain_frames(arm, q)
+    np.testing.assert_array_equal(frames.rotations, rotations)
+    np.testing.assert_array_equal(frames.positions, positions)
+    assert np.signbit(frames.rotations).tobytes() == np.signbit(rotations).tobytes()  # −0.0 where the product has it
+    shaped = chain_frames(arm, q.reshape(50, 100, 7))
+    np.testing.assert_array_equal(shaped.rotations.reshape(rotations.shape), rotations)
+    np.testing.assert_array_equal(chain_frames(arm, q[7]).positions, positions[7])
+
+
+def test_chain_frames_of_tilted_joint_origins_match_matrix_products() -> None:
+    # Off-axis joint origins (generic rotations and translations): round-off only.
+    arm = next(iter(ROBOTS.values()))
+    rng = np.random.default_rng(32)
+    tilted = dataclasses.replace(
+        arm,
+        joint_rpy_rad=tuple(tuple(rng.uniform(-1.0, 1.0, 3)) for _ in range(arm.n_joints)),
+        joint_xyz_m=tuple(tuple(rng.uniform(-0.2, 0.2, 3)) for _ in range(arm.n_joints)),
+    )
+    q = _random_q(33, (3000,))
+    rotations, positions = _matrix_product_frames(tilted, q)
+    frames = chain_frames(tilted, q)
+    np.testing.assert_allclose(frames.rotations, rotations, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(frames.positions, positions, rtol=0, atol=1e-14)  # m

@@ -1,0 +1,144 @@
+"""The grid's indices at N states × 8 branches, one evaluation per distinct Jacobian, valid branches only.
+
+:func:`pipeline.sampling.sampler.evaluate_states` evaluates every branch of every state,
+including branches outside the joint limits (at q = 0, a stretched singular arm whose
+condition number sends the singular values to the SVD fallback). Grid sampling needs
+less, so :func:`grid_states` does less, with the same values:
+
+- **Branch flips (swivel).** At a fixed swivel angle the 8 branches are flips of one
+  another (:mod:`pipeline.kinematics.branches`): their Jacobians are equal up to column
+  signs, so the condition number, ``C_x``, the stiffness and the deflection are shared,
+  ``Jᵀ w`` differs by signs and gravity follows from one set of frames. Each state is
+  evaluated once, from its first branch inside the limits flipped back to branch 0,
+  exactly as :func:`~pipeline.sampling.sampler.evaluate_states` does.
+- **E1: per branch.** With q3 held the wrist flip (branch ``b + 4``) and the shoulder
+  and elbow flips together (``b`` XOR 3) keep q3, so groups of four E1 branches share
+  one Jacobian up to signs as well. Their condition numbers are then equal, and which
+  of them the planner takes on an exact tie would follow the tie rule instead of the
+  round-off of separate evaluations: the plans of ``tasks/contact.yaml`` change. So
+  E1 branches are evaluated one by one, each with the same arithmetic as
+  :func:`~pipeline.sampling.sampler.evaluate_states`.
+- **Valid branches only.** Groups with no branch inside the limits are not evaluated;
+  their branches hold NaN as in :func:`~pipeline.sampling.sampler.evaluate_states`.
+
+Both equal :func:`~pipeline.sampling.sampler.evaluate_states` bit for bit (tested in
+``tests/sampling/test_grid_states.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.collision.cell import state_clearance
+from pipeline.indices import (
+    cartesian_compliance,
+    condition_number,
+    deflection,
+    directional_stiffness,
+    force_capacity_from_torques,
+    joint_torques_per_wrench,
+)
+from pipeline.kinematics.branches import N_BRANCHES, branch_gravity_torques, branch_signs, flip
+from pipeline.kinematics.forward import chain_frames, tcp_jacobians
+from pipeline.kinematics.gravity import gravity_torques
+from pipeline.robots import serial_arm
+from pipeline.sampling.sampler import SINGULAR_CONDITION_NUMBER, TaskArrays, solve_states, wrench_and_direction
+from pipeline.tasks.task import Parameterisation, Task
+from pipeline.types import FloatArray
+
+
+@dataclass(frozen=True)
+class GridStates:
+    """The grid fields of N states, shapes ``(N, 8)`` unless stated (see :class:`~pipeline.sampling.grid.SampledGrid`).
+
+    Index arrays hold NaN where ``valid`` is False; ``saturating_joint`` is 0-based,
+    −1 when none.
+    """
+
+    valid: np.ndarray
+    reachable: np.ndarray  # (N,)
+    singular: np.ndarray
+    lambda_sat: FloatArray
+    saturating_joint: np.ndarray  # int8
+    gravity_infeasible: np.ndarray
+    stiffness_n_per_m: FloatArray
+    condition_number: FloatArray
+    deflection_m: FloatArray
+    clearance_m: FloatArray
+    clearance_pair: np.ndarray
+
+
+def grid_states(
+    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
+) -> GridStates:
+    """The grid fields at N states ``(pose_index, tool_rotation, parameter)`` given as ``(N,)`` arrays.
+
+    Same arguments and values as :func:`~pipeline.sampling.sampler.evaluate_states` (per
+    branch for E1, shared by the flips for the swivel angle).
+    """
+    robot, tool = serial_arm(task.robot), task.tool
+    pose_index = np.asarray(pose_index, dtype=np.int64)
+    sol, tcp = solve_states(task, arrays, pose_index, tool_rotation, parameter)
+    q = sol.q
+    n_states = q.shape[0]
+    wrench_base, eta = wrench_and_direction(arrays, pose_index, tcp)
+    finite: np.ndarray = np.all(np.isfinite(q), axis=-1)
+    if task.redundancy.parameterisation is Parameterisation.SWIVEL:
+        # One configuration per state with a branch inside the limits: the first such
+        # branch flipped back to branch 0 (angles wrapped, as flip does).
+        (state,) = np.nonzero(finite.any(axis=-1))
+        first = np.argmax(finite[state], axis=-1)
+        reference = flip(q[state, first], first)
+        frames = chain_frames(robot, reference)
+        signs = branch_signs(robot)
+        tau_g = branch_gravity_torques(robot, task.masses, tool, frames, signs)  # (M, 8, n)
+        axis_signs = signs.joint_axes
+        columns = np.broadcast_to(np.arange(N_BRANCHES), (state.size, N_BRANCHES))
+    else:
+        # One configuration per branch inside the limits.
+        state, branch = np.nonzero(finite)
+        reference = q[state, branch]
+        frames = chain_frames(robot, reference)
+        tau_g = gravity_torques(robot, task.masses, tool, reference, frames)[:, None]  # (M, 1, n)
+        axis_signs = np.ones((1, robot.n_joints))
+        columns = branch[:, None]
+    jac = tcp_jacobians(robot, tool, reference, frames)
+    tau_w = joint_torques_per_wrench(jac, wrench_base[state])[:, None, :] * axis_signs
+    tau_max = np.asarray(robot.tau_max_nm)
+    cap = force_capacity_from_torques(tau_w, tau_g, -tau_max, tau_max)
+    cond = condition_number(jac)
+    stiffness_q = robot.joint_stiffness_nm_per_rad
+    stiffness = np.full(cond.shape, np.nan)
+    shift = np.full(cond.shape, np.nan)
+    if stiffness_q is not None:
+        compliance = cartesian_compliance(jac, np.asarray(stiffness_q))
+        stiffness = directional_stiffness(compliance, eta[state])
+        shift = np.linalg.norm(deflection(compliance, wrench_base[state])[..., :3], axis=-1)
+
+    rows = state[:, None]
+
+    def scatter(values: np.ndarray, fill: float | int, dtype: type = float) -> np.ndarray:
+        out: np.ndarray = np.full((n_states, N_BRANCHES), fill, dtype=dtype)
+        out[rows, columns] = values
+        np.copyto(out, fill, where=~finite)
+        return out
+
+    cond_full = scatter(cond[:, None], np.nan)
+    singular = sol.wrist_singular | sol.shoulder_singular[..., None] | sol.elbow_singular[..., None]
+    clearance, clearance_pair = state_clearance(task, q, sol.valid & finite)
+    nan = np.where(finite, 1.0, np.nan)
+    return GridStates(
+        valid=sol.valid & finite,
+        reachable=sol.reachable,
+        singular=(singular | (cond_full > SINGULAR_CONDITION_NUMBER)) & finite,
+        lambda_sat=scatter(cap.lambda_sat, np.nan),
+        saturating_joint=scatter(cap.saturating_joint, -1, np.int8),
+        gravity_infeasible=scatter(cap.gravity_infeasible, False, bool),
+        stiffness_n_per_m=scatter(stiffness[:, None], np.nan),
+        condition_number=cond_full,
+        deflection_m=scatter(shift[:, None], np.nan),
+        clearance_m=clearance * nan,
+        clearance_pair=np.where(finite, clearance_pair, -1),
+    )

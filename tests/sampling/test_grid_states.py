@@ -1,0 +1,82 @@
+"""Grid states: one evaluation per branch group and valid branches only give the per-branch values."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.kinematics.branches import flip
+from pipeline.sampling.grid_states import grid_states
+from pipeline.sampling.sampler import evaluate_states, solve_states, task_arrays
+from pipeline.tasks.task import Task, load_task
+
+TASKS = Path(__file__).resolve().parents[2] / "tasks"
+FLAGS = ("valid", "reachable", "singular", "gravity_infeasible")
+
+
+def _states(task: Task, count: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return rng.integers(len(task.poses), size=count), rng.uniform(-np.pi, np.pi, count), rng.uniform(-3.0, 3.0, count)
+
+
+@pytest.fixture(scope="module")
+def contact() -> Task:
+    return load_task(TASKS / "contact.yaml")
+
+
+def test_e1_branches_in_fours_share_one_condition_number(contact: Task) -> None:
+    # Why E1 branches are evaluated one by one (module docstring): b, b XOR 3, b XOR 4 and
+    # b XOR 7 keep q3 and share the Jacobian up to signs, so they tie on the condition number.
+    pose, tool, e1 = _states(contact, 3000, seed=40)
+    q = solve_states(contact, task_arrays(contact), pose, tool, e1)[0].q
+    kappa = evaluate_states(contact, task_arrays(contact), pose, tool, e1).condition_number
+    for b in range(8):
+        for other in (b ^ 3, b ^ 4, b ^ 7):
+            both = np.isfinite(q[:, b]).all(-1) & np.isfinite(q[:, other]).all(-1)
+            assert both.sum() > 100
+            np.testing.assert_allclose(kappa[both, other], kappa[both, b], rtol=1e-11)
+    both = np.isfinite(q[:, 0]).all(-1) & np.isfinite(q[:, 4]).all(-1)
+    np.testing.assert_allclose(flip(q[both, 0], 4), q[both, 4], rtol=0, atol=1e-15)  # rad
+
+
+def test_e1_grid_states_equal_the_per_branch_evaluation_bit_for_bit(contact: Task) -> None:
+    arrays = task_arrays(contact)
+    pose, tool, e1 = _states(contact, 3000, seed=41)
+    fast = grid_states(contact, arrays, pose, tool, e1)
+    slow = evaluate_states(contact, arrays, pose, tool, e1)
+    valid = slow.valid
+    assert valid.sum() > 8000 and (~valid).sum() > 1000
+    for name in FLAGS + ("lambda_sat", "stiffness_n_per_m", "condition_number", "deflection_m", "clearance_m"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)
+    np.testing.assert_array_equal(fast.saturating_joint, slow.saturating_joint)
+
+
+def test_swivel_grid_states_equal_the_shared_branch_evaluation_bit_for_bit() -> None:
+    # Same reference configuration, same kinematics: only the states outside the
+    # limits are skipped, so every value is the same to the bit.
+    task = load_task(TASKS / "holes.yaml")
+    arrays = task_arrays(task)
+    pose, tool, beta = _states(task, 2000, seed=42)
+    fast = grid_states(task, arrays, pose, tool, beta)
+    slow = evaluate_states(task, arrays, pose, tool, beta)
+    assert slow.valid.sum() > 3000 and (~slow.valid).sum() > 1000
+    for name in FLAGS + ("lambda_sat", "stiffness_n_per_m", "condition_number", "deflection_m"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)
+    np.testing.assert_array_equal(fast.saturating_joint, slow.saturating_joint)
+
+
+def test_states_with_no_valid_branch_are_all_nan(contact: Task) -> None:
+    far = dataclasses.replace(contact.poses[0], position_m=np.array([1.5, 0.0, 0.3]))
+    task = dataclasses.replace(contact, poses=(far,) + contact.poses[1:2])
+    e1 = np.radians(np.arange(-170.0, 171.0, 10.0))
+    out = grid_states(task, task_arrays(task), np.repeat([0, 1], e1.size), np.zeros(2 * e1.size), np.tile(e1, 2))
+    assert not out.valid[: e1.size].any() and not out.reachable[: e1.size].any()
+    assert out.valid[e1.size :].any()
+    for name in ("lambda_sat", "stiffness_n_per_m", "condition_number", "deflection_m"):
+        assert np.isnan(getattr(out, name)[~out.valid]).all(), name
+        assert not np.isnan(getattr(out, name)[out.valid]).any(), name
+    assert (out.saturating_joint[~out.valid] == -1).all() and math.isfinite(float(np.nanmax(out.lambda_sat)))
