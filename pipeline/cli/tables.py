@@ -271,7 +271,7 @@ def clearance_line(summary: dict[str, Any]) -> str:
         f"clearance: worst {fmt(_mm(info['worst_m']), '.1f')} mm at {info['worst_pose']} "
         f"({info['worst_pair']}), limit {fmt(_mm(info['min_clearance_m']), '.1f')} mm; "
         f"joint motions: {motion['checks']} checks at ≤ 1°, worst {fmt(_mm(motion['worst_m']), '.1f')} mm, "
-        f"{len(motion['colliding'])} below the limit"
+        f"{len(motion['colliding'])} below the limit, {len(motion.get('refused', []))} refused and re-planned"
     )
 
 

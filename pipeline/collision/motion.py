@@ -23,12 +23,16 @@ MOTION_RESOLUTION_RAD = math.radians(1.0)
 
 @dataclass(frozen=True)
 class MotionStep:
-    """The motion from pose ``start`` to pose ``start + 1``: its worst clearance (m) and pair."""
+    """The motion from pose ``start`` to pose ``start + 1``: its worst clearance (m), pair, and where.
+
+    ``at`` is the fraction of the motion (0 at pose ``start``, 1 at the next) of the worst check.
+    """
 
     start: int
     checks: int
     clearance_m: float
     pair: str
+    at: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -64,5 +68,5 @@ def check_motion(task: Task, q: FloatArray, resolution_rad: float = MOTION_RESOL
             distance[near], pair[near] = model.exact.clearance(path[near])
         worst = int(np.argmin(distance))
         name = " vs ".join(model.pair_names[pair[worst]]) if pair[worst] >= 0 else ""
-        steps.append(MotionStep(start, count + 1, float(distance[worst]), name))
+        steps.append(MotionStep(start, count + 1, float(distance[worst]), name, float(t[worst])))
     return MotionCheck(resolution_rad, model.limit_m, tuple(steps))

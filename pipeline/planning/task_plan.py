@@ -27,6 +27,7 @@ from pipeline.planning.from_task import (
     task_mode,
     zero_rotation_index,
 )
+from pipeline.planning.motion_refusal import MotionOutcome, raise_if_motion_blocked, refuse_colliding_motions
 from pipeline.planning.pareto import ParetoFront, pareto_front
 from pipeline.planning.progress import Stages, stage
 from pipeline.planning.refine import Evaluate, RefineStatus
@@ -59,6 +60,7 @@ class PlannedTask:
     per_pose_grid_best: np.ndarray  # (P,) each pose's own best grid value
     per_pose_continuous_best: np.ndarray  # (P,) each pose's own best refined alone (NaN without refinement)
     seconds: dict[str, float] = field(default_factory=dict)
+    motion: MotionOutcome | None = None  # motions between poses (with a cell): checked, and those refused
 
     @property
     def maximise(self) -> bool:
@@ -128,26 +130,41 @@ def plan_task(task: Task, progress: Stages | None = None, refine: bool = True) -
     start = time.perf_counter()
     arrays = task_arrays(task)
     problem = build_problem(task, grid)
-    baselines = compare_baselines(
-        problem,
-        standard_parameter_index=fixed_parameter_index(task, grid),
-        standard_tool_rotation_index=zero_rotation_index(grid),
-        mode=task_mode(task, grid),
-        evaluate=state_evaluator(task, arrays) if refine else None,
-        progress=progress,
-    )
-    seconds["planning"] = time.perf_counter() - start - (baselines.refined.total_s if baselines.refined else 0.0)
+
+    def plan_problem(problem: PathProblem) -> tuple[Baselines, Realised | None]:
+        baselines = compare_baselines(
+            problem,
+            standard_parameter_index=fixed_parameter_index(task, grid),
+            standard_tool_rotation_index=zero_rotation_index(grid),
+            mode=task_mode(task, grid),
+            evaluate=state_evaluator(task, arrays) if refine else None,
+            progress=progress,
+        )
+        plan = baselines.grid_optimum
+        if not plan.feasible:
+            return baselines, None
+        best = baselines.refined
+        if best is not None and best.status is RefineStatus.IMPROVED:
+            return baselines, realise(task, arrays, best.tool_rotation_rad, best.parameter_rad, best.branch)
+        a, b, k = plan.path[:, 0], plan.path[:, 1], plan.path[:, 2]
+        return baselines, realise(task, arrays, grid.tool_rotation_rad[a], grid.parameter_rad[b], k)
+
+    baselines, realised = plan_problem(problem)
+    motion = None
+    if cell_model(task) is not None:
+        latest = [baselines]
+
+        def replan(restricted: PathProblem) -> tuple[GridPlan, Realised | None]:
+            latest[0], again = plan_problem(restricted)
+            return latest[0].grid_optimum, again
+
+        problem, _, realised, motion = refuse_colliding_motions(task, problem, baselines.grid_optimum, realised, replan)
+        baselines = latest[0]
+    refined_s = baselines.refined.total_s if baselines.refined else 0.0
+    seconds["planning"] = time.perf_counter() - start - refined_s
     if baselines.refined is not None:
         seconds["refinement"] = baselines.refined.total_s
     plan = baselines.grid_optimum
-    realised = None
-    if plan.feasible:
-        best = baselines.refined
-        if best is not None and best.status is RefineStatus.IMPROVED:
-            realised = realise(task, arrays, best.tool_rotation_rad, best.parameter_rad, best.branch)
-        else:
-            a, b, k = plan.path[:, 0], plan.path[:, 1], plan.path[:, 2]
-            realised = realise(task, arrays, grid.tool_rotation_rad[a], grid.parameter_rad[b], k)
     return PlannedTask(
         task=task,
         grid=grid,
@@ -158,13 +175,16 @@ def plan_task(task: Task, progress: Stages | None = None, refine: bool = True) -
         per_pose_grid_best=baselines.grid_best_by_pose,
         per_pose_continuous_best=baselines.continuous_best_by_pose,
         seconds=seconds,
+        motion=motion,
     )
 
 
 def raise_if_collision_blocked(planned: PlannedTask) -> None:
     """Raise :class:`InfeasiblePlanError` naming the first pose whose every otherwise allowed state is closer
-    to the cell (or the robot itself) than ``limits.min_clearance_m``, with the nearest pair and distance."""
+    to the cell (or the robot itself) than ``limits.min_clearance_m``, with the nearest pair and distance, or
+    whose refusal of colliding joint motions between poses left no plan (or one that still collides)."""
     task, grid = planned.task, planned.grid
+    raise_if_motion_blocked(task, planned.plan, planned.motion)
     limit = task.limits.min_clearance_m
     if planned.plan.feasible or limit is None or grid.clearance_m is None or grid.clearance_pair is None:
         return

@@ -207,8 +207,10 @@ def clearance_document(planned: PlannedTask) -> dict[str, Any] | None:
         if plan.feasible:
             picked = grid.clearance_m[poses, plan.path[:, 0], plan.path[:, 1], plan.path[:, 2]]
         baselines[key] = series(picked, True, count)
-    motion = check_motion(task, realised.q)
+    outcome = planned.motion
+    motion = outcome.check if outcome is not None else check_motion(task, realised.q)
     motions = [] if motion is None else motion.steps
+    refused = () if outcome is None else outcome.refused
     return {
         "min_clearance_m": task.limits.min_clearance_m,
         "worst_m": _number(float(values[worst])),
@@ -225,6 +227,11 @@ def clearance_document(planned: PlannedTask) -> dict[str, Any] | None:
                 {"from": task.poses[m.start].name, "to": task.poses[m.start + 1].name, "clearance_m": m.clearance_m,
                  "pair": m.pair}
                 for m in (motion.colliding if motion is not None else ())
+            ],
+            "refused": [
+                {"from": task.poses[r.step.start].name, "to": task.poses[r.step.start + 1].name,
+                 "clearance_m": r.step.clearance_m, "pair": r.step.pair, "forbidden_state": list(r.forbidden)}
+                for r in refused
             ],
         },
     }  # fmt: skip
