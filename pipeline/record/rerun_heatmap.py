@@ -126,7 +126,8 @@ def _axes(record: RunRecord, heatmap: HeatMap, width: int) -> rr.Points2D:
     symbol = parameter_symbol(record)
     positions = [(-1.5, r + 0.5) for r in tick_rows] + [((p + 0.5) * width, rows + 1.5) for p in poses]
     labels = [f"{t:.0f}°" for t in ticks] + [str(p) for p in poses]
-    positions += [(-1.5, -1.5), (heatmap.values.shape[0] * width + 1.5, rows + 1.5)]
+    # the titles clear the first tick (above it) and the pose ticks (under their middle)
+    positions += [(-1.5, -7.0), (heatmap.values.shape[0] * width / 2, rows + 7.5)]
     labels += [f"{symbol} (deg) ↓", "pose →"]
     return rr.Points2D(positions, radii=0.01, colors=[_AXIS_COLOR], labels=labels, show_labels=True)
 

@@ -65,9 +65,10 @@ BASELINE_COLORS = dict(
 _PLAN_COLOR = (0, 0, 0)
 _ARROW_LENGTH_M = 0.25  # the largest force (and moment) along the path is drawn this long
 # Pose names closer than this (m) to a labelled pose get no static label: at the default
-# camera the 3-D view spans about 1.5 m in some 900 pixels, and a 7-character label
-# such as "hole-07" takes about 60 of them (0.1 m); the current pose is always labelled.
-LABEL_SPACING_M = 0.12
+# camera the 3-D view spans about 2 m in some 800 pixels, and a 7-character label such
+# as "hole-07" takes about 60 of them (0.15 m, 0.18 m with a margin); the current pose is
+# always labelled.
+LABEL_SPACING_M = 0.18
 _CURRENT_COLOR = (220, 30, 30)
 
 
@@ -301,7 +302,10 @@ def recording(
     elif viewer.connect_url is not None:
         live.append(rr.GrpcSink(viewer.connect_url))
     stream = None if rrd_path is None else rr.binary_stream(rec)
-    rec.set_sinks(*([] if stream is None else [stream]), *live, default_blueprint=make_blueprint(record))
+    rec.set_sinks(*([] if stream is None else [stream]), *live)
+    # Sent as the active blueprint too, so a viewer opens the file (or the stream) in this layout
+    # rather than its heuristic one.
+    rec.send_blueprint(make_blueprint(record), make_active=True, make_default=True)
     try:
         yield rec
         rec.flush()

@@ -156,6 +156,7 @@ def test_static_pose_labels_keep_their_distance_and_the_current_pose_is_labelled
 def test_labels_are_spaced_along_the_path() -> None:
     row = np.column_stack([np.zeros(13), np.linspace(-0.3, 0.3, 13), np.zeros(13)])  # holes 0.05 m apart
     assert spaced_labels(row, 0.12) == [0, 3, 6, 9, 12]
+    assert spaced_labels(row, LABEL_SPACING_M) == [0, 4, 8, 12]  # hole-01, -05, -09, -13 of tasks/holes.yaml
     rng = np.random.default_rng(3)
     points = rng.uniform(-0.5, 0.5, (200, 3))
     chosen = spaced_labels(points, 0.2)
