@@ -11,7 +11,8 @@ its exact distance when the pair is separated and is negative when it penetrates
   points and ``min_k sdf(p_k) − h/2 − r`` is used: a signed distance field is
   1-Lipschitz and every point of the segment lies within ``h/2`` of a sample (``h`` the
   spacing, at most :data:`SAMPLE_SPACING_M`). It understates the exact value by at most
-  :attr:`BatchClearance.slack_m`, so a caller lets coal decide states within that of a
+  :attr:`BatchClearance.slack_m` (which adds, for a tool mesh, how far the tool's capsule
+  reaches beyond the mesh's hull), so a caller lets coal decide states within that of a
   threshold.
 
 :meth:`BatchClearance.evaluate` wants only the minimum over the pairs, and finds it by
@@ -87,7 +88,7 @@ class BatchClearance:
         self.n_samples = max(2, int(np.ceil(length.max() / SAMPLE_SPACING_M)) + 1)
         sampled = [o.kind in (ObstacleKind.BOX, ObstacleKind.CYLINDER, ObstacleKind.MESH) for o in obstacles]
         self._half_spacing = length / (self.n_samples - 1) / 2
-        self.slack_m = float(self._half_spacing.max()) if any(sampled) else 0.0
+        self.slack_m = (float(self._half_spacing.max()) if any(sampled) else 0.0) + bodies.tool_excess_m
         self._half_length = length / 2
         self._reach = self._half_length + bodies.radius  # bounding-sphere radius of each body
         self._capsule = np.flatnonzero(length > 0)

@@ -2,8 +2,11 @@
 
 Bodies are the link capsules of :mod:`pipeline.robots.collision` plus the tool: the
 capsule of radius ``Tool.collision_radius_m`` (0 when not given) from the flange origin
-to the TCP point, carried by link 7. Body ``k`` rides on frame ``frame[k]`` (0 = base,
-i = link i) with its segment ``a[k]``–``b[k]`` in that frame (m).
+to the TCP point, carried by link 7 — or, for a tool with a collision mesh, a capsule
+holding the mesh's vertices (:func:`bounding_capsule`; the exact model uses the mesh's
+hull, which the capsule holds, so the capsule's distances never exceed the hull's and
+fall short of them by at most :attr:`RobotBodies.tool_excess_m`). Body ``k`` rides on
+frame ``frame[k]`` (0 = base, i = link i) with its segment ``a[k]``–``b[k]`` in that frame (m).
 
 Checked pairs:
 
@@ -41,6 +44,38 @@ class RobotBodies:
     b: FloatArray  # (M, 3) segment end in its frame (m)
     radius: FloatArray  # (M,) m
     self_pairs: np.ndarray  # (S, 2) int: body indices checked against each other
+    tool_excess_m: float = 0.0  # how far the tool's capsule may reach beyond its mesh's hull (m)
+
+
+def bounding_capsule(vertices: FloatArray, candidates: int = 21) -> tuple[FloatArray, FloatArray, float, float]:
+    """A capsule holding points ``vertices (V, 3)``: segment ends, radius (m), and its excess over their hull.
+
+    The axis is the points' principal axis through their mean; of ``candidates`` segments
+    spanning less and less of the points' extent along it, the one whose capsule (radius:
+    the largest distance of a point to the segment) has the least volume is kept. The
+    excess bounds how far a point of the capsule can be from the hull: the distance to
+    the hull is convex along the segment, so at most that of an end (itself at most its
+    distance to the nearest point) plus the radius.
+    """
+    mean = vertices.mean(axis=0)
+    centred = vertices - mean
+    axis = np.linalg.svd(centred, full_matrices=False)[2][0] if len(vertices) > 1 else np.array([0.0, 0.0, 1.0])
+    t = centred @ axis
+    lo, hi = float(t.min()), float(t.max())
+    best: tuple[float, FloatArray, FloatArray, float] | None = None
+    for shrink in np.linspace(0.0, (hi - lo) / 2, candidates):
+        a, b = mean + (lo + shrink) * axis, mean + (hi - shrink) * axis
+        n = len(vertices)
+        radius = float(segment_segment_distance(vertices, vertices, np.broadcast_to(a, (n, 3)),
+                                                np.broadcast_to(b, (n, 3))).max())  # fmt: skip
+        length = float(np.linalg.norm(b - a))
+        volume = np.pi * radius**2 * length + 4.0 / 3.0 * np.pi * radius**3
+        if best is None or volume < best[0]:
+            best = (volume, a, b, radius)
+    assert best is not None
+    _, a, b, radius = best
+    excess = max(float(np.linalg.norm(vertices - end, axis=1).min()) for end in (a, b)) + radius
+    return a, b, radius, excess
 
 
 def _chain_place(name: str) -> int:
@@ -57,11 +92,17 @@ def robot_bodies(arm: SerialArm, tool: Tool) -> RobotBodies:
     radius = [c.radius_m for c in model.capsules]
     flange = np.array([0.0, 0.0, arm.flange_offset_m])
     tip = flange + tool.tcp_matrix[:3, 3]
+    excess = 0.0
+    if tool.collision_mesh is not None:
+        start, end, tool_radius, excess = bounding_capsule(np.asarray(tool.collision_mesh.vertices_m, dtype=float))
+        start, end = start + flange, end + flange
+    else:
+        start, end, tool_radius = flange, tip, tool.collision_radius_m or 0.0
     names.append("tool")
     frame.append(arm.n_joints)
-    a.append(tuple(flange))
-    b.append(tuple(tip))
-    radius.append(tool.collision_radius_m or 0.0)
+    a.append(tuple(start))
+    b.append(tuple(end))
+    radius.append(tool_radius)
     arr_a, arr_b, arr_r = np.asarray(a, float), np.asarray(b, float), np.asarray(radius, float)
     groups = [set(g) | ({TOOL_LINK} if arm.n_joints in g else set()) for g in model.filter_groups]
     candidates = []
@@ -83,7 +124,7 @@ def robot_bodies(arm: SerialArm, tool: Tool) -> RobotBodies:
     wb = np.einsum("mij,mj->mi", rot[fr], arr_b) + pos[fr]
     gap = segment_segment_distance(wa[pairs[:, 0]], wb[pairs[:, 0]], wa[pairs[:, 1]], wb[pairs[:, 1]])
     apart = gap - arr_r[pairs[:, 0]] - arr_r[pairs[:, 1]] > 0
-    return RobotBodies(tuple(names), fr, arr_a, arr_b, arr_r, pairs[apart])
+    return RobotBodies(tuple(names), fr, arr_a, arr_b, arr_r, pairs[apart], excess)
 
 
 def environment_pairs(bodies: RobotBodies, environment: Environment) -> np.ndarray:

@@ -1,7 +1,8 @@
 """Exact signed distances with Pinocchio and coal, one configuration at a time.
 
 :class:`ExactClearance` builds a ``pin.GeometryModel`` holding the robot's capsules
-(``coal.Capsule``, spheres for zero-length ones), the tool's and the obstacles (``coal.Box``,
+(``coal.Capsule``, spheres for zero-length ones), the tool's (its mesh's ``coal.Convex``
+hull when it has one) and the obstacles (``coal.Box``,
 ``Cylinder``, ``Sphere``, ``Halfspace``; a mesh as the ``coal.Convex`` hull of its
 triangles), with the collision pairs of :class:`~pipeline.collision.batch.PairTable` in
 the same order, and evaluates them with ``pin.computeDistances``. Coal's signed distance
@@ -49,6 +50,17 @@ def _z_along(direction: FloatArray) -> FloatArray:
     return out
 
 
+def convex_hull(vertices: FloatArray, triangles: np.ndarray) -> coal.CollisionGeometry:
+    """The ``coal.Convex`` hull of a triangle mesh (vertices in its own frame, m)."""
+    mesh = coal.BVHModelOBBRSS()
+    mesh.beginModel(0, 0)
+    mesh.addVertices(np.asarray(vertices, dtype=float))
+    mesh.addTriangles(np.asarray(triangles, dtype=np.int64))
+    mesh.endModel()
+    mesh.buildConvexHull(True, "Qt")
+    return mesh.convex
+
+
 def obstacle_geometry(obstacle: Obstacle) -> coal.CollisionGeometry:
     """The coal shape of ``obstacle`` in its own frame."""
     size = obstacle.size_m
@@ -60,13 +72,7 @@ def obstacle_geometry(obstacle: Obstacle) -> coal.CollisionGeometry:
         return coal.Sphere(size[0])
     if obstacle.kind is ObstacleKind.HALFSPACE:
         return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
-    mesh = coal.BVHModelOBBRSS()
-    mesh.beginModel(0, 0)
-    mesh.addVertices(np.asarray(obstacle.vertices_m, dtype=float))
-    mesh.addTriangles(np.asarray(obstacle.triangles, dtype=np.int64))
-    mesh.endModel()
-    mesh.buildConvexHull(True, "Qt")
-    return mesh.convex
+    return convex_hull(np.asarray(obstacle.vertices_m), np.asarray(obstacle.triangles))
 
 
 class ExactClearance:
@@ -81,6 +87,12 @@ class ExactClearance:
         bodies = batch.bodies
         ids = []
         for k, name in enumerate(bodies.names):
+            if name == "tool" and tool.collision_mesh is not None:
+                mesh = tool.collision_mesh
+                hull = convex_hull(np.asarray(mesh.vertices_m), np.asarray(mesh.triangles))
+                flange = pin.SE3(np.eye(3), np.array([0.0, 0.0, arm.flange_offset_m]))
+                ids.append(geom.addGeometryObject(pin.GeometryObject(name, arm.n_joints, flange, hull)))
+                continue
             a, b, r = bodies.a[k], bodies.b[k], float(bodies.radius[k])
             length = float(np.linalg.norm(b - a))
             shape = coal.Capsule(r, length) if length > 0 else coal.Sphere(r)

@@ -105,6 +105,18 @@ class SerialArm:
 
 
 @dataclass(frozen=True)
+class ToolMesh:
+    """The tool's collision mesh: vertices in the flange frame (m) and triangles, read from ``file``.
+
+    The exact model takes its convex hull; the batched model a capsule around its vertices.
+    """
+
+    vertices_m: tuple[tuple[float, float, float], ...]
+    triangles: tuple[tuple[int, int, int], ...]
+    file: str
+
+
+@dataclass(frozen=True)
 class Tool:
     """An end-effector rigidly attached to the flange.
 
@@ -112,7 +124,8 @@ class Tool:
     the tool centre point in the flange frame (m); ``inertia_kgm2`` the principal
     moments about the centre of mass, axes parallel to the flange frame (they do
     not affect static torques). ``collision_radius_m``: the tool's collision body is the
-    capsule of this radius from the flange origin to the TCP point (``None``: no body).
+    capsule of this radius from the flange origin to the TCP point (``None``: no body);
+    ``collision_mesh`` replaces that capsule by a mesh (:class:`ToolMesh`).
     """
 
     name: str = "none"
@@ -126,6 +139,7 @@ class Tool:
     )
     inertia_kgm2: tuple[float, float, float] = (0.0, 0.0, 0.0)
     collision_radius_m: float | None = None
+    collision_mesh: ToolMesh | None = None
 
     @property
     def tcp_matrix(self) -> FloatArray:

@@ -281,6 +281,19 @@ class ToolModel(StrictModel):
         le=1.0,
         description="radius of the tool's collision capsule from the flange origin to the TCP (m); default 0",
     )
+    collision: MeshShapeModel | None = Field(
+        default=None,
+        description="the tool's collision mesh (STL/OBJ, flange frame, path relative to the task file), "
+        "in place of the capsule",
+    )
+
+    @model_validator(mode="after")
+    def _one_collision_body(self) -> ToolModel:
+        if self.collision is not None and self.collision_radius_m is not None:
+            raise PydanticCustomError(
+                "two_bodies", "give collision (a mesh) or collision_radius_m (a capsule), not both"
+            )
+        return self
 
 
 # Frame names with a fixed meaning: not available for the frames section.

@@ -31,12 +31,13 @@ from pydantic_core import ErrorDetails
 
 from pipeline.exceptions import InputError, UnknownNameError
 from pipeline.robots import ROBOTS, get_robot
-from pipeline.robots.model import MassSet, SerialArm, Tool, tcp_from_offset_tilt
+from pipeline.robots.model import MassSet, SerialArm, Tool, ToolMesh, tcp_from_offset_tilt
 from pipeline.robots.planar3 import PLANAR3, PlanarArm
 from pipeline.run_warnings import RunWarning
 from pipeline.tasks.documents import (
     GenerateModel,
     GeneratorModel,
+    MeshShapeModel,
     ObstacleModel,
     PoseModel,
     TaskDocument,
@@ -457,8 +458,23 @@ class _TaskBuilder:
             tcp=tcp,
             inertia_kgm2=_triple(spec.inertia_kgm2),
             collision_radius_m=spec.collision_radius_m,
+            collision_mesh=self._tool_mesh(spec.collision),
         )
         return masses, tool
+
+    def _tool_mesh(self, mesh: MeshShapeModel | None) -> ToolMesh | None:
+        """The tool's collision mesh read from its file (relative to the task file), or ``None``."""
+        if mesh is None:
+            return None
+        base = Path(self.doc.source).parent if self.doc.source != "<memory>" else Path.cwd()
+        file = base / mesh.file
+        path = ("tool", "collision", "file")
+        vertices, triangles = load_mesh(file, mesh.scale, self.doc.source, self.doc.line_of(path), field_path(path))
+        return ToolMesh(
+            vertices_m=tuple((float(x), float(y), float(z)) for x, y, z in vertices),
+            triangles=tuple((int(i), int(j), int(k)) for i, j, k in triangles),
+            file=str(file),
+        )
 
     def _planar_setup(self, model: TaskDocument, robot: PlanarArm, poses: list[TaskPose]) -> tuple[MassSet, Tool]:
         if model.mass_set is not None:
