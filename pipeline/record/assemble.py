@@ -7,6 +7,7 @@ exactly as grid plans.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import warnings
@@ -410,5 +411,10 @@ def record_of(planned: PlannedTask) -> RunRecord:
     if planned.realised is None:
         raise ValueError("an infeasible plan has no record")
     name = index_spec(task.objective.kind).field
-    heatmap = heat_map(task, planned.grid, name, planned.problem.valid, planned.realised, planned.plan.path[:, 1])
-    return run_record(task, summary_of(planned), planned.realised, heatmap, settings_of(planned), __version__)
+    valid, path_b = planned.problem.valid, planned.plan.path[:, 1]
+    heatmap = heat_map(task, planned.grid, name, valid, planned.realised, path_b)
+    record = run_record(task, summary_of(planned), planned.realised, heatmap, settings_of(planned), __version__)
+    if task.environment is None or name == "clearance_m" or planned.grid.clearance_m is None:
+        return record
+    clearance = heat_map(task, planned.grid, "clearance_m", valid, planned.realised, path_b)
+    return dataclasses.replace(record, clearance_heatmap=clearance)

@@ -217,6 +217,7 @@ CHANNELS: tuple[ChannelSpec, ...] = (
     ChannelSpec("/plan/tcp", TcpWrench, True, True, "TCP pose and task wrench per pose, base frame."),
     ChannelSpec("/plan/tcp_path", PosesInFrame, False, True, "All planned TCP poses (Foxglove path)."),
     ChannelSpec("/plan/heatmap", HeatMapRow, True, False, "Heat map column per pose (present with a heat map)."),
+    ChannelSpec("/plan/clearance_heatmap", HeatMapRow, True, False, "Clearance heat map column per pose (a cell)."),
     ChannelSpec("/robot/joint_states", JointState, True, True, "Joint angles and torques per pose."),
     ChannelSpec("/tf", FrameTransforms, True, True, "Every URDF joint transform per pose (Foxglove)."),
     ChannelSpec("/joint_states", FoxgloveJointStates, True, True, "Joint angles and torques per pose (Foxglove)."),

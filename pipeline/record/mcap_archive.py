@@ -204,6 +204,8 @@ def archive_messages(record: RunRecord) -> dict[str, list[dict[str, Any]]]:
     }
     if record.heatmap is not None:
         messages["/plan/heatmap"] = _heatmap_rows(record.heatmap)
+    if record.clearance_heatmap is not None:
+        messages["/plan/clearance_heatmap"] = _heatmap_rows(record.clearance_heatmap)
     ready = {topic: [json_codec.json_ready(message) for message in batch] for topic, batch in messages.items()}
     for topic, batch in ready.items():
         model = CHANNELS_BY_TOPIC[topic].model
@@ -223,6 +225,7 @@ def archive_metadata(record: RunRecord) -> dict[str, str]:
         "settings": json_codec.canonical_bytes(json_codec.json_ready(record.settings)).decode("utf-8"),
         "pose_count": str(record.pose_count),
         "heatmap": "absent" if record.heatmap is None else "present",
+        "clearance_heatmap": "absent" if record.clearance_heatmap is None else "present",
     }
 
 
@@ -489,7 +492,7 @@ def _restore(values: list[list[float | None]], reasons: dict[str, str]) -> np.nd
     return out
 
 
-def _heatmap(rows: list[dict[str, Any]], where: str) -> HeatMap:
+def _heatmap(rows: list[dict[str, Any]], where: str, topic: str = "/plan/heatmap") -> HeatMap:
     first = rows[0]
     branches = len(first["values"][0]) if first["values"] else 0
     for row in rows:
@@ -500,10 +503,10 @@ def _heatmap(rows: list[dict[str, Any]], where: str) -> HeatMap:
             or any(len(cells) != branches for cells in row["values"])
         ):
             raise InputError(
-                f"channel /plan/heatmap message {row['pose_index']} does not match the first message's "
+                f"channel {topic} message {row['pose_index']} does not match the first message's "
                 "index name, parameter samples or (parameter x branch) shape",
                 file=where,
-                field="/plan/heatmap",
+                field=topic,
             )
     values = np.stack([_restore(row["values"], row.get("null_reasons", {})) for row in rows])
     try:
@@ -515,9 +518,7 @@ def _heatmap(rows: list[dict[str, Any]], where: str) -> HeatMap:
             path_branch=np.array([row["path_branch"] for row in rows]),
         )
     except ValueError as error:
-        raise InputError(
-            f"channel /plan/heatmap is inconsistent: {error}", file=where, field="/plan/heatmap"
-        ) from error
+        raise InputError(f"channel {topic} is inconsistent: {error}", file=where, field=topic) from error
 
 
 def read_archive(path: Path) -> RunRecord:
@@ -537,10 +538,19 @@ def read_archive(path: Path) -> RunRecord:
         raise InputError(
             f"metadata heatmap {heatmap_state!r} is not 'present' or 'absent'", file=where, field="heatmap"
         )
+    # Archives written before the clearance heat map have no such key: absent.
+    clearance_state = scan.metadata.get("clearance_heatmap", "absent")
+    if clearance_state not in ("present", "absent"):
+        raise InputError(
+            f"metadata clearance_heatmap {clearance_state!r} is not 'present' or 'absent'",
+            file=where,
+            field="clearance_heatmap",
+        )
+    present = {"/plan/heatmap": heatmap_state == "present", "/plan/clearance_heatmap": clearance_state == "present"}
     got = {
         spec.topic: _channel_messages(scan, spec, count, where)
         for spec in CHANNELS
-        if spec.required or heatmap_state == "present"
+        if spec.required or present.get(spec.topic, False)
     }
     singles = ("/task", "/robot/urdf", "/plan/config", "/plan/baselines")
     (task,), (robot,), (config,), (baselines,) = (got[topic] for topic in singles)
@@ -583,6 +593,9 @@ def read_archive(path: Path) -> RunRecord:
                 [message["force_n"] + message["moment_nm"] for message in got["/plan/tcp"]], dtype=float
             ),
             joint_names=tuple(robot["joint_names"]),
+            clearance_heatmap=_heatmap(got["/plan/clearance_heatmap"], where, "/plan/clearance_heatmap")
+            if present["/plan/clearance_heatmap"]
+            else None,
         )
     except ValueError as error:
         raise InputError(f"archive contents are inconsistent: {error}", file=where) from error

@@ -16,12 +16,16 @@ Entities (static unless said otherwise):
 - ``heatmap/tensor``: the same values as one tensor (parameter × pose × branch) with
   named dimensions and the colour range, for rerun's tensor view.
 
+With a cell whose clearance is not the objective, the same entities under
+``heatmap_clearance/…`` show the clearance (m) (:func:`log_clearance_heatmap`).
+
 Pixel coordinates: x runs along the poses (pose ``p`` covers ``[p w, (p + 1) w)`` for
 column width ``w``), y down the parameter samples (row ``b`` covers ``[b, b + 1)``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -33,6 +37,7 @@ from pipeline.record.run_record import HeatMap, RunRecord
 from pipeline.types import FloatArray, IntArray
 
 TIMELINE = "pose"
+CLEARANCE_ROOT = "heatmap_clearance"
 INFEASIBLE_GREY = (90, 90, 90, 255)
 _AXIS_COLOR = (60, 60, 60)
 _TICK_STEP_DEG = 45.0  # parameter ticks at multiples of this
@@ -140,8 +145,14 @@ def _path_strips(poses: IntArray, rows: IntArray, width: int) -> list[FloatArray
     return [strip for strip in np.split(points, breaks) if len(strip) > 0]
 
 
-def log_heatmap(rec: rr.RecordingStream, record: RunRecord) -> None:
-    """Log the heat maps of ``record`` (nothing without one or with no branch to show)."""
+def log_clearance_heatmap(rec: rr.RecordingStream, record: RunRecord) -> None:
+    """Log the clearance heat map of ``record`` under ``heatmap_clearance/…`` (nothing without one)."""
+    if record.clearance_heatmap is not None:
+        log_heatmap(rec, dataclasses.replace(record, heatmap=record.clearance_heatmap), CLEARANCE_ROOT)
+
+
+def log_heatmap(rec: rr.RecordingStream, record: RunRecord, root: str = "heatmap") -> None:
+    """Log the heat maps of ``record`` under ``root`` (nothing without one or with no branch to show)."""
     heatmap = record.heatmap
     branches = branches_shown(record)
     if heatmap is None or not branches:
@@ -149,21 +160,21 @@ def log_heatmap(rec: rr.RecordingStream, record: RunRecord) -> None:
     low, high = colour_range(heatmap)
     width = column_width(heatmap)
     rec.log(
-        "heatmap",
+        root,
         rr.AnnotationContext([(0, "feasible", (0, 0, 0, 0)), (1, "infeasible", INFEASIBLE_GREY)]),
         static=True,
     )
-    rec.log("heatmap/legend", rr.TextDocument(legend_text(record), media_type=rr.MediaType.MARKDOWN), static=True)
+    rec.log(f"{root}/legend", rr.TextDocument(legend_text(record), media_type=rr.MediaType.MARKDOWN), static=True)
     symbol = parameter_symbol(record)
     tensor = np.clip(np.transpose(heatmap.values, (1, 0, 2)), low, high).astype(np.float32)
     dims = [f"{symbol} (deg)", "pose", "branch"]
-    rec.log("heatmap/tensor", rr.Tensor(tensor, dim_names=dims, value_range=[low, high]), static=True)
+    rec.log(f"{root}/tensor", rr.Tensor(tensor, dim_names=dims, value_range=[low, high]), static=True)
     count = record.pose_count
     axes = _axes(record, heatmap, width)
     for k in branches:
         image = np.repeat(heatmap.values[:, :, k].T, width, axis=1)  # rows: parameter samples, columns: poses
         shown = np.clip(image, low, high).astype(np.float32)  # ±inf drawn at the ends of the scale
-        entity = f"heatmap/branch_{k}"
+        entity = f"{root}/branch_{k}"
         rec.log(
             f"{entity}/index", rr.DepthImage(shown, meter=1.0, colormap="viridis", depth_range=[low, high]), static=True
         )

@@ -21,7 +21,8 @@ sequence timeline (pose ``i`` at ``i``), bulk series through ``send_columns``:
 - ``warnings``: the run's warnings (``summary["warnings"]``) as a markdown document,
   shown in its own view above the plots when there are any.
 - ``heatmap/…``: the heat map per IK branch with its axes, legend and tensor
-  (:mod:`pipeline.record.rerun_heatmap`).
+  (:mod:`pipeline.record.rerun_heatmap`); ``heatmap_clearance/…`` the same for the
+  clearance when the task models its cell and clearance is not the objective.
 
 3-D content lives in the URDF's base frame ``link_0``. :func:`make_blueprint` lays
 the views out so the recording opens ready to read.
@@ -44,7 +45,13 @@ from pipeline.record.channels import BASE_FRAME
 from pipeline.record.output_dir import atomic_write_bytes
 from pipeline.record.rerun_arm import hidden_urdf_geometry, log_arm_shape
 from pipeline.record.rerun_cell import has_cell, log_cell
-from pipeline.record.rerun_heatmap import TIMELINE, branches_shown, log_heatmap
+from pipeline.record.rerun_heatmap import (
+    CLEARANCE_ROOT,
+    TIMELINE,
+    branches_shown,
+    log_clearance_heatmap,
+    log_heatmap,
+)
 from pipeline.record.run_record import RunRecord
 from pipeline.record.summary import BASELINE_NAMES, normalised_summary
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
@@ -125,6 +132,10 @@ def make_blueprint(record: RunRecord) -> rrb.Blueprint:
         tabs.append(rrb.TensorView(origin="/heatmap/tensor", name="all branches (tensor)"))
         right.append(rrb.Tabs(*tabs, active_tab=branches.index(planned) if planned in branches else 0))
         right.append(rrb.TextDocumentView(origin="/heatmap/legend", name="heat map legend"))
+    if record.clearance_heatmap is not None and branches:
+        root = CLEARANCE_ROOT
+        tabs = [rrb.Spatial2DView(origin=f"/{root}/branch_{k}", name=f"clearance, branch {k}") for k in branches]
+        right.append(rrb.Tabs(*tabs, rrb.TextDocumentView(origin=f"/{root}/legend", name="clearance legend")))
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(
@@ -273,6 +284,7 @@ def log_run(rec: rr.RecordingStream, record: RunRecord) -> None:
     _log_path(rec, record)
     _log_plots(rec, record)
     log_heatmap(rec, record)
+    log_clearance_heatmap(rec, record)
     log_cell(rec, record)
 
 

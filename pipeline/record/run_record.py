@@ -84,6 +84,7 @@ class RunRecord:
     tcp_poses: FloatArray
     wrench_base: FloatArray
     joint_names: tuple[str, ...]
+    clearance_heatmap: HeatMap | None = None  # clearance (m) over the grid, with a cell when it is not the objective
 
     def __post_init__(self) -> None:
         poses = self.summary.get("poses")

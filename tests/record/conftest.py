@@ -8,6 +8,7 @@ condition number, NaN (infeasible) heat-map cells and an infinite heat-map cell.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
@@ -38,8 +39,10 @@ def _baseline(rng: np.random.Generator, poses: int) -> dict[str, object]:
     return {"worst": float(values.min()), "values": values.tolist()}
 
 
-def build_record(seed: int = 7, poses: int = 6, with_heatmap: bool = True) -> RunRecord:
-    """A complete RunRecord of ``poses`` poses from seeded random configurations."""
+def build_record(
+    seed: int = 7, poses: int = 6, with_heatmap: bool = True, with_clearance_heatmap: bool = False
+) -> RunRecord:
+    """A complete RunRecord of ``poses`` poses from seeded random configurations (a clearance heat map on request)."""
     rng = np.random.default_rng(seed)
     q = rng.uniform(-1.0, 1.0, (poses, 7)) * np.asarray(IIWA14.q_max_rad) * 0.8
     tcp = tcp_poses(IIWA14, TOOL, q)
@@ -82,7 +85,7 @@ def build_record(seed: int = 7, poses: int = 6, with_heatmap: bool = True) -> Ru
         "tool": {"name": TOOL.name, "mass_kg": TOOL.mass_kg, "tcp": [list(row) for row in TOOL.tcp]},
         "warnings": [],
     }
-    heatmap = None
+    heatmap = clearance_heatmap = None
     if with_heatmap:
         params = -math.pi + 2 * math.pi * np.arange(24) / 24
         values = rng.uniform(0.2, 3.0, (poses, params.size, 8))
@@ -95,6 +98,11 @@ def build_record(seed: int = 7, poses: int = 6, with_heatmap: bool = True) -> Ru
             path_parameter_index=rng.integers(0, params.size, poses),
             path_branch=np.array([row["branch"] for row in rows]),
         )
+    if heatmap is not None and with_clearance_heatmap:
+        # From its own generator, so that the draws above stay as they were.
+        gap = np.random.default_rng(seed + 1000).uniform(-0.05, 0.3, heatmap.values.shape)
+        gap[np.isnan(heatmap.values)] = np.nan
+        clearance_heatmap = dataclasses.replace(heatmap, index_name="clearance_m", values=gap)
     return RunRecord(
         task_name="drill plate/A",
         task_file_sha256="ab" * 32,
@@ -110,6 +118,7 @@ def build_record(seed: int = 7, poses: int = 6, with_heatmap: bool = True) -> Ru
         tcp_poses=tcp,
         wrench_base=wrench,
         joint_names=JOINT_NAMES,
+        clearance_heatmap=clearance_heatmap,
     )
 
 

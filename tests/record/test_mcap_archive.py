@@ -82,7 +82,8 @@ def test_the_same_record_gives_the_same_bytes(tmp_path: Path) -> None:
     assert poses_a != _messages(other)["/plan/poses"]
 
 
-def test_metadata_schemas_and_channels(record: RunRecord, tmp_path: Path) -> None:
+def test_metadata_schemas_and_channels(tmp_path: Path) -> None:
+    record = build_record(with_clearance_heatmap=True)
     path = write_archive(tmp_path / "plan.mcap", record)
     with open(path, "rb") as stream:
         reader = make_reader(stream)

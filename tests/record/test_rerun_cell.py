@@ -28,7 +28,7 @@ def _pose(x: float, y: float, z: float) -> list[list[float]]:
 
 def cell_record() -> RunRecord:
     """A synthetic record whose task has one obstacle of every kind and whose poses carry clearance."""
-    record = build_record(seed=5, with_heatmap=True)
+    record = build_record(seed=5, with_heatmap=True, with_clearance_heatmap=True)
     environment = [
         {"name": "table", "kind": "halfspace", "pose": _pose(0, 0, 0), "size_m": [], "allowed_contacts": ["link_0"],
          "mesh_file": None},
@@ -60,6 +60,8 @@ def test_the_recording_shows_the_cell_and_the_clearance(tmp_path: Path) -> None:
     entities = set(entity_rows(path))
     for name in ("table", "plate", "post", "ball", "part", "nearest"):
         assert f"/cell/{name}" in entities, name
+    assert "/heatmap_clearance/legend" in entities and "/heatmap_clearance/tensor" in entities
+    assert any(e.startswith("/heatmap_clearance/branch_") and e.endswith("/index") for e in entities)
     values = column(path, "/plots/clearance/plan", "Scalars:scalars")
     expected = [row["clearance_m"] for row in record.summary["poses"]]
     assert [pose for pose, _ in values] == list(range(len(expected)))
@@ -76,5 +78,39 @@ def test_replay_reproduces_the_cell(tmp_path: Path) -> None:
     original, again = entity_rows(direct), entity_rows(replayed)
     cell = {e for e in original if e.startswith("/cell/") or e.startswith("/plots/clearance")}
     assert len(cell) == 8
+    cell |= {e for e in original if e.startswith("/heatmap_clearance")}
+    assert len(cell) > 8
     for entity in cell:
         assert again[entity] == original[entity], entity
+
+
+def test_a_cell_run_records_a_clearance_heat_map_beside_its_objective(tmp_path: Path) -> None:
+    from pipeline.planning.task_plan import plan_task
+    from pipeline.record.assemble import record_of
+    from pipeline.record.mcap_archive import read_archive
+    from pipeline.tasks.task import parse_task
+
+    text = """\
+name: t
+robot: iiwa14
+redundancy: {parameterisation: swivel, step_deg: 30}
+objective: {maximise: lambda_sat}
+limits: {max_parameter_step_deg: 60, max_joint_step_deg: 120}
+poses:
+  - {name: p1, position_m: [0.55, -0.35, 0.45], quaternion_wxyz: [0, 1, 0, 0], kind: mill}
+  - {name: p2, position_m: [0.55, 0.35, 0.45], quaternion_wxyz: [0, 1, 0, 0], kind: mill}
+environment:
+  - {name: ball, sphere: {radius_m: 0.1}, position_m: [0.0, -0.7, 1.0]}
+"""
+    record = record_of(plan_task(parse_task(text, "t.yaml"), refine=False))
+    assert record.heatmap is not None and record.heatmap.index_name == "lambda_sat"
+    clearance = record.clearance_heatmap
+    assert clearance is not None and clearance.index_name == "clearance_m"
+    assert clearance.values.shape == record.heatmap.values.shape
+    finite = np.isfinite(record.heatmap.values)
+    assert np.isfinite(clearance.values[finite]).all() and (clearance.values[finite] >= 0).all()
+    back = read_archive(write_archive(tmp_path / "plan.mcap", record)).clearance_heatmap
+    assert back is not None
+    np.testing.assert_array_equal(back.values, clearance.values)
+    no_cell = record_of(plan_task(parse_task(text.split("environment:")[0], "t.yaml"), refine=False))
+    assert no_cell.clearance_heatmap is None
