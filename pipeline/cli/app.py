@@ -19,7 +19,7 @@ from rich.markup import escape
 
 from pipeline import __version__
 from pipeline.cli.errors import error_console, interrupted, run_signals, user_errors
-from pipeline.cli.options import QuietOption, SpeedOption, TaskPath, check_speed
+from pipeline.cli.options import QuietOption, SpeedOption, TaskPath, check_speed, memory_limit_bytes
 from pipeline.cli.progress import stage_bars
 from pipeline.cli.tables import (
     baselines_table,
@@ -133,6 +133,10 @@ def run(
         typer.Option(help="Also write these exports into the run folder: sunrise, ros2, csv (comma-separated)."),
     ] = None,
     speed: SpeedOption = 0.5,
+    max_memory_gib: Annotated[
+        float | None,
+        typer.Option(help="Refuse (exit 2) a run estimated to need more memory (GiB; default: what is available)."),
+    ] = None,
     columns: Annotated[
         str | None,
         typer.Option(
@@ -158,10 +162,11 @@ def run(
             exports = parse_formats(export, field="--export") if export is not None else []
             chosen = parse_columns(columns) if columns is not None else None
             check_speed(speed)
+            limit = memory_limit_bytes(max_memory_gib)
             task = load_task(task_file)
             require_serial_arm(task)
             with stage_bars(error_console, quiet) as progress:
-                planned = plan_task(task, progress)
+                planned = plan_task(task, progress, memory_limit_bytes=limit)
                 raise_if_collision_blocked(planned)
                 raise_if_infeasible(planned)
                 record = record_of(planned)

@@ -22,3 +22,12 @@ def check_speed(speed: float) -> None:
     """Raise :class:`InputError` unless ``speed`` (a fraction of the joint limits) is in (0, 1]."""
     if not (math.isfinite(speed) and 0.0 < speed <= 1.0):
         raise InputError(f"speed must be a fraction in (0, 1], got {speed}", field="--speed")
+
+
+def memory_limit_bytes(gib: float | None) -> int | None:
+    """``--max-memory-gib`` in bytes (``None``: the memory available); raises :class:`InputError` unless positive."""
+    if gib is None:
+        return None
+    if not (math.isfinite(gib) and gib > 0.0):
+        raise InputError(f"the memory limit must be a positive number of GiB, got {gib}", field="--max-memory-gib")
+    return int(gib * 2**30)

@@ -27,6 +27,7 @@ from pipeline.planning.from_task import (
     task_mode,
     zero_rotation_index,
 )
+from pipeline.planning.memory import check_run_memory
 from pipeline.planning.pareto import ParetoFront, pareto_front
 from pipeline.planning.progress import Stages, stage
 from pipeline.planning.refine import Evaluate, RefineStatus
@@ -114,13 +115,19 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
     return evaluate
 
 
-def plan_task(task: Task, progress: Stages | None = None, refine: bool = True) -> PlannedTask:
+def plan_task(
+    task: Task, progress: Stages | None = None, refine: bool = True, memory_limit_bytes: int | None = None
+) -> PlannedTask:
     """Sample ``task``, plan it in its mode, refine the plan, and plan the baselines.
 
     An infeasible plan is returned, not raised: the caller decides (``plan run``
     exits with code 3 and the explanation). ``progress`` reports the ``sampling``
     and the stages of :func:`~pipeline.planning.baselines.compare_baselines`.
+    Before sampling, a run whose estimated memory exceeds ``memory_limit_bytes``
+    (default: the memory available) raises :class:`~pipeline.planning.memory.RunTooLargeError`.
     """
+    if isinstance(task.robot, SerialArm):
+        check_run_memory(task, memory_limit_bytes)
     seconds: dict[str, float] = {}
     start = time.perf_counter()
     grid = sample_task(task, stage(progress, "sampling"))

@@ -1,0 +1,137 @@
+"""What a run will need in memory, estimated before sampling, and the check that stops a
+run that would not fit.
+
+A run holds, beyond the loaded libraries (:data:`RUNTIME_BYTES`):
+
+- the sampled indices of every grid state — P poses × A tool rotations × B values of
+  β or E1 × 8 branches — and the planner's per-state arrays (:data:`HELD_BYTES_PER_STATE`
+  each, the joint angles not among them: they are solved again on demand);
+- the sampler's working set while it evaluates one chunk of states
+  (:data:`IN_FLIGHT_BYTES_PER_STATE` for each of up to ``CHUNK_STATES × 8``);
+- the dynamic programme's joint-step screening of one transition: for each state of a
+  pose and each edge of its window (the β and tool-rotation offsets within the step
+  limits), one pass flag and one source index (:data:`BYTES_PER_WINDOW_EDGE`).
+
+The constants are upper envelopes of peak resident memory measured through ``plan
+run`` (``tests/planning/test_memory.py`` checks the estimate against such runs), so the
+estimate errs on the large side. :func:`check_run_memory` raises
+:class:`RunTooLargeError` (exit 2) with the estimate and the settings that reduce it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.exceptions import InputError
+from pipeline.kinematics.branches import N_BRANCHES
+from pipeline.sampling.sampler import CHUNK_STATES, grid_rotations
+from pipeline.tasks.task import Task
+
+MIB = 2**20
+GIB = 2**30
+RUNTIME_BYTES = 320 * MIB  # interpreter, numpy, Pinocchio, coal, cvxpy, rerun (a 1-pose run peaks at 284 MiB)
+HELD_BYTES_PER_STATE = 100
+IN_FLIGHT_BYTES_PER_STATE = 2_200
+BYTES_PER_WINDOW_EDGE = 9  # a bool and an int64 per (edge, target)
+
+
+class RunTooLargeError(InputError):
+    """A run whose estimated memory exceeds what the machine has (exit 2)."""
+
+
+@dataclass(frozen=True)
+class MemoryEstimate:
+    """The estimate of a run's peak resident memory (bytes) and what it is made of."""
+
+    poses: int
+    tool_rotations: int
+    parameters: int
+    window_edges: int  # edges per state of one transition's window
+    total_bytes: int
+
+    @property
+    def states(self) -> int:
+        """Grid states held: poses × tool rotations × parameter values × branches."""
+        return self.poses * self.tool_rotations * self.parameters * N_BRANCHES
+
+    @property
+    def total_gib(self) -> float:
+        """The estimate in GiB."""
+        return self.total_bytes / GIB
+
+
+def _window_size(step_limit_rad: float, grid_step_rad: float, values: int) -> int:
+    """Offsets a transition window spans on a periodic grid of ``values`` at ``grid_step_rad``."""
+    if values <= 1 or grid_step_rad <= 0:
+        return 1
+    return min(values, 2 * math.floor(step_limit_rad / grid_step_rad + 1e-9) + 1)
+
+
+def estimate_run_memory(task: Task) -> MemoryEstimate:
+    """The estimated peak memory of sampling and planning ``task`` (see the module docstring)."""
+    poses = len(task.poses)
+    rotations = grid_rotations(task).size
+    parameters = task.redundancy.parameter_values().size
+    per_pose = rotations * parameters * N_BRANCHES
+    states = poses * per_pose
+    limits = task.limits
+    edges = _window_size(limits.max_parameter_step_rad, task.redundancy.step_rad, parameters) * _window_size(
+        limits.max_tool_rotation_step_rad, task.redundancy.tool_rotation_step_rad, rotations
+    )
+    if limits.allow_branch_change:
+        edges *= N_BRANCHES
+    in_flight = min(states, CHUNK_STATES * N_BRANCHES)
+    screening = per_pose * edges * BYTES_PER_WINDOW_EDGE if poses > 1 else 0
+    total = RUNTIME_BYTES + states * HELD_BYTES_PER_STATE + in_flight * IN_FLIGHT_BYTES_PER_STATE + screening
+    return MemoryEstimate(poses, rotations, parameters, edges, total)
+
+
+def available_memory_bytes() -> int:
+    """Memory this process may still use (bytes): the system's available memory, or less
+    where a cgroup limit applies."""
+    available = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    meminfo = Path("/proc/meminfo")
+    if meminfo.exists():
+        for line in meminfo.read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                available = int(line.split()[1]) * 1024
+    limit, used = Path("/sys/fs/cgroup/memory.max"), Path("/sys/fs/cgroup/memory.current")
+    if limit.exists() and used.exists():
+        text = limit.read_text().strip()
+        if text != "max":
+            available = min(available, int(text) - int(used.read_text().strip()))
+    return available
+
+
+def _reductions(task: Task, estimate: MemoryEstimate) -> list[str]:
+    """The settings that reduce the estimate, each with what it would give."""
+    red = task.redundancy
+    hints = [
+        f"redundancy.step_deg {2 * math.degrees(red.step_rad):g} (now {math.degrees(red.step_rad):g}) "
+        "about halves the grid"
+    ]
+    if estimate.tool_rotations > 1:
+        step = math.degrees(red.tool_rotation_step_rad)
+        hints.append(f"redundancy.tool_rotation.step_deg {2 * step:g} (now {step:g}) about halves it again")
+    if estimate.poses > 1:
+        hints.append(f"or plan the {estimate.poses:,} poses in parts")
+    return hints
+
+
+def check_run_memory(task: Task, limit_bytes: int | None = None) -> MemoryEstimate:
+    """The estimate for ``task``; raises :class:`RunTooLargeError` when it exceeds ``limit_bytes``
+    (default: :func:`available_memory_bytes`)."""
+    estimate = estimate_run_memory(task)
+    limit = available_memory_bytes() if limit_bytes is None else limit_bytes
+    if estimate.total_bytes > limit:
+        message = (
+            f"this run would need about {estimate.total_gib:.1f} GiB of memory ({estimate.poses:,} poses × "
+            f"{estimate.tool_rotations} tool rotations × {estimate.parameters} values × {N_BRANCHES} branches = "
+            f"{estimate.states:,} states), but {limit / GIB:.1f} GiB is available; "
+            + "; ".join(_reductions(task, estimate))
+        )
+        raise RunTooLargeError(message, file=task.source, field="redundancy.step_deg")
+    return estimate
