@@ -38,10 +38,12 @@ def _replace(text: str, old: str, new: str) -> str:
 
 
 def fine_holes_task(folder: Path, quick: bool) -> Path:
-    """``tasks/holes.yaml`` at 1° β × 5° tool rotation (quick: its first 2 holes) in ``folder``."""
+    """``tasks/holes.yaml`` at 1° β × 5° tool rotation (quick: its first 2 holes at 2° × 10°) in ``folder``."""
     text = HOLES.read_text()
-    text = _replace(text, "  step_deg: 5\n", "  step_deg: 1\n")
-    text = _replace(text, "max_deg: 165, step_deg: 15}", "max_deg: 175, step_deg: 5}")
+    text = _replace(text, "  step_deg: 5\n", "  step_deg: 2\n" if quick else "  step_deg: 1\n")
+    text = _replace(
+        text, "max_deg: 165, step_deg: 15}", "max_deg: 170, step_deg: 10}" if quick else "max_deg: 175, step_deg: 5}"
+    )
     if quick:
         text = _replace(text, "count: 13}", "count: 2}")
     path = folder / "holes_fine.yaml"
@@ -50,8 +52,8 @@ def fine_holes_task(folder: Path, quick: bool) -> Path:
 
 
 def long_contact_task(folder: Path, quick: bool) -> Path:
-    """The 10,000-pose contact raster (quick: 100 poses) in ``folder``."""
-    poses = 100 if quick else 10_000
+    """The 10,000-pose contact raster (quick: 20 poses) in ``folder``."""
+    poses = 20 if quick else 10_000
     return path_task(folder, "contact", poses, parameterisation="e1", step_deg=2.0,
                      objective="condition_number", mode="constant-e1")  # fmt: skip
 
