@@ -50,6 +50,14 @@ app = typer.Typer(
 console = Console(width=None if sys.stdout.isatty() or os.environ.get("COLUMNS") else 150)
 
 
+# What ``plan robots`` says the planar seed arm supports.
+PLANAR_SUPPORT = (
+    "  supports: plan sample (θ × 2 elbow branches: λ_sat and condition number; no joint stiffness is "
+    "published), e.g. plan sample examples/planar3.yaml; not plan run, sweep or export, which plan and "
+    "record 7-DOF arms (URDF, KUKA status/turn, 7-joint rows)"
+)
+
+
 def _version(value: bool) -> None:
     if value:
         console.print(f"plan {__version__}", highlight=False)
@@ -80,7 +88,7 @@ def robots() -> None:
         console.print(robot_lengths_line(robot))
     for planar in PLANAR_ROBOTS.values():
         console.print(planar_table(planar))
-        console.print("  plan sample only: plan run records 7-DOF arms", highlight=False)
+        console.print(PLANAR_SUPPORT, highlight=False, soft_wrap=True)
 
 
 @app.command()
@@ -264,6 +272,13 @@ def sweep(
     resume: Annotated[
         bool, typer.Option(help="Resume the interrupted study in --out, skipping the variants it finished.")
     ] = False,
+    columns: Annotated[
+        str | None,
+        typer.Option(
+            help="Results table columns, comma-separated: variant, parameters, status, standard, plan, redundant, "
+            "gain, seconds (parameters and plan always shown)."
+        ),
+    ] = None,
     quiet: QuietOption = False,
 ) -> None:
     """Plan every variant of a design or placement study; write its table, archive and recording.
@@ -273,9 +288,10 @@ def sweep(
     """
     from pipeline.sweep import VariantStatus, load_study
     from pipeline.sweep.execute import check_executor, prepare_folder, run_study
-    from pipeline.sweep.terminal import progress_reporter, results_table
+    from pipeline.sweep.terminal import dropped_note, parse_sweep_columns, results_table, variant_reporter
 
     with user_errors():
+        chosen = parse_sweep_columns(columns) if columns is not None else None
         study = load_study(study_file)
         check_executor(scheduler, workers)
         folder = prepare_folder(study, out=out, resume=resume)
@@ -284,12 +300,17 @@ def sweep(
                 f"study {study.name}: {study.variant_count} variants in {folder}/", highlight=False, soft_wrap=True
             )
         try:
-            with progress_reporter(console, quiet, study.variant_count, bar_console=error_console) as progress:
+            with stage_bars(error_console, quiet) as stages:
+                bar = None if stages is None else stages("variants")
+                progress = variant_reporter(console, quiet, bar, study.variant_count)
                 done = run_study(study, folder, scheduler=scheduler, workers=workers, progress=progress)
         except KeyboardInterrupt:
             raise interrupted(f"interrupted: resume with plan sweep {study_file} --resume --out {folder}") from None
     if not quiet:
-        console.print(results_table(done))
+        table, dropped = results_table(done, console.width, chosen)
+        console.print(table)
+        if dropped:
+            console.print(dropped_note(dropped, console.width), highlight=False)
     failed = sum(1 for r in done.results if r.status in (VariantStatus.FAILED, VariantStatus.LOST))
     console.print(
         f"wrote {done.folder}/ (results.parquet, results.csv, study.mcap, study.rrd); "

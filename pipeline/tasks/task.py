@@ -31,12 +31,13 @@ from pydantic_core import ErrorDetails
 
 from pipeline.exceptions import InputError, UnknownNameError
 from pipeline.robots import ROBOTS, get_robot
-from pipeline.robots.model import MassSet, SerialArm, Tool, tcp_from_offset_tilt
+from pipeline.robots.model import MassSet, SerialArm, Tool, ToolMesh, tcp_from_offset_tilt
 from pipeline.robots.planar3 import PLANAR3, PlanarArm
 from pipeline.run_warnings import RunWarning
 from pipeline.tasks.documents import (
     GenerateModel,
     GeneratorModel,
+    MeshShapeModel,
     ObstacleModel,
     PoseModel,
     TaskDocument,
@@ -49,7 +50,7 @@ from pipeline.tasks.frames import frame_pose, resolve_frames
 from pipeline.tasks.generators import (
     MAX_POINTS,
     arc_points,
-    hole_grid,
+    hole_pattern,
     hole_row,
     line_points,
 )
@@ -139,8 +140,8 @@ class TaskPose:
 
 
 @dataclass(frozen=True)
-class RedundancyGrid:
-    """The redundancy to explore at every pose (rad).
+class RedundancySampling:
+    """How the redundancy is sampled at every pose (rad): the settings the grid is built from.
 
     The 1-D parameter (β or E1) is sampled over ``[-π, π)`` at ``step_rad``; for drill
     poses the free rotation about the tool z axis is sampled over
@@ -207,7 +208,7 @@ class Task:
     robot: Robot
     masses: MassSet
     tool: Tool
-    redundancy: RedundancyGrid
+    redundancy: RedundancySampling
     objective: Objective
     limits: PathLimits
     mode: PlanMode
@@ -457,8 +458,23 @@ class _TaskBuilder:
             tcp=tcp,
             inertia_kgm2=_triple(spec.inertia_kgm2),
             collision_radius_m=spec.collision_radius_m,
+            collision_mesh=self._tool_mesh(spec.collision),
         )
         return masses, tool
+
+    def _tool_mesh(self, mesh: MeshShapeModel | None) -> ToolMesh | None:
+        """The tool's collision mesh read from its file (relative to the task file), or ``None``."""
+        if mesh is None:
+            return None
+        base = Path(self.doc.source).parent if self.doc.source != "<memory>" else Path.cwd()
+        file = base / mesh.file
+        path = ("tool", "collision", "file")
+        vertices, triangles = load_mesh(file, mesh.scale, self.doc.source, self.doc.line_of(path), field_path(path))
+        return ToolMesh(
+            vertices_m=tuple((float(x), float(y), float(z)) for x, y, z in vertices),
+            triangles=tuple((int(i), int(j), int(k)) for i, j, k in triangles),
+            file=str(file),
+        )
 
     def _planar_setup(self, model: TaskDocument, robot: PlanarArm, poses: list[TaskPose]) -> tuple[MassSet, Tool]:
         if model.mass_set is not None:
@@ -489,7 +505,7 @@ class _TaskBuilder:
         )
         return masses, Tool()
 
-    def _redundancy(self, model: TaskDocument, planar: bool, poses: list[TaskPose], tool: Tool) -> RedundancyGrid:
+    def _redundancy(self, model: TaskDocument, planar: bool, poses: list[TaskPose], tool: Tool) -> RedundancySampling:
         spec = model.redundancy
         path = ("redundancy",)
         if planar:
@@ -525,8 +541,8 @@ class _TaskBuilder:
                     line_path=path,
                     key=True,
                 )
-            return RedundancyGrid(parameterisation, step_rad, 0.0, 0.0, 0.0, spec.swivel_reference)
-        return RedundancyGrid(
+            return RedundancySampling(parameterisation, step_rad, 0.0, 0.0, 0.0, spec.swivel_reference)
+        return RedundancySampling(
             parameterisation,
             step_rad,
             math.radians(rotation.min_deg),
@@ -621,9 +637,9 @@ def _generator_points(form: GeneratorModel) -> FloatArray:
     if form.holes is not None:
         return hole_row(np.asarray(form.holes.first_m), np.asarray(form.holes.pitch_m), form.holes.count)
     if form.grid is not None:
-        grid = form.grid
-        counts = (grid.count[0], grid.count[1])
-        return hole_grid(np.asarray(grid.first_m), np.asarray(grid.pitch_m), counts, grid.serpentine)
+        pattern = form.grid
+        counts = (pattern.count[0], pattern.count[1])
+        return hole_pattern(np.asarray(pattern.first_m), np.asarray(pattern.pitch_m), counts, pattern.serpentine)
     if form.line is not None:
         return line_points(np.asarray(form.line.start_m), np.asarray(form.line.end_m), form.line.spacing_m)
     arc = form.arc

@@ -19,21 +19,21 @@ from pipeline.sampling.sampler import (
     sample_task,
     task_arrays,
 )
-from pipeline.tasks.task import RedundancyGrid, Task, load_task, parse_task
+from pipeline.tasks.task import RedundancySampling, Task, load_task, parse_task
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 
 
 def _coarse(task: Task, step_deg: float, rotation_step_deg: float, poses: int) -> Task:
     red = task.redundancy
-    grid = RedundancyGrid(
+    sampling = RedundancySampling(
         red.parameterisation,
         math.radians(step_deg),
         red.tool_rotation_min_rad,
         red.tool_rotation_max_rad,
         math.radians(rotation_step_deg),
     )
-    return dataclasses.replace(task, redundancy=grid, poses=task.poses[:poses])
+    return dataclasses.replace(task, redundancy=sampling, poses=task.poses[:poses])
 
 
 @pytest.fixture(scope="module")
@@ -125,7 +125,7 @@ def test_out_of_reach_pose_is_named_with_its_distance() -> None:
 
 
 def test_planar_grid_reproduces_the_direct_force_capacity() -> None:
-    task = load_task(TASKS / "planar3.yaml")
+    task = load_task(TASKS.parent / "examples" / "planar3.yaml")
     grid = sample_task(task)
     assert grid.shape == (1, 360, 1, 2)
     # Robot applies +f (the task file's reading): λ_sat over θ at 1° (tests/test_seed_figures.py

@@ -14,7 +14,7 @@ from pipeline.geometry import EULER_CONVENTIONS
 from pipeline.robots import get_robot
 from pipeline.robots.model import Tool, tcp_from_offset_tilt
 from pipeline.robots.planar3 import PLANAR3
-from pipeline.tasks.documents import EulerConvention
+from pipeline.tasks.documents import EulerConvention, WrenchModel
 from pipeline.tasks.task import (
     ObjectiveKind,
     Parameterisation,
@@ -64,7 +64,7 @@ def test_every_example_task_loads_with_a_header_comment(path: Path) -> None:
 
 def test_examples_cover_the_four_use_cases_and_the_cell() -> None:
     names = sorted(p.name for p in TASKS.glob("*.yaml"))
-    assert names == ["contact.yaml", "holes.yaml", "holes_fixture.yaml", "milling.yaml", "planar3.yaml"]
+    assert names == ["contact.yaml", "holes.yaml", "holes_fixture.yaml", "milling.yaml"]
 
 
 def test_holes_task_in_si_units() -> None:
@@ -124,7 +124,7 @@ def test_contact_task_presses_down_with_40_newtons_at_constant_e1() -> None:
 
 
 def test_planar3_task_uses_the_planar_hook() -> None:
-    task = load_task(TASKS / "planar3.yaml")
+    task = load_task(TASKS.parent / "examples" / "planar3.yaml")
     assert task.robot is PLANAR3
     assert task.redundancy.parameterisation is Parameterisation.NONE
     assert task.redundancy.parameter_values().size == 1
@@ -251,3 +251,9 @@ def test_four_decimal_rotation_matrix_is_projected_onto_a_rotation() -> None:
 def test_the_schema_offers_every_convention_the_code_knows() -> None:
     assert typing.get_args(EulerConvention) == EULER_CONVENTIONS
     assert len(set(EULER_CONVENTIONS)) == 24
+
+
+def test_the_schema_offers_exactly_the_wrench_frames_the_code_knows() -> None:
+    # The document spells the frames as a Literal (so the schema lists them); WrenchFrame is the one enum.
+    frames = typing.get_args(WrenchModel.model_fields["frame"].annotation)
+    assert sorted(frames) == sorted(frame.value for frame in WrenchFrame)
