@@ -110,7 +110,7 @@ def sample(task_file: TaskPath, quiet: QuietOption = False) -> None:
         task = load_task(task_file)
         with stage_bars(error_console, quiet) as stages:
             grid = sample_task(task, None if stages is None else stages("sampling"))
-    for line in warning_lines({"warnings": [w.as_json() for w in task.warnings]}):
+    for line in warning_lines(task.warnings):
         error_console.print(line, highlight=False, soft_wrap=True)
     console.print(landscape_table(task, grid))
 
@@ -177,15 +177,16 @@ def run(
                     progress=writing,
                     on_publish=published.append,
                 )
-        table, dropped = plan_table(record.summary, console, chosen)
+        summary = record.typed_summary
+        table, dropped = plan_table(summary, console, chosen)
         console.print(table)
         if dropped:
             console.print(dropped_line(dropped, console.width), highlight=False)
-        if "clearance" in record.summary:
-            console.print(clearance_line(record.summary))
-        for line in warning_lines(record.summary):
+        if summary.clearance is not None:
+            console.print(clearance_line(summary))
+        for line in warning_lines(summary.warnings):
             console.print(line, highlight=False, soft_wrap=True)
-        console.print(baselines_table(record.summary))
+        console.print(baselines_table(summary))
         console.print(seconds_line(planned.seconds))
         if pareto is not None:
             front = trade_off(planned, pareto)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from rich.console import Console
@@ -23,8 +23,10 @@ from pipeline.tasks.task import ObjectiveKind
 if TYPE_CHECKING:
     from pipeline.bench import BenchResult
     from pipeline.planning.pareto import ParetoFront
+    from pipeline.record.summary import PoseRow, Summary, WarningRow
     from pipeline.robots.model import SerialArm
     from pipeline.robots.planar3 import PlanarArm
+    from pipeline.run_warnings import RunWarning
     from pipeline.sampling.grid import SampledGrid
     from pipeline.tasks.task import Task
 
@@ -161,26 +163,30 @@ def front_line(front: ParetoFront) -> str:
     return f"{len(front.points)} plans from {front.solves} exact solves in {front.seconds:.2f} s"
 
 
-def _degrees(key: str) -> Callable[[dict[str, Any]], str]:
-    return lambda row: f"{math.degrees(row[key]):.1f}"
+def _degrees(key: str) -> Callable[[PoseRow], str]:
+    return lambda row: f"{math.degrees(row.number(key)):.1f}"
 
 
-# The plan table's columns: key (for --columns) -> header (its lines) and cell text of a summary row.
-PLAN_COLUMNS: dict[str, tuple[str, Callable[[dict[str, Any]], str]]] = {
-    "pose": ("pose", lambda row: str(row["name"])),
+def _number(key: str, spec: str) -> Callable[[PoseRow], str]:
+    return lambda row: fmt(row.number(key), spec)
+
+
+# The plan table's columns: key (for --columns) -> header (its lines) and cell text of a pose row.
+PLAN_COLUMNS: dict[str, tuple[str, Callable[[PoseRow], str]]] = {
+    "pose": ("pose", lambda row: row.name),
     "beta": ("β\n(deg)", _degrees("beta_rad")),
     "tool_rotation": ("tool rot.\n(deg)", _degrees("tool_rotation_rad")),
-    "branch": ("branch", lambda row: str(row["branch"])),
+    "branch": ("branch", lambda row: str(row.branch)),
     "e1": ("E1\n(deg)", _degrees("e1_rad")),
-    "status": ("status", lambda row: str(row["status"])),
-    "turn": ("turn", lambda row: str(row["turn"])),
-    "lambda_sat": ("λ_sat", lambda row: fmt_lambda(row["lambda_sat"])),
-    "saturating_joint": ("sat.\njoint", lambda row: f"A{row['saturating_joint']}" if row["saturating_joint"] else "—"),
-    "stiffness": ("stiffness\n(N/m)", lambda row: fmt(row["stiffness_n_per_m"], ".4g")),
-    "deflection": ("deflection\n(µm)", lambda row: fmt(row["deflection_um"], ".1f")),
-    "condition_number": ("cond.", lambda row: fmt(row["condition_number"], ".3g")),
-    "clearance": ("clearance\n(mm)", lambda row: fmt(_mm(row.get("clearance_m")), ".1f")),
-    "nearest_pair": ("nearest\npair", lambda row: str(row.get("nearest_pair") or "—")),
+    "status": ("status", lambda row: str(row.status)),
+    "turn": ("turn", lambda row: str(row.turn)),
+    "lambda_sat": ("λ_sat", lambda row: fmt_lambda(row.number("lambda_sat"))),
+    "saturating_joint": ("sat.\njoint", lambda row: f"A{row.saturating_joint}" if row.saturating_joint else "—"),
+    "stiffness": ("stiffness\n(N/m)", _number("stiffness_n_per_m", ".4g")),
+    "deflection": ("deflection\n(µm)", _number("deflection_um", ".1f")),
+    "condition_number": ("cond.", _number("condition_number", ".3g")),
+    "clearance": ("clearance\n(mm)", lambda row: fmt(_mm(row.clearance_m), ".1f")),
+    "nearest_pair": ("nearest\npair", lambda row: row.nearest_pair or "—"),
 }
 # When the table is wider than the terminal, columns are dropped in this order (least
 # important first), except the pose name and the objective's own index.
@@ -191,13 +197,13 @@ DROP_ORDER = (
 _OBJECTIVE_COLUMN = {"lambda_sat": "lambda_sat", "stiffness": "stiffness", "condition_number": "condition_number"}
 
 
-def default_plan_columns(summary: dict[str, Any]) -> list[str]:
+def default_plan_columns(summary: Summary) -> list[str]:
     """The plan table's columns for ``summary``: all, without the tool rotation when every pose has 0
     (no tool rotation was sampled) and without clearance unless the task has an environment."""
     keys = list(PLAN_COLUMNS)
-    if all(row["tool_rotation_rad"] == 0.0 for row in summary["poses"]):
+    if all(row.tool_rotation_rad == 0.0 for row in summary.poses):
         keys.remove("tool_rotation")
-    if "clearance" not in summary:
+    if summary.clearance is None:
         keys.remove("clearance")
         keys.remove("nearest_pair")
     return keys
@@ -219,10 +225,10 @@ def _min_width(header: str, cells: list[str]) -> int:
     return max(words)
 
 
-def _plan_table_of(summary: dict[str, Any], keys: list[str]) -> tuple[Table, int]:
+def _plan_table_of(summary: Summary, keys: list[str]) -> tuple[Table, int]:
     """The plan table with ``keys`` and the narrowest width (characters) it fits without cutting."""
     table = Table(title="plan")
-    rows = [[PLAN_COLUMNS[key][1](row) for key in keys] for row in summary["poses"]]
+    rows = [[PLAN_COLUMNS[key][1](row) for key in keys] for row in summary.poses]
     narrowest = 1
     for index, key in enumerate(keys):
         header, _ = PLAN_COLUMNS[key]
@@ -235,7 +241,7 @@ def _plan_table_of(summary: dict[str, Any], keys: list[str]) -> tuple[Table, int
     return table, narrowest
 
 
-def plan_table(summary: dict[str, Any], console: Console, columns: list[str] | None = None) -> tuple[Table, list[str]]:
+def plan_table(summary: Summary, console: Console, columns: list[str] | None = None) -> tuple[Table, list[str]]:
     """The per-pose plan table of a run's summary, fitted to ``console``'s width, and the columns dropped.
 
     ``columns`` (keys of :data:`PLAN_COLUMNS`, ``pose`` first) defaults to
@@ -244,7 +250,7 @@ def plan_table(summary: dict[str, Any], console: Console, columns: list[str] | N
     and the objective's index are kept.
     """
     keys = list(columns) if columns is not None else default_plan_columns(summary)
-    keep = {"pose", _OBJECTIVE_COLUMN.get(str(summary["objective"]["kind"]), "pose")}
+    keep = {"pose", _OBJECTIVE_COLUMN.get(summary.objective.kind, "pose")}
     order = [k for k in (DROP_ORDER if columns is None else reversed(keys)) if k in keys and k not in keep]
     dropped: list[str] = []
     table, narrowest = _plan_table_of(summary, keys)
@@ -263,9 +269,12 @@ def dropped_line(dropped: list[str], width: int) -> str:
     )
 
 
-def clearance_line(summary: dict[str, Any]) -> str:
-    """The worst clearance (mm) of the plan and of the joint motions between its poses, one line."""
-    info = summary["clearance"]
+def clearance_line(summary: Summary) -> str:
+    """The worst clearance (mm) of the plan and of the joint motions between its poses, one line
+    (empty without an environment)."""
+    info = summary.clearance
+    if info is None:
+        return ""
     motion = info["motion"]
     return (
         f"clearance: worst {fmt(_mm(info['worst_m']), '.1f')} mm at {info['worst_pose']} "
@@ -275,38 +284,36 @@ def clearance_line(summary: dict[str, Any]) -> str:
     )
 
 
-def warning_lines(summary: dict[str, Any]) -> list[str]:
-    """One line (rich markup) per warning of a run's summary."""
-    warnings: list[dict[str, str | None]] = summary.get("warnings", [])
-    return [f"[bold yellow]warning ({w['code']}):[/] {escape(str(w['message']))}" for w in warnings]
+def warning_lines(warnings: Iterable[RunWarning | WarningRow]) -> list[str]:
+    """One line (rich markup) per warning of a task or a run's summary."""
+    return [f"[bold yellow]warning ({w.code}):[/] {escape(w.message)}" for w in warnings]
 
 
-def baselines_table(summary: dict[str, Any]) -> Table:
+def baselines_table(summary: Summary) -> Table:
     """The worst objective value of each strategy, the plan's gain over it, and why a value is missing;
     the caption says no row is a bound."""
     from pipeline.record.summary import BASELINE_NAMES
 
-    baselines = summary["baselines"]
-    objective = summary["objective"]
+    baselines = summary.baselines
+    objective = summary.objective.model_extra or {}
     strategies = Table(title=f"worst {objective['index']} along the path ({objective['sense']})")
-    reasons: dict[str, str] = baselines.get("reasons", {})
+    reasons = baselines.reasons
     # names and numbers never wrap or get cut; the reason wraps at spaces
     strategies.add_column("strategy", justify="right", no_wrap=True, min_width=max(map(len, BASELINE_NAMES)))
     strategies.add_column("worst", justify="right", no_wrap=True, min_width=9)
     strategies.add_column("gain of\nthe plan", justify="right", no_wrap=True, min_width=8)
     if reasons:
         strategies.add_column("why no value", justify="left")
-    gains = baselines["gain_percent"]
     strategies.caption = (
         "per_pose_grid_best: each pose's best grid value alone; per_pose_continuous_best: each pose refined "
         "alone off the grid. Neither is a bound."
     )
     for name in BASELINE_NAMES:
-        gain = gains.get(name)
+        gain = baselines.gain_percent.number(name)
         cells = [
             name,
-            fmt(baselines[name]["worst"], ".4g", infinite="unbounded"),
-            "—" if gain is None or not math.isfinite(gain) else f"{gain:+.1f} %",
+            fmt(getattr(baselines, name).number("worst"), ".4g", infinite="unbounded"),
+            "—" if not math.isfinite(gain) else f"{gain:+.1f} %",
         ]
         strategies.add_row(*cells, *([escape(reasons.get(name, ""))] if reasons else []))
     return strategies

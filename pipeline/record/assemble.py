@@ -18,14 +18,16 @@ import numpy as np
 from pipeline import __version__
 from pipeline.collision.motion import check_motion
 from pipeline.geometry import quaternions_wxyz
-from pipeline.indices.registry import gain_percent, index_spec, spec_of_field, worst
+from pipeline.indices.registry import gain_percent as gain_percent_of
+from pipeline.indices.registry import index_spec, spec_of_field, worst
 from pipeline.kinematics.ik_srs import kuka_status, kuka_turn, swivel_angles
 from pipeline.kinematics.swivel_reference import SwivelReference, configuration_clearance_rad
 from pipeline.planning.result import GridPlan
 from pipeline.planning.task_plan import PlannedTask
+from pipeline.record.json_codec import Nulled, json_ready
 from pipeline.record.reasons import baseline_reasons
 from pipeline.record.run_record import HeatMap, RunRecord
-from pipeline.record.summary import Summary, normalised_summary
+from pipeline.record.summary import Baselines, BaselineSeries, GainPercent, ObjectiveRow, PoseRow, Summary, WarningRow
 from pipeline.robots import serial_arm
 from pipeline.robots.urdf import arm_urdf
 from pipeline.run_warnings import RunWarning
@@ -41,7 +43,7 @@ def _number(value: float) -> float | None:
     return float(value) if math.isfinite(value) else None
 
 
-def pose_rows(task: Task, plan: Realised) -> list[dict[str, Any]]:
+def pose_rows(task: Task, plan: Realised) -> list[PoseRow]:
     """The ``summary.json`` pose rows of ``plan`` (SI units, deflection in µm)."""
     robot = serial_arm(task.robot)
     reference = SwivelReference(task.redundancy.swivel_reference)
@@ -53,36 +55,40 @@ def pose_rows(task: Task, plan: Realised) -> list[dict[str, Any]]:
     rows = []
     for p, pose in enumerate(task.poses):
         joint = int(plan.saturating_joint[p])
-        rows.append(
-            {
-                "name": pose.name,
-                "position_m": [float(v) for v in plan.tcp[p, :3, 3]],
-                "quaternion_wxyz": [float(v) for v in quat[p]],
-                "q_rad": [float(v) for v in plan.q[p]],
-                "beta_rad": float(beta[p]),
-                "swivel_reference_clearance_rad": float(clearance[p]),
-                "tool_rotation_rad": float(plan.tool_rotation_rad[p]),
-                "branch": int(plan.branch[p]),
-                "e1_rad": float(plan.q[p, 2]),
-                "status": int(status[p]),
-                "turn": int(turn[p]),
-                "lambda_sat": float(plan.lambda_sat[p]),
-                "saturating_joint": joint + 1 if joint >= 0 else None,
-                "stiffness_n_per_m": float(plan.stiffness_n_per_m[p]),
-                "deflection_um": float(plan.deflection_m[p] * UM_PER_M),
-                "condition_number": float(plan.condition_number[p]),
-                "singular": [bool(plan.singular[p])],
-            }
+        nulls = Nulled()
+        row = PoseRow(
+            name=pose.name,
+            position_m=[float(v) for v in plan.tcp[p, :3, 3]],
+            quaternion_wxyz=[float(v) for v in quat[p]],
+            q_rad=[float(v) for v in plan.q[p]],
+            beta_rad=float(beta[p]),
+            swivel_reference_clearance_rad=float(clearance[p]),
+            tool_rotation_rad=float(plan.tool_rotation_rad[p]),
+            branch=int(plan.branch[p]),
+            e1_rad=float(plan.q[p, 2]),
+            status=int(status[p]),
+            turn=int(turn[p]),
+            lambda_sat=nulls.number("lambda_sat", plan.lambda_sat[p]),
+            saturating_joint=joint + 1 if joint >= 0 else None,
+            stiffness_n_per_m=nulls.number("stiffness_n_per_m", plan.stiffness_n_per_m[p]),
+            deflection_um=nulls.number("deflection_um", plan.deflection_m[p] * UM_PER_M),
+            condition_number=nulls.number("condition_number", plan.condition_number[p]),
+            singular=[bool(plan.singular[p])],
+            null_reasons=nulls.reasons,
         )
-        if task.environment is not None:
-            rows[-1]["clearance_m"] = _number(float(plan.clearance_m[p]))
-            rows[-1]["nearest_pair"] = plan.clearance_pair[p]
+        if task.environment is not None:  # the clearance fields are present only with an environment
+            cell: dict[str, Any] = {
+                "clearance_m": _number(float(plan.clearance_m[p])),
+                "nearest_pair": plan.clearance_pair[p],
+            }
             if plan.nearest_points_m is not None and np.isfinite(plan.nearest_points_m[p]).all():
-                rows[-1]["nearest_points_m"] = [[float(v) for v in point] for point in plan.nearest_points_m[p]]
+                cell["nearest_points_m"] = [[float(v) for v in point] for point in plan.nearest_points_m[p]]
+            row = row.model_copy(update=cell)
+        rows.append(row)
     return rows
 
 
-def series(values: FloatArray | None, maximise: bool, count: int, unbounded_at: float | None = None) -> dict[str, Any]:
+def series(values: FloatArray | None, maximise: bool, count: int, unbounded_at: float | None = None) -> BaselineSeries:
     """A baseline series ``{worst, values}``; all-NaN (no such plan) when ``values`` is None.
 
     Values at or above ``unbounded_at`` (the planner's finite stand-in for an unbounded
@@ -94,7 +100,12 @@ def series(values: FloatArray | None, maximise: bool, count: int, unbounded_at: 
     values = np.asarray(values, dtype=float)
     if unbounded_at is not None:
         values = np.where(values >= unbounded_at, np.inf, values)
-    return {"worst": worst(values, maximise), "values": [float(v) for v in values]}
+    nulls = Nulled()
+    return BaselineSeries(
+        worst=nulls.number("worst", worst(values, maximise)),
+        values=nulls.numbers("values", values),
+        null_reasons=nulls.reasons,
+    )
 
 
 def task_document(task: Task) -> dict[str, Any]:
@@ -206,7 +217,7 @@ def clearance_document(planned: PlannedTask) -> dict[str, Any] | None:
         picked = None
         if plan.feasible:
             picked = grid.clearance_m[poses, plan.path[:, 0], plan.path[:, 1], plan.path[:, 2]]
-        baselines[key] = series(picked, True, count)
+        baselines[key] = series(picked, True, count).json_object()
     motion = check_motion(task, realised.q)
     motions = [] if motion is None else motion.steps
     return {
@@ -282,7 +293,7 @@ def run_record(
     )
 
 
-def _plan_series(plan: GridPlan, maximise: bool, count: int, unbounded_at: float | None) -> dict[str, Any]:
+def _plan_series(plan: GridPlan, maximise: bool, count: int, unbounded_at: float | None) -> BaselineSeries:
     return series(plan.values if plan.feasible else None, maximise, count, unbounded_at)
 
 
@@ -325,8 +336,8 @@ def summary_warnings(planned: PlannedTask, clearance: dict[str, Any] | None = No
     return [*planned.task.warnings, *plan_warnings, *motion_warnings(clearance)]
 
 
-def summary_of(planned: PlannedTask) -> dict[str, Any]:
-    """The ``summary.json`` document of a feasible planned task."""
+def typed_summary(planned: PlannedTask) -> Summary:
+    """The ``summary.json`` document of a feasible planned task, built from its models."""
     task, maximise, realised = planned.task, planned.maximise, planned.realised
     if realised is None:
         raise ValueError("an infeasible plan has no summary")
@@ -335,7 +346,7 @@ def summary_of(planned: PlannedTask) -> dict[str, Any]:
     count = len(task.poses)
     b = planned.baselines
     cap = spec.unbounded_at
-    plans: dict[str, dict[str, Any]] = {
+    plans = {
         "standard": _plan_series(b.standard, maximise, count, cap),
         "best_constant": _plan_series(b.best_constant, maximise, count, cap),
         "grid_optimum": _plan_series(b.grid_optimum, maximise, count, cap),
@@ -343,40 +354,60 @@ def summary_of(planned: PlannedTask) -> dict[str, Any]:
         "per_pose_grid_best": series(planned.per_pose_grid_best, maximise, count, cap),
         "per_pose_continuous_best": series(planned.per_pose_continuous_best, maximise, count, cap),
     }
-    plan_worst = plans["refined"]["worst"]
-    gains = {
-        key: gain_percent(plan_worst, plans[key]["worst"], maximise)
+    plan_worst = plans["refined"].number("worst")
+    gains = Nulled()
+    gain_percent = {
+        key: gains.number(key, gain_percent_of(plan_worst, plans[key].number("worst"), maximise))
         for key in ("standard", "best_constant", "grid_optimum")
     }
     refined = b.refined
     clearance = clearance_document(planned)
-    return {
-        "poses": pose_rows(task, realised),
-        "baselines": {**plans, "gain_percent": gains, "reasons": baseline_reasons(planned)},
-        "objective": {
-            "kind": task.objective.kind.value,
-            "index": name,
-            "sense": spec.sense,
-            "mode": task.mode.value,
-            "parameterisation": task.redundancy.parameterisation.value,
-            "lambda_sat_min": task.objective.lambda_sat_min,
-            "condition_number_max": task.objective.condition_number_max,
-            "stiffness_min_n_per_m": task.objective.stiffness_min_n_per_m,
-            "refinement": None
-            if refined is None
-            else {
-                "status": refined.status.value,
-                "improvement": refined.improvement,
-                "iterations": refined.iterations,
-                "solver_s": refined.solver_s,
-                "message": refined.message,
-            },
+    objective = {
+        "kind": task.objective.kind.value,
+        "index": name,
+        "sense": spec.sense,
+        "mode": task.mode.value,
+        "parameterisation": task.redundancy.parameterisation.value,
+        "lambda_sat_min": task.objective.lambda_sat_min,
+        "condition_number_max": task.objective.condition_number_max,
+        "stiffness_min_n_per_m": task.objective.stiffness_min_n_per_m,
+        "refinement": None
+        if refined is None
+        else {
+            "status": refined.status.value,
+            "improvement": refined.improvement,
+            "iterations": refined.iterations,
+            "solver_s": refined.solver_s,
+            "message": refined.message,
         },
-        "limits": limits_document(task),
-        "tool": tool_document(task),
-        "warnings": [warning.as_json() for warning in summary_warnings(planned, clearance)],
-        **({} if clearance is None else {"clearance": clearance}),
     }
+    run_warnings = summary_warnings(planned, clearance)
+    summary = Summary(
+        poses=pose_rows(task, realised),
+        baselines=Baselines(
+            standard=plans["standard"],
+            best_constant=plans["best_constant"],
+            grid_optimum=plans["grid_optimum"],
+            refined=plans["refined"],
+            per_pose_grid_best=plans["per_pose_grid_best"],
+            per_pose_continuous_best=plans["per_pose_continuous_best"],
+            gain_percent=GainPercent.model_validate({**gain_percent, "null_reasons": gains.reasons}),
+            reasons=baseline_reasons(planned),
+            null_reasons={},
+        ),
+        objective=ObjectiveRow.model_validate(json_ready(objective)),
+        limits=json_ready(limits_document(task)),
+        tool=json_ready(tool_document(task)),
+        warnings=[WarningRow(code=w.code, message=w.message, pose=w.pose) for w in run_warnings],
+    )
+    if clearance is None:
+        return summary
+    return summary.model_copy(update={"clearance": json_ready(clearance)})
+
+
+def summary_of(planned: PlannedTask) -> dict[str, Any]:
+    """The ``summary.json`` object of a feasible planned task as plain JSON data (nulls with reasons)."""
+    return typed_summary(planned).json_object()
 
 
 def settings_of(planned: PlannedTask) -> dict[str, Any]:
@@ -390,11 +421,6 @@ def settings_of(planned: PlannedTask) -> dict[str, Any]:
         "tool_rotation_step_rad": red.tool_rotation_step_rad,
         "mass_set": planned.task.masses.name,
     }
-
-
-def typed_summary(planned: PlannedTask) -> Summary:
-    """The summary of a feasible planned task as typed objects (non-finite floats null, with reasons)."""
-    return Summary.model_validate(normalised_summary(summary_of(planned)))
 
 
 def record_of(planned: PlannedTask) -> RunRecord:

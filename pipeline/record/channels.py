@@ -19,7 +19,7 @@ from typing import Annotated, Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from pipeline.record.json_codec import JsonValue, canonical_bytes
-from pipeline.record.summary import Baselines, NullReasons, ObjectiveRow, PoseRow, Warnings
+from pipeline.record.summary import Baselines, Document, NullReasons, ObjectiveRow, PoseRow, Warnings
 
 SCHEMA_VERSION = 4  # 2: KUKA turn; 3: /joint_states (foxglove.JointStates); 4: swivel reference clearance
 POSE_PERIOD_NS = 1_000_000_000
@@ -28,7 +28,7 @@ BASE_FRAME = "link_0"
 _STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
 
-class Time(BaseModel):
+class Time(Document):
     """A timestamp: whole seconds and nanoseconds since the start of the path."""
 
     model_config = ConfigDict(**_STRICT, title="time")
@@ -37,7 +37,7 @@ class Time(BaseModel):
     nsec: int = Field(ge=0, le=999_999_999)
 
 
-class Vector3(BaseModel):
+class Vector3(Document):
     """A 3-vector (m for positions)."""
 
     model_config = ConfigDict(**_STRICT, title="foxglove.Vector3")
@@ -47,7 +47,7 @@ class Vector3(BaseModel):
     z: float
 
 
-class Quaternion(BaseModel):
+class Quaternion(Document):
     """A unit quaternion (x, y, z, w)."""
 
     model_config = ConfigDict(**_STRICT, title="foxglove.Quaternion")
@@ -58,7 +58,7 @@ class Quaternion(BaseModel):
     w: float
 
 
-class FrameTransform(BaseModel):
+class FrameTransform(Document):
     """The child frame's pose in the parent frame (translation applied first, then rotation)."""
 
     model_config = ConfigDict(**_STRICT, title="foxglove.FrameTransform")
@@ -70,7 +70,7 @@ class FrameTransform(BaseModel):
     rotation: Quaternion
 
 
-class FrameTransforms(BaseModel):
+class FrameTransforms(Document):
     """Every URDF joint's parent-from-child transform at one pose of the path."""
 
     model_config = ConfigDict(**_STRICT, title="foxglove.FrameTransforms")
@@ -78,7 +78,7 @@ class FrameTransforms(BaseModel):
     transforms: list[FrameTransform]
 
 
-class Pose(BaseModel):
+class Pose(Document):
     """A position (m) and orientation."""
 
     model_config = ConfigDict(**_STRICT, title="foxglove.Pose")
@@ -87,7 +87,7 @@ class Pose(BaseModel):
     orientation: Quaternion
 
 
-class PosesInFrame(BaseModel):
+class PosesInFrame(Document):
     """The planned TCP poses of the whole path, base frame."""
 
     model_config = ConfigDict(**_STRICT, title="foxglove.PosesInFrame")
@@ -97,7 +97,7 @@ class PosesInFrame(BaseModel):
     poses: list[Pose]
 
 
-class JointState(BaseModel):
+class JointState(Document):
     """Joint angles (rad) and torques (N·m) at one pose, fields as in ROS sensor_msgs/JointState."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.JointState")
@@ -108,7 +108,7 @@ class JointState(BaseModel):
     effort: list[float] = Field(description="Joint torques at the plan, gravity and task wrench (N·m).")
 
 
-class FoxgloveJointState(BaseModel):
+class FoxgloveJointState(Document):
     """One joint's angle (rad) and torque (N·m), Foxglove's ``JointState`` layout."""
 
     model_config = ConfigDict(**_STRICT, title="foxglove.JointState")
@@ -118,7 +118,7 @@ class FoxgloveJointState(BaseModel):
     effort: float = Field(description="Joint torque at the plan, gravity and task wrench (N·m).")
 
 
-class FoxgloveJointStates(BaseModel):
+class FoxgloveJointStates(Document):
     """Every actuated joint at one pose, Foxglove's well-known ``JointStates`` schema."""
 
     model_config = ConfigDict(**_STRICT, title="foxglove.JointStates")
@@ -127,7 +127,7 @@ class FoxgloveJointStates(BaseModel):
     joints: list[FoxgloveJointState]
 
 
-class TaskMessage(BaseModel):
+class TaskMessage(Document):
     """The task as loaded (SI units) and the SHA-256 of its file."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.Task")
@@ -137,7 +137,7 @@ class TaskMessage(BaseModel):
     document: dict[str, Any]
 
 
-class RobotMessage(BaseModel):
+class RobotMessage(Document):
     """The robot: URDF of arm and tool, actuated joint names and torque limits."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.Robot")
@@ -148,7 +148,7 @@ class RobotMessage(BaseModel):
     tau_max_nm: list[float] = Field(description="Torque limits |tau_i| <= tau_max_i (N·m).")
 
 
-class PlanConfig(BaseModel):
+class PlanConfig(Document):
     """The objective, path limits and tool the plan was made with."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.PlanConfig")
@@ -159,7 +159,7 @@ class PlanConfig(BaseModel):
     warnings: Warnings
 
 
-class TcpWrench(BaseModel):
+class TcpWrench(Document):
     """The planned TCP pose at one pose and the wrench the tool applies there, base frame."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.TcpWrench")
@@ -173,7 +173,7 @@ class TcpWrench(BaseModel):
     moment_nm: list[float] = Field(min_length=3, max_length=3, description="Moment about the TCP (N·m).")
 
 
-class HeatMapRow(BaseModel):
+class HeatMapRow(Document):
     """One pose's column of the heat map: the index over (parameter × branch)."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.HeatMapRow")
@@ -197,7 +197,7 @@ class ChannelSpec:
     """A channel of the archive: topic, message model and how often it is written."""
 
     topic: str
-    model: type[BaseModel]
+    model: type[Document]
     per_pose: bool
     required: bool
     description: str

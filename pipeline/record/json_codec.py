@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -81,6 +81,30 @@ def json_ready(value: object) -> JsonValue:
     if reasons:
         raise ValueError(f"non-finite floats outside any JSON object at {sorted(reasons)}")
     return out
+
+
+class Nulled:
+    """The floats of one JSON object as they are written, and why those that are null are.
+
+    ``number`` and ``numbers`` give each value as :func:`json_ready` writes it (``None``
+    for ``inf``, ``-inf`` and ``nan``) and record the reason under the field's path, so a
+    model built from them carries the same ``null_reasons`` as its JSON object would.
+    """
+
+    def __init__(self) -> None:
+        self.reasons: dict[str, str] = {}
+
+    def number(self, key: str, value: float) -> float | None:
+        """``value`` as a finite float, or ``None`` with its reason recorded at ``key``."""
+        number = float(value)
+        if math.isfinite(number):
+            return number
+        self.reasons[key] = _reason(number)
+        return None
+
+    def numbers(self, key: str, values: Iterable[float]) -> list[float | None]:
+        """Each of ``values`` as :meth:`number` gives it, at ``key/i``."""
+        return [self.number(f"{key}/{index}", value) for index, value in enumerate(values)]
 
 
 def canonical_bytes(value: JsonValue, *, indent: int | None = None) -> bytes:

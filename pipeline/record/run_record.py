@@ -9,10 +9,13 @@ wrenches are expressed in the robot's base frame (URDF link ``link_0``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
+from pipeline.record.json_codec import json_ready
+from pipeline.record.summary import Summary
 from pipeline.types import FloatArray, IntArray
 
 
@@ -104,6 +107,11 @@ class RunRecord:
         if self.heatmap is not None and self.heatmap.values.shape[0] != count:
             raise _shape_error("heatmap.values", f"({count}, B, K)", self.heatmap.values.shape)
         object.__setattr__(self, "joint_names", tuple(self.joint_names))
+
+    @cached_property
+    def typed_summary(self) -> Summary:
+        """:attr:`summary` as its typed models, non-finite floats null with their reasons (checked once)."""
+        return Summary.model_validate(json_ready(self.summary))
 
     @property
     def pose_count(self) -> int:

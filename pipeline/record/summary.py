@@ -20,7 +20,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from pipeline.record.json_codec import JsonValue, canonical_bytes, json_ready
+from pipeline.record.json_codec import NULL_REASONS, JsonValue, canonical_bytes, json_ready
 from pipeline.record.output_dir import atomic_write_bytes
 
 BASELINE_NAMES = (
@@ -44,7 +44,25 @@ NullReasons = Annotated[
 Index = Annotated[float | None, Field(description="null when not finite; see null_reasons")]
 
 
-class PoseRow(BaseModel):
+class Document(BaseModel):
+    """A model of a JSON object the record stage writes; messages are built as these."""
+
+    def json_object(self) -> dict[str, JsonValue]:
+        """The JSON object as written: the fields that were given, ``null_reasons`` only when not empty."""
+        out: dict[str, JsonValue] = json_ready(self.model_dump(exclude_unset=True))
+        return out
+
+    def number(self, field: str) -> float:
+        """Float field ``field`` (or extra key) as a number: its value, or the ``inf``, ``-inf``
+        or NaN its ``null`` stands for (``null_reasons``; NaN when none is given)."""
+        value = getattr(self, field) if field in type(self).model_fields else (self.model_extra or {}).get(field)
+        if value is not None:
+            return float(value)
+        reasons: dict[str, str] = getattr(self, NULL_REASONS, None) or {}
+        return float(reasons.get(field, "nan"))
+
+
+class PoseRow(Document):
     """One pose of the plan: where the TCP is, the chosen redundancy, and its indices."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.PoseRow")
@@ -85,7 +103,7 @@ class PoseRow(BaseModel):
     null_reasons: NullReasons
 
 
-class BaselineSeries(BaseModel):
+class BaselineSeries(Document):
     """The objective index along the path for one strategy, and its worst value."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.BaselineSeries")
@@ -95,7 +113,7 @@ class BaselineSeries(BaseModel):
     null_reasons: NullReasons
 
 
-class GainPercent(BaseModel):
+class GainPercent(Document):
     """Gain of the plan's worst value over each baseline's, percent, keyed by baseline name."""
 
     model_config = ConfigDict(extra="allow", strict=True, allow_inf_nan=False, title="pipeline.GainPercent")
@@ -104,7 +122,7 @@ class GainPercent(BaseModel):
     null_reasons: NullReasons
 
 
-class Baselines(BaseModel):
+class Baselines(Document):
     """The plan against its baselines on the objective index."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.Baselines")
@@ -131,7 +149,7 @@ class Baselines(BaseModel):
     null_reasons: NullReasons
 
 
-class ObjectiveRow(BaseModel):
+class ObjectiveRow(Document):
     """The optimised index; further task-specific keys are kept as given."""
 
     model_config = ConfigDict(extra="allow", strict=True, allow_inf_nan=False, title="pipeline.Objective")
@@ -139,7 +157,7 @@ class ObjectiveRow(BaseModel):
     kind: str = Field(description="Index whose worst value is optimised: lambda_sat, stiffness or condition_number.")
 
 
-class WarningRow(BaseModel):
+class WarningRow(Document):
     """A warning about the run (see :mod:`pipeline.run_warnings`)."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.Warning")
@@ -155,7 +173,7 @@ Warnings = Annotated[
 ]
 
 
-class Summary(BaseModel):
+class Summary(Document):
     """Everything ``summary.json`` holds."""
 
     model_config = ConfigDict(**_STRICT, title="pipeline.Summary")

@@ -94,4 +94,5 @@ def test_the_stand_in_never_appears_as_a_number(value: float) -> None:
     from pipeline.record.assemble import series
 
     got = series(np.array([value, 3.0]), True, 2, LAMBDA_UNBOUNDED)
-    assert got["values"][0] == float("inf") and got["worst"] == 3.0
+    assert got.values == [None, 3.0] and got.null_reasons == {"values/0": "inf"} and got.worst == 3.0
+    assert got.number("worst") == 3.0 and got.json_object()["values"] == [None, 3.0]
