@@ -102,6 +102,9 @@ class VariantMessage(BaseModel):
     standard_values: list[Number]
     plan_values: list[Number]
     redundant_values: list[Number]
+    plan_worst_clearance_m: Number = Field(
+        default=None, description="The plan's worst clearance (m); null without a cell (reason nan)."
+    )
     null_reasons: NullReasons
 
 

@@ -74,6 +74,8 @@ class VariantResult:
     standard_values: tuple[float, ...]
     plan_values: tuple[float, ...]
     redundant_values: tuple[float, ...]
+    # The plan's worst clearance (m, coal) when the task models its cell; NaN without one.
+    plan_worst_clearance_m: float = math.nan
 
     @property
     def standard_worst(self) -> float:
@@ -109,6 +111,8 @@ class VariantResult:
 
         values: dict[str, Any] = {}
         for spec in fields(cls):
+            if spec.name == "plan_worst_clearance_m" and spec.name not in row:
+                continue  # rows journaled before the clearance column: its default
             raw = row[spec.name]
             if spec.name in _SERIES:
                 values[spec.name] = tuple(number(v, f"{spec.name}/{i}") for i, v in enumerate(raw))
@@ -182,7 +186,16 @@ def outcome_of(variant: Variant, planned: PlannedTask, seconds: float) -> Varian
         standard_values=_series(standard_indices[objective]),
         plan_values=_series(plan_indices[objective]),
         redundant_values=_series(redundant),
+        plan_worst_clearance_m=_worst_clearance(planned),
     )
+
+
+def _worst_clearance(planned: PlannedTask) -> float:
+    """The plan's smallest clearance over its poses (m, coal); NaN without a cell or a plan."""
+    realised = planned.realised
+    if planned.task.environment is None or realised is None:
+        return math.nan
+    return worst(np.asarray(realised.clearance_m, dtype=float), True)
 
 
 def failed_result(variant: Variant, status: VariantStatus, error: str, seconds: float) -> VariantResult:

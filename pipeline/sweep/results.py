@@ -54,6 +54,7 @@ _TRAILING: tuple[tuple[str, pa.DataType], ...] = (
     ("standard_values", pa.list_(pa.float64())),
     ("plan_values", pa.list_(pa.float64())),
     ("redundant_values", pa.list_(pa.float64())),
+    ("plan_worst_clearance_m", pa.float64()),
     ("key", pa.string()),
 )
 

@@ -78,11 +78,12 @@ SWEEP_COLUMNS: dict[str, tuple[str, Callable[[VariantResult], str]]] = {
     "plan": ("plan", lambda r: _number(r.plan_worst)),
     "redundant": ("redundant", lambda r: _number(r.redundant_worst)),
     "gain": ("gain %", lambda r: _number(r.gain_percent)),
+    "clearance": ("clearance\n(mm)", lambda r: _number(r.plan_worst_clearance_m * 1000)),
     "seconds": ("s", lambda r: "—" if math.isnan(r.seconds) else f"{r.seconds:.1f}"),
 }
 # Wider than the terminal: columns are dropped in this order (least important first);
 # the parameters and the plan's worst value are always kept.
-DROP_ORDER = ("seconds", "variant", "redundant", "standard", "gain", "status")
+DROP_ORDER = ("seconds", "variant", "redundant", "standard", "clearance", "gain", "status")
 _KEPT = ("parameters", "plan")
 _ALL = ("variant", "parameters", *(key for key in SWEEP_COLUMNS if key != "variant"))
 
@@ -126,9 +127,11 @@ def results_table(run: StudyRun, width: int, columns: list[str] | None = None) -
     """The study table (worst values of the objective index) fitted to ``width``
     characters, and the columns dropped.
 
-    ``columns`` (from :func:`parse_sweep_columns`) defaults to all; columns are dropped
-    in :data:`DROP_ORDER` until no name or number is cut."""
-    keys = list(columns) if columns is not None else list(_ALL)
+    ``columns`` (from :func:`parse_sweep_columns`) defaults to all (the clearance only
+    when the study's task models its cell); columns are dropped in :data:`DROP_ORDER`
+    until no name or number is cut."""
+    cell = run.study.task.environment is not None
+    keys = list(columns) if columns is not None else [k for k in _ALL if cell or k != "clearance"]
     order = [k for k in DROP_ORDER if k in keys]
     dropped: list[str] = []
     table, narrowest = _table_of(run, keys)

@@ -108,7 +108,10 @@ def test_the_archive_validates_and_round_trips(
     assert document["name"] == "small-study" and document["variant_count"] == 6
     rows = messages[VARIANTS_TOPIC]
     assert [(t, s) for t, s, _ in rows] == [(i * 1_000_000_000, i) for i in range(6)]
-    assert rows[0][2]["null_reasons"] == {"redundant_values/0": "inf", "redundant_worst": "inf"}
+    # The study's task has no cell: no clearance (NaN).
+    assert rows[0][2]["null_reasons"] == {
+        "redundant_values/0": "inf", "redundant_worst": "inf", "plan_worst_clearance_m": "nan"
+    }  # fmt: skip
     for (_, _, row), result in zip(rows, results, strict=True):
         back = VariantResult.from_json(row)
         assert back.to_json() == result.to_json()

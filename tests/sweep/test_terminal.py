@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
 import io
+from types import SimpleNamespace
+from typing import cast
 
 import pytest
 from rich.console import Console
 
 from pipeline.exceptions import InputError
+from pipeline.sweep.execute import StudyRun
 from pipeline.sweep.outcome import VariantResult, VariantStatus
-from pipeline.sweep.terminal import DROP_ORDER, parse_sweep_columns, variant_reporter
+from pipeline.sweep.terminal import DROP_ORDER, parse_sweep_columns, results_table, variant_reporter
 
 NAN = float("nan")
 
@@ -39,3 +43,21 @@ def test_columns_keep_the_parameters_and_the_plan() -> None:
     assert set(DROP_ORDER).isdisjoint({"parameters", "plan"})
     with pytest.raises(InputError, match=r"field '--columns': no column given"):
         parse_sweep_columns(" , ")
+
+
+def _run(environment: object, clearance_m: float) -> StudyRun:
+    """A finished one-variant study whose base task has (or has not) a cell."""
+    row = dataclasses.replace(failed(), status=VariantStatus.PLANNED, error=None, plan_worst_clearance_m=clearance_m)
+    study = SimpleNamespace(name="s", axes=(), task=SimpleNamespace(environment=environment))
+    return cast(StudyRun, SimpleNamespace(study=study, results=(row,)))
+
+
+def test_the_clearance_column_shows_for_a_study_with_a_cell_only() -> None:
+    table, dropped = results_table(_run(object(), 0.0123), 200)
+    headers = [" ".join(str(c.header).split()) for c in table.columns]
+    assert "clearance (mm)" in headers and not dropped
+    cells = list(table.columns[headers.index("clearance (mm)")].cells)
+    assert cells == ["12.3"]
+    table, _ = results_table(_run(None, NAN), 200)
+    assert all("clearance" not in str(c.header) for c in table.columns)
+    assert "clearance" in parse_sweep_columns("clearance")
