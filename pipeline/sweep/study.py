@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
@@ -51,7 +51,7 @@ from pydantic import (
     ValidationError,
     model_validator,
 )
-from pydantic_core import ErrorDetails, PydanticCustomError
+from pydantic_core import PydanticCustomError
 
 from pipeline.exceptions import InputError, UnknownNameError
 from pipeline.record.json_codec import canonical_bytes
@@ -62,16 +62,14 @@ from pipeline.tasks.documents import (
     SamplingStepDeg,
     StrictModel,
     Text,
-    located_problem,
 )
+from pipeline.tasks.locate import Locator, ProblemsError, field_path
 from pipeline.tasks.safe_yaml import YamlDocument, YamlPath, YamlValue, load_yaml, read_limited
-from pipeline.tasks.task import ObjectiveKind, Task, field_path, parse_task
+from pipeline.tasks.task import ObjectiveKind, Task, parse_task
 
 # The largest study one file may describe; ``max_variants`` may lower it.
 MAX_VARIANTS = 10_000
 DEFAULT_MAX_VARIANTS = 1_000
-# How many problems of one file an error message lists.
-_MAX_LISTED_PROBLEMS = 10
 # Relative slack when checking that a range is a whole number of steps.
 _STEP_TOLERANCE = 1e-9
 # Decimals kept of a range's interior values (1e-12 m or deg: far below any resolution).
@@ -288,16 +286,8 @@ class Study:
 _T = TypeVar("_T")
 
 
-class StudyValidationError(InputError):
-    """Several problems in one study file; the attributes locate the first (lowest line)."""
-
-    def __init__(self, problems: Sequence[InputError]) -> None:
-        first = problems[0]
-        listed = [f"\n  also {p.describe()}" for p in problems[1:_MAX_LISTED_PROBLEMS]]
-        if len(problems) > _MAX_LISTED_PROBLEMS:
-            listed.append(f"\n  and {len(problems) - _MAX_LISTED_PROBLEMS} more")
-        super().__init__(first.message + "".join(listed), file=first.file, line=first.line, field=first.field)
-        self.problems = tuple(problems)
+class StudyValidationError(ProblemsError):
+    """Several problems in one study file."""
 
 
 def load_study(path: str | Path) -> Study:
@@ -313,16 +303,8 @@ class _StudyBuilder:
         self.doc = document
         self.raw = raw
         self.path = path
-
-    def error(
-        self, message: str, path: YamlPath, *, key: bool = False, line_path: YamlPath | None = None
-    ) -> InputError:
-        """An :class:`InputError` about ``path`` on the line of ``line_path`` (default ``path``)."""
-        line = self.doc.line_of(path if line_path is None else line_path, key=key)
-        return InputError(message, file=self.doc.source, line=line, field=field_path(path) or None)
-
-    def _problem(self, error: ErrorDetails) -> InputError:
-        return located_problem(error, self.error)
+        self.locate = Locator(document)  # a study has no poses list: its errors name no pose
+        self.error = self.locate.error
 
     def build(self) -> Study:
         """The :class:`Study` of the document; raises :class:`InputError` on any problem."""
@@ -331,7 +313,9 @@ class _StudyBuilder:
         try:
             model = StudyDocument.model_validate(self.doc.data)
         except ValidationError as failure:
-            found = sorted((self._problem(e) for e in failure.errors(include_url=False)), key=lambda p: p.line or 0)
+            found = sorted(
+                (self.locate.problem(e) for e in failure.errors(include_url=False)), key=lambda p: p.line or 0
+            )
             raise (found[0] if len(found) == 1 else StudyValidationError(found)) from None
         # Every check below that fails adds to ``problems``; they are raised together, as
         # the schema's problems are, and a check that needs what a failed one would give is skipped.

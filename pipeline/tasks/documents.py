@@ -1,7 +1,8 @@
 """Pydantic models of the task file, the source of ``schemas/task.schema.json``.
 
 Over 400 lines on purpose: the models are one schema, nested in each other and exported
-together by :mod:`pipeline.tasks.schema`; the error wording they share lives with them.
+together by :mod:`pipeline.tasks.schema`. How their validation errors are located and worded
+for people is :mod:`pipeline.tasks.locate`.
 
 These models describe the YAML document exactly as a person writes it: degrees in
 keys ending ``_deg``, lengths in ``_m``, forces in ``_n``, moments in ``_nm``. Every
@@ -24,7 +25,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from typing import Annotated, Any, ClassVar, Literal, Protocol
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import (
@@ -39,9 +40,8 @@ from pydantic import (
     field_validator,
     model_validator,
 )
-from pydantic_core import ErrorDetails, PydanticCustomError
+from pydantic_core import PydanticCustomError
 
-from pipeline.exceptions import InputError
 from pipeline.geometry import euler_matrix, nearest_rotation, quaternion_matrix
 from pipeline.tasks.generators import MAX_POINTS
 from pipeline.types import FloatArray
@@ -672,79 +672,3 @@ class TaskDocument(StrictModel):
         description="the cell: named obstacles; when given (even empty) every state is checked for collision "
         "with the cell and with the robot itself",
     )
-
-
-def _describe_input(value: object) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
-_TYPE_MESSAGES = {
-    "finite_number": "must be a finite number: NaN and infinity are not allowed",
-    "float_type": "must be a number",
-    "int_type": "must be a whole number",
-    "bool_type": "must be true or false",
-    "string_type": "must be text",
-    "list_type": "must be a list",
-    "dict_type": "must be a mapping",
-    "model_type": "must be a mapping",
-    "model_attributes_type": "must be a mapping",
-    "union_tag_not_found": "must be a mapping",
-    "string_pattern_mismatch": "names use letters, digits, '_', '.' and '-' and start with a letter or digit",
-}
-
-
-# Error types raised by pipeline.tasks.documents, whose messages are already complete.
-_CUSTOM_ERRORS = frozenset(
-    ("unknown_key", "null_value", "exactly_one", "not_unit", "not_rotation", "bad_step", "bad_range", "zero_vector",
-     "zero_angle", "approach_not_drill")
-)  # fmt: skip
-
-
-class ErrorAt(Protocol):
-    """Builds the located :class:`InputError` of a message about document ``path``."""
-
-    def __call__(
-        self,
-        message: str,
-        path: tuple[str | int, ...],
-        *,
-        key: bool = False,
-        line_path: tuple[str | int, ...] | None = None,
-    ) -> InputError: ...
-
-
-def located_problem(error: ErrorDetails, error_at: ErrorAt) -> InputError:
-    """The :class:`InputError` of one pydantic error of a task or study document.
-
-    Unknown keys and nulls are reported on the key's line, a missing key on its parent's;
-    every other error on the value's line with :func:`validation_message`.
-    """
-    loc = tuple(p for p in error["loc"] if not (isinstance(p, str) and p.startswith("<")))
-    if error["type"] in ("unknown_key", "null_value"):
-        return error_at(error["msg"], loc + (str(error["ctx"]["key"]),), key=True)
-    if error["type"] == "missing":
-        return error_at("is required but missing", loc, line_path=loc[:-1], key=True)
-    return error_at(validation_message(error, loc), loc)
-
-
-def validation_message(error: ErrorDetails, path: tuple[str | int, ...]) -> str:
-    """A plain-language message for one pydantic error at document ``path`` (no location)."""
-    kind, ctx, given = error["type"], error.get("ctx", {}), error.get("input")
-    if kind == "too_short" and path == ("poses",):
-        return "the pose list is empty: a task needs at least one pose"
-    if kind == "too_short":
-        return f"has {ctx.get('actual_length')} items, fewer than the {ctx.get('min_length')} needed"
-    if kind == "too_long":
-        return f"has {ctx.get('actual_length')} items, more than the {ctx.get('max_length')} allowed"
-    if kind == "literal_error":
-        return f"must be one of {ctx.get('expected')} (got {_describe_input(given)})"
-    if kind in _TYPE_MESSAGES:
-        message = _TYPE_MESSAGES[kind]
-    elif kind in _CUSTOM_ERRORS:
-        return error["msg"]
-    else:
-        message = error["msg"].replace("Input should be", "must be").replace("String should", "must")
-    if isinstance(given, dict | list):
-        return message
-    return f"{message} (got {_describe_input(given)})"
