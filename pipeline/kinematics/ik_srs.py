@@ -477,13 +477,16 @@ def ik_swivel(
     )
 
 
-def _turn_rows(rows: list[FloatArray], i: int, j: int, angle: FloatArray) -> None:
+def _turn_rows(rows: list[list[FloatArray]], i: int, j: int, angle: FloatArray) -> None:
     """Left-multiply the matrix with ``rows`` by the rotation ``angle`` in its (i, j) plane.
 
-    (i, j) = (0, 1) is ``Rz(angle)``, (2, 0) is ``Ry(angle)``; each row is ``(..., 3)``.
+    (i, j) = (0, 1) is ``Rz(angle)``, (2, 0) is ``Ry(angle)``; ``rows[r][k]`` is entry
+    (r, k), one array per entry so that every product runs over whole arrays.
     """
-    c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
-    rows[i], rows[j] = c * rows[i] - s * rows[j], s * rows[i] + c * rows[j]
+    c, s = np.cos(angle), np.sin(angle)
+    row_i, row_j = rows[i], rows[j]
+    rows[i] = [c * a - s * b for a, b in zip(row_i, row_j, strict=True)]
+    rows[j] = [s * a + c * b for a, b in zip(row_i, row_j, strict=True)]
 
 
 def _wrap(angle: FloatArray) -> FloatArray:
@@ -533,11 +536,11 @@ def ik_e1(arm: SerialArm, flange_poses: FloatArray, e1: FloatArray) -> IKSolutio
     q4 = np.broadcast_to((np.arctan2(wg.sin4, wg.cos4)[..., None] * sign)[..., None], q1.shape)
     q3 = np.broadcast_to(e1_b[..., None], q1.shape)
     # Wrist rotation M = R_4ᵀ R_F = Ry(q4) Rz(−q3) Ry(−q2) Rz(−q1) R_F, row by row.
-    rows = [wg.rotation[..., None, None, k, :] for k in range(3)]
+    rows = [[wg.rotation[..., None, None, r, k] for k in range(3)] for r in range(3)]
     for (i, j), angle in (((0, 1), -q1), ((2, 0), -q2), ((0, 1), -q3), ((2, 0), q4)):
         _turn_rows(rows, i, j, angle)
     m0, m1, m2 = rows
-    q5, q6, q7 = _zyz(m0[..., 0], m1[..., 0], m0[..., 1], m1[..., 1], m0[..., 2], m1[..., 2], m2[..., 2])
+    q5, q6, q7 = _zyz(m0[0], m1[0], m0[1], m1[1], m0[2], m1[2], m2[2])
     wrist = np.stack([np.stack([q5, q6, q7], -1), np.stack([_flip(q5), -q6, _flip(q7)], -1)], axis=-4)
     arm_q = np.stack([q1, q2, q3, q4], -1)[..., None, :, :, :]
     q = np.concatenate([np.broadcast_to(arm_q, wrist.shape[:-1] + (4,)), wrist], axis=-1)
@@ -548,7 +551,7 @@ def ik_e1(arm: SerialArm, flange_poses: FloatArray, e1: FloatArray) -> IKSolutio
     valid = exists & np.all(np.abs(q) <= np.asarray(geo.q_max), axis=-1)
     q = np.where(valid[..., None], q, np.nan)
     reachable = np.broadcast_to(wg.reachable, lead)
-    sin6 = np.broadcast_to(np.hypot(m0[..., 2], m1[..., 2])[..., None, :, :], wrist.shape[:-1])
+    sin6 = np.broadcast_to(np.hypot(m0[2], m1[2])[..., None, :, :], wrist.shape[:-1])
     horizontal = np.hypot(wg.wrist_point[..., 0], wg.wrist_point[..., 1])
     return IKSolutions(
         q=q,

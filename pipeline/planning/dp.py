@@ -140,7 +140,9 @@ def solve(
     transitions = _Transitions(
         problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
     )
-    *_, best = _bottleneck_layers(transitions, scores, stage(progress, "bottleneck pass"))  # the last pose's layer
+    for best in _bottleneck_layers(transitions, scores, stage(progress, "bottleneck pass")):
+        if best.max() == -np.inf:
+            break  # −inf propagates: no later pose is reached either, so their transitions are not classified
     if best.max() == -np.inf:
         # −inf propagates, so only now look for the first pose that nothing reaches.
         base = problem.valid if restrict is None else problem.valid & restrict

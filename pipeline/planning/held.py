@@ -101,7 +101,7 @@ def _fixed_rotation_path(
         feasible &= valid.all(axis=0)
         worst = np.minimum(worst, np.where(valid, sign * values, -np.inf).min(axis=0))
         if check and stop - start > 1:
-            q = problem.q_block(start, stop, rotation)[:, 0][:, columns_b, columns_k]
+            q = _column_angles(problem, start, stop, rotation, columns_b, columns_k)
             step = np.abs(q[1:] - q[:-1])
             largest = step[..., 0].copy()
             for joint in range(1, step.shape[-1]):
@@ -120,6 +120,25 @@ def _fixed_rotation_path(
     path = np.empty((poses, 3), dtype=np.int64)
     path[:] = (rotation, columns_b[chosen], columns_k[chosen])
     return path
+
+
+def _column_angles(
+    problem: PathProblem, start: int, stop: int, rotation: int, columns_b: IntArray, columns_k: IntArray
+) -> FloatArray:
+    """Joint angles (rad) ``(m, C, n)`` of the columns at poses ``start … stop − 1`` and one tool rotation.
+
+    Solved state by state when there are fewer columns than parameter values (the
+    standard scenario's one column of branches), else as whole poses; the angles are
+    the same either way (:mod:`pipeline.sampling.joint_angles`).
+    """
+    count = columns_b.size
+    if count >= problem.state_shape[1]:
+        block: FloatArray = problem.q_block(start, stop, rotation)[:, 0][:, columns_b, columns_k]
+        return block
+    poses = np.repeat(np.arange(start, stop, dtype=np.int64), count)
+    rows = stop - start
+    q = problem.q_states(poses, np.full(poses.size, rotation), np.tile(columns_b, rows), np.tile(columns_k, rows))
+    return q.reshape(rows, count, problem.n_joints)
 
 
 class _ColumnAngles:

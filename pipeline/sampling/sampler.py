@@ -17,7 +17,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from pipeline.collision.cell import state_clearance
+from pipeline.collision.cell import cell_model, state_clearance
 from pipeline.exceptions import UnreachablePoseError
 from pipeline.geometry import axis_rotation, homogeneous
 from pipeline.indices import (
@@ -275,18 +275,19 @@ def sample_task(task: Task, progress: Callable[[int, int], None] | None = None) 
     arrays = task_arrays(task)
     n_p, n_a, n_b = len(task.poses), rotations.size, params.size
     a0 = int(np.argmin(np.abs(rotations)))
-    p_idx, a_idx, b_idx = (
-        g.ravel() for g in np.meshgrid(np.arange(n_p), np.arange(n_a), np.arange(n_b), indexing="ij")
-    )
-    total = p_idx.size
+    total = n_p * n_a * n_b
     from pipeline.sampling.grid_states import grid_states  # it builds on this module
 
+    # Without a cell the clearance is NaN (pair −1) everywhere: one broadcast value, not two grids.
+    unmodelled = cell_model(task) is None
+    names = [n for n in _GRID_FIELDS if not (unmodelled and n in ("clearance_m", "clearance_pair"))]
     flat: dict[str, np.ndarray] = {}
     for start in range(0, total, CHUNK_STATES):
         rows = slice(start, min(total, start + CHUNK_STATES))
-        ev = grid_states(task, arrays, p_idx[rows], rotations[a_idx[rows]], params[b_idx[rows]])
-        keep = arrays.drill[p_idx[rows]] | (a_idx[rows] == a0)
-        for name in _GRID_FIELDS:
+        p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
+        ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx])
+        keep = arrays.drill[p_idx] | (a_idx == a0)
+        for name in names:
             value = getattr(ev, name)
             if name not in flat:
                 dtype = np.int8 if name == "saturating_joint" else value.dtype  # −1 … 6
@@ -297,6 +298,10 @@ def sample_task(task: Task, progress: Callable[[int, int], None] | None = None) 
         if progress is not None:
             progress(rows.stop, total)
     grid = {name: value.reshape((n_p, n_a, n_b) + value.shape[1:]) for name, value in flat.items()}
+    if unmodelled:
+        shape = grid["valid"].shape
+        grid["clearance_m"] = np.broadcast_to(np.float64(np.nan), shape)
+        grid["clearance_pair"] = np.broadcast_to(np.int64(-1), shape)
     _check_every_pose_feasible(task, grid["valid"], rotations)
     from pipeline.sampling.joint_angles import GridJointAngles  # it builds on this module
 

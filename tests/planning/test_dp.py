@@ -191,3 +191,40 @@ def test_whatever_invalid_states_hold_is_ignored(garbage: float) -> None:
     reference = solve(problem)
     assert plan.feasible == reference.feasible
     assert np.array_equal(plan.path, reference.path)
+
+
+def test_an_unreached_pose_ends_the_bottleneck_pass(monkeypatch: pytest.MonkeyPatch) -> None:
+    # Nothing is reached after a pose with no valid state, so later transitions are not
+    # classified; the explanation names that pose as on the whole pass.
+    import dataclasses
+
+    from pipeline.planning import dp
+
+    for seed in range(40):
+        problem = random_problem(seed, max_poses=1)
+        if problem.valid.any():
+            break
+    poses = 60
+    valid = np.repeat(problem.valid, poses, axis=0)
+    valid[3] = False
+    long = dataclasses.replace(
+        problem,
+        values=np.repeat(problem.values, poses, axis=0),
+        valid=valid,
+        q=np.repeat(np.asarray(problem.q), poses, axis=0),
+        segment_break=np.zeros(poses, dtype=bool),
+        max_joint_step_rad=1.0,
+    )
+    classified: list[int] = []
+    classify = dp.classify
+
+    def counting(problem: PathProblem, pose: int, *args: object) -> list[object]:
+        classified.append(pose)
+        return classify(problem, pose, *args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(dp, "classify", counting)
+    monkeypatch.setattr(dp, "_CLASSIFY_ELEMENTS", 1)  # one transition per chunk
+    plan = solve(long)
+    assert plan.status is Status.INFEASIBLE and plan.explanation is not None
+    assert plan.explanation.pose_index == 3 and not plan.explanation.transition
+    assert max(classified) <= 3

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.planning import Mode, solve
-from pipeline.planning.held import solve_held
+from pipeline.planning.held import _column_angles, solve_held
 
 from .planning_instances import modes_for, random_problem
 
@@ -44,3 +44,20 @@ def test_progress_reports_every_pose() -> None:
     if solve(problem).feasible:
         assert seen["bottleneck pass"][-1] == (problem.n_poses, problem.n_poses)
         assert seen["least-motion pass"][-1][0] == seen["least-motion pass"][-1][1]
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_column_angles_state_by_state_equal_the_whole_pose_block(seed: int) -> None:
+    problem = random_problem(seed, max_poses=6, max_rotations=3, max_branches=3)
+    parameters, branches = problem.state_shape[1:]
+    rng = np.random.default_rng(seed)
+    b = rng.integers(parameters, size=max(1, parameters - 1))  # fewer columns than parameters: state by state
+    k = rng.integers(branches, size=b.size)
+    rotation = problem.state_shape[0] - 1
+    expected = problem.q_block(0, problem.n_poses, rotation)[:, 0][:, b, k]
+    np.testing.assert_array_equal(_column_angles(problem, 0, problem.n_poses, rotation, b, k), expected)
+    wide_b, wide_k = np.repeat(np.arange(parameters), 2), np.tile([0, branches - 1], parameters)  # ≥ parameters
+    np.testing.assert_array_equal(
+        _column_angles(problem, 1, problem.n_poses, rotation, wide_b, wide_k),
+        problem.q_block(1, problem.n_poses, rotation)[:, 0][:, wide_b, wide_k],
+    )

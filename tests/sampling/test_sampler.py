@@ -157,3 +157,11 @@ def test_shared_branch_geometry_equals_per_branch_evaluation(holes: Task) -> Non
         np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), rtol=1e-10, atol=atol, err_msg=name)
     np.testing.assert_allclose(fast.torque_nm, slow.torque_nm, rtol=0, atol=1e-9)  # N·m
     np.testing.assert_array_equal(fast.saturating_joint[fast.valid], slow.saturating_joint[slow.valid])
+
+
+def test_a_task_without_a_cell_stores_one_broadcast_clearance(holes_grid) -> None:
+    # NaN / -1 everywhere without an environment: a zero-stride view, not two grids of memory.
+    for name, fill in (("clearance_m", None), ("clearance_pair", -1)):
+        value = getattr(holes_grid, name)
+        assert value.shape == holes_grid.valid.shape and value.strides == (0, 0, 0, 0), name
+        assert np.isnan(value).all() if fill is None else (value == fill).all(), name
