@@ -22,7 +22,7 @@ from pipeline.exceptions import InfeasiblePlanError, InputError, UnreachablePose
 from pipeline.planning.task_infeasible import raise_if_infeasible
 from pipeline.planning.task_plan import plan_task, raise_if_collision_blocked, require_serial_arm
 from pipeline.record.assemble import record_of
-from pipeline.record.mcap_archive import archive_messages
+from pipeline.record.messages import archive_messages
 from pipeline.record.run_record import RunRecord
 from pipeline.record.summary import normalised_summary
 from pipeline.robots import get_robot
