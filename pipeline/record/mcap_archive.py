@@ -54,7 +54,7 @@ from pipeline.record.channels import (
 from pipeline.record.messages import archive_messages
 from pipeline.record.output_dir import atomic_path
 from pipeline.record.run_record import HeatMap, RunRecord
-from pipeline.tasks.safe_yaml import open_regular
+from pipeline.tasks.files import open_regular
 
 METADATA_NAME = "plan"
 MCAP_MAGIC = b"\x89MCAP0\r\n"

@@ -52,8 +52,9 @@ from pipeline.record.json_codec import canonical_bytes
 from pipeline.robots import ROBOTS
 from pipeline.robots.model import SerialArm
 from pipeline.sweep.study_documents import MAX_VARIANTS, STEP_TOLERANCE, RangeModel, StudyDocument
+from pipeline.tasks.files import read_limited
 from pipeline.tasks.locate import Locator, ProblemsError, field_path
-from pipeline.tasks.safe_yaml import YamlDocument, YamlPath, YamlValue, load_yaml, read_limited
+from pipeline.tasks.safe_yaml import YamlDocument, YamlPath, YamlValue, load_yaml
 from pipeline.tasks.task import ObjectiveKind, Task, parse_task
 
 # Every parameter a study can vary, in the order of the Cartesian product.

@@ -12,7 +12,8 @@ integers, ``1.5``, ``1e-3``, ``.inf``, ``.nan`` are floats, everything else is t
 (so ``yes``, ``no``, ``on`` and ``off`` stay text, unlike YAML 1.1). Quoted scalars
 are always text.
 
-Limits guard against hostile or broken files: at most :data:`MAX_BYTES` bytes, at
+Limits guard against hostile or broken files: at most
+:data:`~pipeline.tasks.files.MAX_BYTES` bytes (files are read by :mod:`pipeline.tasks.files`), at
 most :data:`MAX_NODES` values after expanding aliases (a "billion laughs" document
 hits this), nesting at most :data:`MAX_DEPTH` deep, no recursive aliases, no
 duplicate keys, valid UTF-8 only. Every problem raises
@@ -25,13 +26,9 @@ and list indices from the root, e.g. ``("poses", 2, "position_m", 0)``.
 
 from __future__ import annotations
 
-import os
 import re
-import stat
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from pathlib import Path
-from typing import BinaryIO
 
 import yaml
 from yaml.composer import Composer
@@ -43,8 +40,8 @@ from yaml.resolver import BaseResolver
 from yaml.scanner import Scanner
 
 from pipeline.exceptions import InputError
+from pipeline.tasks.files import MAX_BYTES
 
-MAX_BYTES = 1_048_576  # a task file of 10,000 poses is about 1 MB
 MAX_NODES = 200_000  # values after alias expansion
 MAX_DEPTH = 32  # nesting of mappings and sequences
 
@@ -165,51 +162,6 @@ class YamlDocument:
             else:
                 return None
         return value
-
-
-def open_regular(path: str | Path, what: str = "file") -> BinaryIO:
-    """``path`` opened for binary reading, refusing anything but a regular file.
-
-    Symbolic links are followed; a FIFO, socket, device or folder raises
-    :class:`InputError` at once (it is opened non-blocking and checked with ``fstat``
-    on the open descriptor, so a FIFO without a writer cannot hang the reader and
-    nothing can be swapped in between the check and the read).
-    """
-    source = str(path)
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
-    except OSError as error:
-        raise InputError(f"cannot read the {what}: {error.strerror or error}", file=source) from None
-    info = os.fstat(fd)
-    if not stat.S_ISREG(info.st_mode):
-        os.close(fd)
-        kind = _FILE_KINDS.get(stat.S_IFMT(info.st_mode), "not a regular file")
-        raise InputError(f"the {what} is {kind}, not a regular file; give the path of a file", file=source)
-    os.set_blocking(fd, True)
-    return os.fdopen(fd, "rb")
-
-
-_FILE_KINDS = {
-    stat.S_IFIFO: "a FIFO (named pipe)",
-    stat.S_IFCHR: "a character device",
-    stat.S_IFBLK: "a block device",
-    stat.S_IFSOCK: "a socket",
-    stat.S_IFDIR: "a folder",
-}
-
-
-def read_limited(path: str | Path, limit: int = MAX_BYTES, what: str = "file") -> bytes:
-    """The bytes of the regular file at ``path`` (see :func:`open_regular`); raises
-    :class:`InputError` if it is not one, unreadable or larger than ``limit`` bytes."""
-    source = str(path)
-    with open_regular(path, what) as stream:
-        try:
-            raw = stream.read(limit + 1)
-        except OSError as error:
-            raise InputError(f"cannot read the {what}: {error.strerror or error}", file=source) from None
-    if len(raw) > limit:
-        raise InputError(f"the {what} is larger than the limit of {limit} bytes", file=source)
-    return raw
 
 
 def load_yaml(content: str | bytes, source: str = "<memory>") -> YamlDocument:

@@ -28,6 +28,7 @@ from pipeline.robots.planar3 import PlanarArm
 from pipeline.tasks.cell import environment_of
 from pipeline.tasks.conversion import path_limits, redundancy_sampling, unit_warnings
 from pipeline.tasks.documents import TaskDocument
+from pipeline.tasks.files import read_limited
 from pipeline.tasks.frames import resolve_frames
 from pipeline.tasks.locate import Locator, TaskValidationError, field_path
 from pipeline.tasks.model import (
@@ -53,7 +54,7 @@ from pipeline.tasks.robot_checks import (
     resolve_robot,
     serial_setup,
 )
-from pipeline.tasks.safe_yaml import YamlDocument, document_from_data, load_yaml, read_limited
+from pipeline.tasks.safe_yaml import YamlDocument, document_from_data, load_yaml
 
 __all__ = [
     "MAX_TCP_DISTANCE_M",

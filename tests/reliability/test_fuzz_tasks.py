@@ -19,7 +19,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pipeline.exceptions import InputError
-from pipeline.tasks.safe_yaml import MAX_BYTES, MAX_DEPTH, MAX_NODES
+from pipeline.tasks.files import MAX_BYTES
+from pipeline.tasks.safe_yaml import MAX_DEPTH, MAX_NODES
 from pipeline.tasks.task import load_task
 
 from .conftest import SMALL_TASK, clean_error, complete_run_problems, invoke, run_plan

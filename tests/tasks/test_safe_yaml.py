@@ -3,18 +3,12 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import pytest
 
 from pipeline.exceptions import InputError
-from pipeline.tasks.safe_yaml import (
-    MAX_BYTES,
-    MAX_DEPTH,
-    MAX_NODES,
-    load_yaml,
-    read_limited,
-)
+from pipeline.tasks.files import MAX_BYTES
+from pipeline.tasks.safe_yaml import MAX_DEPTH, MAX_NODES, load_yaml
 
 
 def test_scalars_follow_the_yaml_1_2_core_schema() -> None:
@@ -110,24 +104,10 @@ def test_non_utf8_bytes_name_the_line() -> None:
     assert caught.value.line == 2
 
 
-def test_size_limit_of_text_and_of_files(tmp_path: Path) -> None:
+def test_size_limit_of_text() -> None:
     big = "a: " + "x" * MAX_BYTES + "\n"
     with pytest.raises(InputError, match=f"larger than the limit of {MAX_BYTES} bytes"):
         load_yaml(big, "big.yaml")
-    path = tmp_path / "big.yaml"
-    path.write_text(big, encoding="utf-8")
-    with pytest.raises(InputError, match=f"big.yaml: the file is larger than the limit of {MAX_BYTES} bytes"):
-        read_limited(path)
-    small = tmp_path / "small.yaml"
-    small.write_bytes(b"a: 1\n")
-    assert read_limited(small) == b"a: 1\n"
-
-
-def test_unreadable_file_is_an_input_error(tmp_path: Path) -> None:
-    with pytest.raises(InputError, match=r"missing\.yaml: cannot read the file"):
-        read_limited(tmp_path / "missing.yaml")
-    with pytest.raises(InputError, match="the file is a folder, not a regular file"):
-        read_limited(tmp_path)
 
 
 def test_a_missing_space_after_a_colon_gets_a_hint_and_a_caret() -> None:

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from pipeline.exceptions import InputError, UnknownNameError
-from pipeline.tasks.safe_yaml import MAX_BYTES, MAX_NODES
+from pipeline.tasks.files import MAX_BYTES
+from pipeline.tasks.safe_yaml import MAX_NODES
 from pipeline.tasks.task import TaskValidationError, load_task, parse_task
 
 # Line numbers of MINIMAL, used by the tests below.
