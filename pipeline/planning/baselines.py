@@ -97,7 +97,7 @@ def compare_baselines(
 
     ``standard_tool_rotation_index`` defaults to the tool rotation nearest 0 rad.
     ``progress`` reports each plan's stages as ``"<plan>: <stage>"`` (plans ``standard``,
-    ``best constant``, ``plan``) and the ``refinement`` (0 of 1 before, 1 of 1 after).
+    ``best constant``, ``plan``) and the ``refinement`` (linear programs solved).
     """
     tool_index = (
         problem.nearest_tool_rotation_index(0.0)
@@ -111,11 +111,9 @@ def compare_baselines(
     refined = None
     if evaluate is not None and grid_optimum.feasible:
         report = stage(progress, "refinement")
+        refined = refine(problem, grid_optimum, evaluate, progress=report)
         if report is not None:
-            report(0, 1)
-        refined = refine(problem, grid_optimum, evaluate)
-        if report is not None:
-            report(1, 1)
+            report(1, 1)  # converged before max_iterations: the bar ends full
     plan_value = refined.worst_value if refined is not None else grid_optimum.worst_value
     grid_best = per_pose_grid_best(problem)
     continuous_best = np.full(problem.n_poses, np.nan)

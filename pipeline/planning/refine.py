@@ -41,6 +41,7 @@ import numpy as np
 
 from pipeline.planning.modes import ModeKind
 from pipeline.planning.problem import PathProblem
+from pipeline.planning.progress import Progress
 from pipeline.planning.refine_escape import MAX_ESCAPES, escape
 from pipeline.planning.refine_program import Data, Layout, LinearProgram, Outcome
 from pipeline.planning.refine_states import Evaluate, Slopes, StateEvaluator, States, rejection, worst_of
@@ -245,6 +246,7 @@ def refine(
     tolerance: float = 1e-9,
     solver_options: dict[str, float | int] | None = None,
     program: Callable[[Layout], Program] = LinearProgram,
+    progress: Progress | None = None,
 ) -> RefinedPlan:
     """Refine ``plan`` (a feasible grid plan of ``problem``) with successive linear programs.
 
@@ -255,6 +257,7 @@ def refine(
     ``min_trust_region``, or when the predicted gain is at most ``tolerance``·max(1, |worst|).
     ``solver_options`` are passed on to Clarabel; ``program`` builds the linear program
     of a :class:`Layout` (``plan bench refine_long`` swaps in its baseline).
+    ``progress`` gets the linear programs solved out of ``max_iterations`` after each one.
     """
     start = time.perf_counter()
     if not plan.feasible:
@@ -284,6 +287,8 @@ def refine(
         run.iterations += 1
         slopes = evaluator.slopes(current)
         outcome = refinement.program.solve(refinement.data(current, slopes, rho), solver_options)
+        if progress is not None:
+            progress(run.iterations, max_iterations)
         run.solver_s += outcome.seconds
         run.statuses[outcome.status] += 1
         if not outcome.usable:

@@ -116,6 +116,14 @@ def test_improves_an_off_grid_optimum() -> None:
     assert refined.solver_s > 0
 
 
+def test_progress_counts_the_linear_programs() -> None:
+    evaluate = Smooth(0)
+    problem = grid_problem(evaluate, True, parameters=18)
+    calls: list[tuple[int, int]] = []
+    refined = refine(problem, solve(problem), evaluate, max_iterations=40, progress=lambda d, t: calls.append((d, t)))
+    assert calls == [(k, 40) for k in range(1, refined.iterations + 1)]
+
+
 class Bowl:
     """One term per pose, −(β − β*_p)² − (a − a*_p)²: the best worst value is 0, off the grid."""
 
