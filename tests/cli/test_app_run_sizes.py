@@ -58,6 +58,11 @@ def check_run(task_file: Path, out: Path, mode: str, fixed_deg: float) -> None:
     """Run ``plan run`` and check what it wrote against the task (see the module docstring)."""
     result = runner.invoke(app, ["run", str(task_file), "--out", str(out), "--quiet"])
     assert result.exit_code == 0, result.output
+    check_plan(task_file, out, mode, fixed_deg)
+
+
+def check_plan(task_file: Path, out: Path, mode: str, fixed_deg: float) -> None:
+    """Check the run folder ``out`` of ``task_file`` against the task (see the module docstring)."""
     task = load_task(task_file)
     summary = json.loads((out / "summary.json").read_text())
     rows = summary["poses"]
@@ -150,3 +155,32 @@ def test_1000_poses_at_a_1_degree_grid(tmp_path: Path, case: tuple) -> None:
 )
 def test_10000_poses(tmp_path: Path, case: tuple) -> None:
     _run_case(tmp_path, 10_000, case, step_deg=2.0)
+
+
+TASKS = Path(__file__).resolve().parents[2] / "tasks"
+
+
+def _example_at_spacing(tmp_path: Path, name: str, spacing_m: float) -> None:
+    """tasks/NAME.yaml with its line generator at ``spacing_m``: a plan (0) or an explained infeasibility (3)."""
+    text = (TASKS / f"{name}.yaml").read_text()
+    old = {"contact": "spacing_m: 0.01}", "milling": "spacing_m: 0.025}"}[name]
+    assert old in text
+    task_file = tmp_path / f"{name}.yaml"
+    task_file.write_text(text.replace(old, f"spacing_m: {spacing_m}}}"))
+    result = runner.invoke(app, ["run", str(task_file), "--out", str(tmp_path / "run"), "--quiet"])
+    assert result.exit_code in (0, 3), result.output
+    assert "Traceback" not in result.output
+    if result.exit_code == 0:
+        check_plan(task_file, tmp_path / "run", load_task(task_file).mode.value, 0.0)
+
+
+@pytest.mark.parametrize("name", ["contact", "milling"])
+def test_the_examples_at_5_mm_spacing(tmp_path: Path, name: str) -> None:
+    _example_at_spacing(tmp_path, name, 0.005)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("spacing_m", [0.001, 0.002])
+@pytest.mark.parametrize("name", ["contact", "milling"])
+def test_the_examples_at_millimetre_spacing(tmp_path: Path, name: str, spacing_m: float) -> None:
+    _example_at_spacing(tmp_path, name, spacing_m)
