@@ -21,6 +21,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -103,43 +104,37 @@ def _run_child(task_file: Path, out: Path, loop_states: int) -> tuple[dict[str, 
     return json.loads(output.strip().splitlines()[-1]), usage.ru_maxrss / 1024  # ru_maxrss: KiB on Linux
 
 
-def _result(name: str, description: str, figures: dict[str, Any], peak_rss_mib: float) -> BenchResult:
+def _bench_run(name: str, description: str, write_task: Callable[[Path, bool], Path], quick: bool) -> BenchResult:
+    """Write the task with ``write_task(folder, quick)``, run it in a child process, and report it."""
+    with tempfile.TemporaryDirectory() as folder:
+        task_file = write_task(Path(folder), quick)
+        figures, rss = _run_child(task_file, Path(folder) / "run", 30 if quick else _LOOP_STATES)
     return BenchResult(
         name=name,
         unit="runs",
         per_second=1.0 / figures["seconds"],
         baseline_per_second=1.0 / figures["baseline_seconds"],
-        peak_mib=peak_rss_mib,  # the child's whole resident memory, not only traced buffers
+        peak_mib=rss,  # the child's whole resident memory, not only traced buffers
         description=description,
-        extra={**figures, "peak_rss_mib": peak_rss_mib},
+        extra={**figures, "peak_rss_mib": rss},
     )
 
 
 @benchmark("run_holes_fine")
 def bench_run_holes_fine(quick: bool) -> BenchResult:
     """``plan run`` of tasks/holes.yaml at 1° β × 5° tool rotation, load to files, in a child process."""
-    with tempfile.TemporaryDirectory() as folder:
-        task_file = fine_holes_task(Path(folder), quick)
-        figures, rss = _run_child(task_file, Path(folder) / "run", 30 if quick else _LOOP_STATES)
-    return _result(
-        "run_holes_fine",
+    description = (
         "plan run tasks/holes.yaml at 1° β and 5° tool rotation, load to files, against the same run with "
-        "the sampler called one state at a time (extrapolated)",
-        figures,
-        rss,
+        "the sampler called one state at a time (extrapolated)"
     )
+    return _bench_run("run_holes_fine", description, fine_holes_task, quick)
 
 
 @benchmark("run_long")
 def bench_run_long(quick: bool) -> BenchResult:
     """``plan run`` of a 10,000-pose contact raster (E1 every 2°), load to files, in a child process."""
-    with tempfile.TemporaryDirectory() as folder:
-        task_file = long_contact_task(Path(folder), quick)
-        figures, rss = _run_child(task_file, Path(folder) / "run", 30 if quick else _LOOP_STATES)
-    return _result(
-        "run_long",
+    description = (
         "plan run of a 10,000-pose contact raster at 1 mm (E1 every 2°, 8 branches), load to files, against "
-        "the same run with the sampler called one state at a time (extrapolated)",
-        figures,
-        rss,
+        "the same run with the sampler called one state at a time (extrapolated)"
     )
+    return _bench_run("run_long", description, long_contact_task, quick)
