@@ -19,7 +19,7 @@ from rich.markup import escape
 
 from pipeline import __version__
 from pipeline.cli.errors import error_console, interrupted, run_signals, user_errors
-from pipeline.cli.options import QuietOption, SpeedOption, TaskPath, check_speed
+from pipeline.cli.options import QuietOption, SpeedOption, TaskPath, check_speed, memory_limit_bytes
 from pipeline.cli.progress import stage_bars
 from pipeline.cli.tables import (
     baselines_table,
@@ -118,7 +118,7 @@ def sample(task_file: TaskPath, quiet: QuietOption = False) -> None:
         task = load_task(task_file)
         with stage_bars(error_console, quiet) as stages:
             grid = sample_task(task, None if stages is None else stages("sampling"))
-    for line in warning_lines({"warnings": [w.as_json() for w in task.warnings]}):
+    for line in warning_lines(task.warnings):
         error_console.print(line, highlight=False, soft_wrap=True)
     console.print(landscape_table(task, grid))
 
@@ -141,6 +141,10 @@ def run(
         typer.Option(help="Also write these exports into the run folder: sunrise, ros2, csv (comma-separated)."),
     ] = None,
     speed: SpeedOption = 0.5,
+    max_memory_gib: Annotated[
+        float | None,
+        typer.Option(help="Refuse (exit 2) a run estimated to need more memory (GiB; default: what is available)."),
+    ] = None,
     columns: Annotated[
         str | None,
         typer.Option(
@@ -166,10 +170,11 @@ def run(
             exports = parse_formats(export, field="--export") if export is not None else []
             chosen = parse_columns(columns) if columns is not None else None
             check_speed(speed)
+            limit = memory_limit_bytes(max_memory_gib)
             task = load_task(task_file)
             require_serial_arm(task)
             with stage_bars(error_console, quiet) as progress:
-                planned = plan_task(task, progress)
+                planned = plan_task(task, progress, memory_limit_bytes=limit)
                 raise_if_collision_blocked(planned)
                 raise_if_infeasible(planned)
                 record = record_of(planned)
@@ -185,15 +190,16 @@ def run(
                     progress=writing,
                     on_publish=published.append,
                 )
-        table, dropped = plan_table(record.summary, console, chosen)
+        summary = record.typed_summary
+        table, dropped = plan_table(summary, console, chosen)
         console.print(table)
         if dropped:
             console.print(dropped_line(dropped, console.width), highlight=False)
-        if "clearance" in record.summary:
-            console.print(clearance_line(record.summary))
-        for line in warning_lines(record.summary):
+        if summary.clearance is not None:
+            console.print(clearance_line(summary))
+        for line in warning_lines(summary.warnings):
             console.print(line, highlight=False, soft_wrap=True)
-        console.print(baselines_table(record.summary))
+        console.print(baselines_table(summary))
         console.print(seconds_line(planned.seconds))
         if pareto is not None:
             front = trade_off(planned, pareto)

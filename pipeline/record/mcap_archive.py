@@ -1,7 +1,8 @@
 """The MCAP archive of a run: writer, strict reader and ``/plan/poses`` helper.
 
 Over 400 lines on purpose: the writer and the strict reader of one file format are kept side
-by side so that every channel written is checked on reading in the same place.
+by side so that every channel written is checked on reading in the same place. The messages
+themselves are built in :mod:`pipeline.record.messages`.
 
 The archive holds everything a :class:`~pipeline.record.run_record.RunRecord` holds,
 so :func:`read_archive` rebuilds the record and replay needs nothing else. Channels
@@ -40,7 +41,6 @@ from mcap.writer import CompressionType, Writer
 from pydantic import BaseModel, ValidationError
 
 from pipeline.exceptions import InputError
-from pipeline.geometry import quaternions_xyzw
 from pipeline.record import json_codec
 from pipeline.record.channels import (
     BASE_FRAME,
@@ -51,11 +51,10 @@ from pipeline.record.channels import (
     ChannelSpec,
     schema_bytes,
 )
+from pipeline.record.messages import archive_messages
 from pipeline.record.output_dir import atomic_path
 from pipeline.record.run_record import HeatMap, RunRecord
-from pipeline.record.summary import normalised_summary
-from pipeline.record.urdf_frames import joint_transforms, parse_joints
-from pipeline.tasks.safe_yaml import open_regular
+from pipeline.tasks.files import open_regular
 
 METADATA_NAME = "plan"
 MCAP_MAGIC = b"\x89MCAP0\r\n"
@@ -84,134 +83,6 @@ class JsonDecoderFactory(DecoderFactory):
         return json_codec.decode if message_encoding == "json" else None
 
 
-def _time(index: int) -> dict[str, int]:
-    sec, nsec = divmod(index * POSE_PERIOD_NS, 1_000_000_000)
-    return {"sec": sec, "nsec": nsec}
-
-
-def _heatmap_rows(heatmap: HeatMap) -> list[dict[str, Any]]:
-    rows = []
-    for p in range(heatmap.values.shape[0]):
-        column = heatmap.values[p]
-        cells = column.astype(object)
-        cells[np.isnan(column)] = None  # NaN: infeasible
-        rows.append(
-            json_codec.json_ready(
-                {
-                    "pose_index": p,
-                    "index_name": heatmap.index_name,
-                    "parameter_rad": heatmap.parameter_rad,
-                    "values": cells.tolist(),
-                    "path_parameter_index": int(heatmap.path_parameter_index[p]),
-                    "path_branch": int(heatmap.path_branch[p]),
-                }
-            )
-        )
-    return rows
-
-
-def _tf_messages(record: RunRecord) -> list[dict[str, Any]]:
-    joints = parse_joints(record.urdf)
-    transforms = joint_transforms(joints, record.joint_names, record.q_rad)  # (P, J, 4, 4)
-    quats = quaternions_xyzw(transforms[..., :3, :3])
-    messages = []
-    for p in range(record.pose_count):
-        stamp = _time(p)
-        messages.append(
-            {
-                "transforms": [
-                    {
-                        "timestamp": stamp,
-                        "parent_frame_id": joint.parent,
-                        "child_frame_id": joint.child,
-                        "translation": dict(zip("xyz", transforms[p, j, :3, 3].tolist(), strict=True)),
-                        "rotation": dict(zip("xyzw", quats[p, j].tolist(), strict=True)),
-                    }
-                    for j, joint in enumerate(joints)
-                ]
-            }
-        )
-    return messages
-
-
-def archive_messages(record: RunRecord) -> dict[str, list[dict[str, Any]]]:
-    """The JSON messages of every channel, by topic, in log-time order.
-
-    Raises ``ValueError`` when the record does not fit the channel models (a bug in
-    whatever built it, not a user error).
-    """
-    summary = normalised_summary(record.summary)
-    quats = quaternions_xyzw(record.tcp_poses[:, :3, :3])
-    q = record.q_rad
-    messages: dict[str, list[dict[str, Any]]] = {
-        "/task": [{"name": record.task_name, "file_sha256": record.task_file_sha256, "document": record.task_document}],
-        "/robot/urdf": [
-            {
-                "name": record.robot_name,
-                "urdf": record.urdf,
-                "joint_names": list(record.joint_names),
-                "tau_max_nm": record.tau_max_nm,
-            }
-        ],
-        "/plan/config": [
-            {**{key: summary[key] for key in ("objective", "limits", "tool")}, "warnings": summary.get("warnings", [])}
-        ],
-        "/plan/baselines": [summary["baselines"]],
-        "/plan/poses": summary["poses"],
-        "/plan/tcp": [
-            {
-                "pose_index": p,
-                "frame_id": BASE_FRAME,
-                "matrix": record.tcp_poses[p],
-                "force_n": record.wrench_base[p, :3],
-                "moment_nm": record.wrench_base[p, 3:],
-            }
-            for p in range(record.pose_count)
-        ],
-        "/plan/tcp_path": [
-            {
-                "timestamp": _time(0),
-                "frame_id": BASE_FRAME,
-                "poses": [
-                    {
-                        "position": dict(zip("xyz", record.tcp_poses[p, :3, 3].tolist(), strict=True)),
-                        "orientation": dict(zip("xyzw", quats[p].tolist(), strict=True)),
-                    }
-                    for p in range(record.pose_count)
-                ],
-            }
-        ],
-        "/robot/joint_states": [
-            {
-                "timestamp": _time(p),
-                "name": list(record.joint_names),
-                "position": q[p],
-                "effort": record.joint_torques_nm[p],
-            }
-            for p in range(record.pose_count)
-        ],
-        "/tf": _tf_messages(record),
-        "/joint_states": [
-            {
-                "timestamp": _time(p),
-                "joints": [
-                    {"name": name, "position": q[p][j], "effort": record.joint_torques_nm[p][j]}
-                    for j, name in enumerate(record.joint_names)
-                ],
-            }
-            for p in range(record.pose_count)
-        ],
-    }
-    if record.heatmap is not None:
-        messages["/plan/heatmap"] = _heatmap_rows(record.heatmap)
-    ready = {topic: [json_codec.json_ready(message) for message in batch] for topic, batch in messages.items()}
-    for topic, batch in ready.items():
-        model = CHANNELS_BY_TOPIC[topic].model
-        for message in batch:
-            model.model_validate(message)
-    return ready
-
-
 def archive_metadata(record: RunRecord) -> dict[str, str]:
     """The ``plan`` metadata record (every value a string)."""
     return {
@@ -223,6 +94,7 @@ def archive_metadata(record: RunRecord) -> dict[str, str]:
         "settings": json_codec.canonical_bytes(json_codec.json_ready(record.settings)).decode("utf-8"),
         "pose_count": str(record.pose_count),
         "heatmap": "absent" if record.heatmap is None else "present",
+        "clearance_heatmap": "absent" if record.clearance_heatmap is None else "present",
     }
 
 
@@ -489,7 +361,7 @@ def _restore(values: list[list[float | None]], reasons: dict[str, str]) -> np.nd
     return out
 
 
-def _heatmap(rows: list[dict[str, Any]], where: str) -> HeatMap:
+def _heatmap(rows: list[dict[str, Any]], where: str, topic: str = "/plan/heatmap") -> HeatMap:
     first = rows[0]
     branches = len(first["values"][0]) if first["values"] else 0
     for row in rows:
@@ -500,10 +372,10 @@ def _heatmap(rows: list[dict[str, Any]], where: str) -> HeatMap:
             or any(len(cells) != branches for cells in row["values"])
         ):
             raise InputError(
-                f"channel /plan/heatmap message {row['pose_index']} does not match the first message's "
+                f"channel {topic} message {row['pose_index']} does not match the first message's "
                 "index name, parameter samples or (parameter x branch) shape",
                 file=where,
-                field="/plan/heatmap",
+                field=topic,
             )
     values = np.stack([_restore(row["values"], row.get("null_reasons", {})) for row in rows])
     try:
@@ -515,9 +387,7 @@ def _heatmap(rows: list[dict[str, Any]], where: str) -> HeatMap:
             path_branch=np.array([row["path_branch"] for row in rows]),
         )
     except ValueError as error:
-        raise InputError(
-            f"channel /plan/heatmap is inconsistent: {error}", file=where, field="/plan/heatmap"
-        ) from error
+        raise InputError(f"channel {topic} is inconsistent: {error}", file=where, field=topic) from error
 
 
 def read_archive(path: Path) -> RunRecord:
@@ -537,10 +407,19 @@ def read_archive(path: Path) -> RunRecord:
         raise InputError(
             f"metadata heatmap {heatmap_state!r} is not 'present' or 'absent'", file=where, field="heatmap"
         )
+    # Archives written before the clearance heat map have no such key: absent.
+    clearance_state = scan.metadata.get("clearance_heatmap", "absent")
+    if clearance_state not in ("present", "absent"):
+        raise InputError(
+            f"metadata clearance_heatmap {clearance_state!r} is not 'present' or 'absent'",
+            file=where,
+            field="clearance_heatmap",
+        )
+    present = {"/plan/heatmap": heatmap_state == "present", "/plan/clearance_heatmap": clearance_state == "present"}
     got = {
         spec.topic: _channel_messages(scan, spec, count, where)
         for spec in CHANNELS
-        if spec.required or heatmap_state == "present"
+        if spec.required or present.get(spec.topic, False)
     }
     singles = ("/task", "/robot/urdf", "/plan/config", "/plan/baselines")
     (task,), (robot,), (config,), (baselines,) = (got[topic] for topic in singles)
@@ -583,6 +462,9 @@ def read_archive(path: Path) -> RunRecord:
                 [message["force_n"] + message["moment_nm"] for message in got["/plan/tcp"]], dtype=float
             ),
             joint_names=tuple(robot["joint_names"]),
+            clearance_heatmap=_heatmap(got["/plan/clearance_heatmap"], where, "/plan/clearance_heatmap")
+            if present["/plan/clearance_heatmap"]
+            else None,
         )
     except ValueError as error:
         raise InputError(f"archive contents are inconsistent: {error}", file=where) from error
