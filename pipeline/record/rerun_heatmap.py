@@ -131,8 +131,9 @@ def _axes(record: RunRecord, heatmap: HeatMap, width: int) -> rr.Points2D:
     symbol = parameter_symbol(record)
     positions = [(-1.5, r + 0.5) for r in tick_rows] + [((p + 0.5) * width, rows + 1.5) for p in poses]
     labels = [f"{t:.0f}°" for t in ticks] + [str(p) for p in poses]
-    # the titles clear the first tick (above it) and the pose ticks (under their middle)
-    positions += [(-1.5, -7.0), (heatmap.values.shape[0] * width / 2, rows + 7.5)]
+    # the titles clear the ticks: left of the parameter ticks at mid-height, under the pose ticks' middle
+    # (a 2-D view fits the image's height tightly, so nothing above the image is seen)
+    positions += [(-18.0, rows / 2), (heatmap.values.shape[0] * width / 2, rows + 7.5)]
     labels += [f"{symbol} (deg) ↓", "pose →"]
     return rr.Points2D(positions, radii=0.01, colors=[_AXIS_COLOR], labels=labels, show_labels=True)
 
