@@ -130,13 +130,15 @@ def branch_gravity_torques(
     frames: ChainFrames,
     signs: BranchSigns,
     gravity_m_s2: float = STANDARD_GRAVITY_M_S2,
+    flips: tuple[int, ...] = tuple(range(N_BRANCHES)),
 ) -> FloatArray:
-    """Holding torques (N·m) of the eight branches from branch 0's ``frames``, ``(..., 8, n)``.
+    """Holding torques (N·m) of the branch flips ``flips`` from branch 0's ``frames``, ``(..., len(flips), n)``.
 
     ``frames`` are the link frames of the reference configurations (leading shape
-    ``S``); entry b of the result is :func:`pipeline.kinematics.gravity.gravity_torques` of the
-    configuration whose frames are ``R_i F_{b,i}`` (branch b's flip), gravity along
-    −z of the base.
+    ``S``); entry f of the result is :func:`pipeline.kinematics.gravity.gravity_torques` of the
+    configuration whose frames are ``R_i F_{b,i}`` with ``b = flips[f]`` (that branch's
+    flip; all eight by default, ``(0,)`` for the reference itself), gravity along −z of
+    the base. One matrix product for all of them.
     """
     mass, com = link_masses_and_coms(arm, masses, tool)
     n = arm.n_joints
@@ -150,19 +152,21 @@ def branch_gravity_torques(
     # for every branch b and joint j in one product: the rows (x, y) of every R_i and
     # o_i, shape (..., 2, 4n), against a constant (4n, 8n) matrix.
     lower = np.tril(np.ones((n, n)))  # [i ≥ j], rows i, columns j
-    rotation_part = (signs.link_axes * moment)[:, :, :, None] * lower[None, :, None, :]  # (b, i, k, j)
-    rotation_part = np.moveaxis(rotation_part, 0, 2).reshape(3 * n, N_BRANCHES * n)
+    picked = list(flips)
+    count = len(picked)
+    rotation_part = (signs.link_axes[picked] * moment)[:, :, :, None] * lower[None, :, None, :]  # (b, i, k, j)
+    rotation_part = np.moveaxis(rotation_part, 0, 2).reshape(3 * n, count * n)
     suffix_mass = lower.T @ link_mass  # M_{≥j}
     position_part = link_mass[:, None] * lower - np.diag(suffix_mass)  # (i, j)
-    table = np.vstack([rotation_part, np.tile(position_part, (1, N_BRANCHES))])
+    table = np.vstack([rotation_part, np.tile(position_part, (1, count))])
     rows = np.concatenate(
         [np.swapaxes(rot[..., :2, :], -3, -2).reshape(lead + (2, 3 * n)), np.swapaxes(pos[..., :2], -1, -2)],
         axis=-1,
     )
-    lever = (rows.reshape(-1, 4 * n) @ table).reshape(lead + (2, N_BRANCHES, n))
+    lever = (rows.reshape(-1, 4 * n) @ table).reshape(lead + (2, count, n))
     axis_x = np.ascontiguousarray(rot[..., :, 0, 2])[..., None, :]  # contiguous: 3× faster products
     axis_y = np.ascontiguousarray(rot[..., :, 1, 2])[..., None, :]
     # e_z · (z_j × L_j) with z_j^(b) = s_{b,j} z_j.
     torque_z = axis_x * lever[..., 1, :, :] - axis_y * lever[..., 0, :, :]
-    out: FloatArray = gravity_m_s2 * signs.joint_axes * torque_z
+    out: FloatArray = gravity_m_s2 * signs.joint_axes[picked] * torque_z
     return out

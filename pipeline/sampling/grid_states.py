@@ -17,12 +17,14 @@ less, so :func:`grid_states` does less, with the same values:
   of them the planner takes on an exact tie would follow the tie rule instead of the
   round-off of separate evaluations: the plans of ``tasks/contact.yaml`` change. So
   E1 branches are evaluated one by one, each with the same arithmetic as
-  :func:`~pipeline.sampling.sampler.evaluate_states`.
+  :func:`~pipeline.sampling.sampler.evaluate_states` except gravity, which comes from
+  the one-product formula of :func:`~pipeline.kinematics.branches.branch_gravity_torques`
+  (the same torques to round-off, about 1e-15 relative; λ_sat likewise).
 - **Valid branches only.** Groups with no branch inside the limits are not evaluated;
   their branches hold NaN as in :func:`~pipeline.sampling.sampler.evaluate_states`.
 
-Both equal :func:`~pipeline.sampling.sampler.evaluate_states` bit for bit (tested in
-``tests/sampling/test_grid_states.py``).
+Both equal :func:`~pipeline.sampling.sampler.evaluate_states` bit for bit but for the E1
+gravity torques and λ_sat (tested in ``tests/sampling/test_grid_states.py``).
 """
 
 from __future__ import annotations
@@ -42,7 +44,6 @@ from pipeline.indices import (
 )
 from pipeline.kinematics.branches import N_BRANCHES, branch_gravity_torques, branch_signs, flip
 from pipeline.kinematics.forward import chain_frames, tcp_jacobians
-from pipeline.kinematics.gravity import gravity_torques
 from pipeline.robots import serial_arm
 from pipeline.sampling.sampler import SINGULAR_CONDITION_NUMBER, TaskArrays, solve_states, wrench_and_direction
 from pipeline.tasks.task import Parameterisation, Task
@@ -101,7 +102,7 @@ def grid_states(
         state, branch = np.nonzero(finite)
         reference = q[state, branch]
         frames = chain_frames(robot, reference)
-        tau_g = gravity_torques(robot, task.masses, tool, reference, frames)[:, None]  # (M, 1, n)
+        tau_g = branch_gravity_torques(robot, task.masses, tool, frames, branch_signs(robot), flips=(0,))  # (M, 1, n)
         axis_signs = np.ones((1, robot.n_joints))
         columns = branch[:, None]
     jac = tcp_jacobians(robot, tool, reference, frames)

@@ -123,3 +123,15 @@ def test_branch_structure_holds_on_ik_solutions() -> None:
     np.testing.assert_allclose(sigma, np.linalg.svd(jac_ref, compute_uv=False)[owner], rtol=1e-12, atol=1e-15)
     ours = branch_gravity_torques(ARM, MASSES, TOOL, chain_frames(ARM, q_ref), signs)[owner, branch]
     np.testing.assert_allclose(ours, grav, rtol=0, atol=1e-11)  # N·m
+
+
+def test_branch_gravity_of_chosen_flips_equals_the_direct_gravity() -> None:
+    q = random_q(400, seed=86)
+    signs = branch_signs(ARM)
+    frames = chain_frames(ARM, q)
+    every = branch_gravity_torques(ARM, MASSES, TOOL, frames, signs)
+    own = branch_gravity_torques(ARM, MASSES, TOOL, frames, signs, flips=(0,))
+    assert own.shape == (400, 1, 7)
+    np.testing.assert_allclose(own[:, 0], gravity_torques(ARM, MASSES, TOOL, q), rtol=1e-13, atol=1e-12)  # N·m
+    picked = branch_gravity_torques(ARM, MASSES, TOOL, frames, signs, flips=(4, 1))
+    np.testing.assert_allclose(picked, every[:, [4, 1]], rtol=1e-14, atol=1e-13)  # N·m

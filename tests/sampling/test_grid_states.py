@@ -43,15 +43,17 @@ def test_e1_branches_in_fours_share_one_condition_number(contact: Task) -> None:
     np.testing.assert_allclose(flip(q[both, 0], 4), q[both, 4], rtol=0, atol=1e-15)  # rad
 
 
-def test_e1_grid_states_equal_the_per_branch_evaluation_bit_for_bit(contact: Task) -> None:
+def test_e1_grid_states_equal_the_per_branch_evaluation(contact: Task) -> None:
     arrays = task_arrays(contact)
     pose, tool, e1 = _states(contact, 3000, seed=41)
     fast = grid_states(contact, arrays, pose, tool, e1)
     slow = evaluate_states(contact, arrays, pose, tool, e1)
     valid = slow.valid
     assert valid.sum() > 8000 and (~valid).sum() > 1000
-    for name in FLAGS + ("lambda_sat", "stiffness_n_per_m", "condition_number", "deflection_m", "clearance_m"):
+    for name in FLAGS + ("stiffness_n_per_m", "condition_number", "deflection_m", "clearance_m"):
         np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)
+    # Gravity from the one-product formula: λ_sat to round-off.
+    np.testing.assert_allclose(fast.lambda_sat, slow.lambda_sat, rtol=1e-12, atol=0)
     np.testing.assert_array_equal(fast.saturating_joint, slow.saturating_joint)
 
 
