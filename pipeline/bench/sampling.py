@@ -1,9 +1,14 @@
 """Benchmarks of the task pipeline: ``sampling`` (tasks/holes.yaml at 1° β, 5° tool
-rotation) and ``run_holes`` (``plan run tasks/holes.yaml`` end to end, in process).
+rotation), ``sampling_e1`` (a 1,000-pose contact line, E1 every 2°) and ``run_holes``
+(``plan run tasks/holes.yaml`` end to end, in process).
 
-The baseline of both is the same sampler evaluated one state (pose, tool rotation, β;
-its 8 branches) at a time in a Python loop, timed on a few hundred states and
-extrapolated to the whole grid; planning and recording are the same in both.
+The baseline of ``sampling`` and ``run_holes`` is the same sampler evaluated one state
+(pose, tool rotation, β; its 8 branches) at a time in a Python loop, timed on a few
+hundred states and extrapolated to the whole grid; planning and recording are the same
+in both. The baseline of ``sampling_e1`` is the vectorised evaluation of every branch of
+every state (:func:`~pipeline.sampling.sampler.evaluate_states`, the sampler's former
+path, branches outside the joint limits included) in the sampler's chunks, timed on the
+first poses and extrapolated per pose.
 """
 
 from __future__ import annotations
@@ -19,15 +24,20 @@ import numpy as np
 from pipeline.bench import BenchResult, benchmark, measure, single_blas_thread
 from pipeline.kinematics.branches import N_BRANCHES
 from pipeline.sampling.sampler import (
+    CHUNK_STATES,
     evaluate_states,
     grid_rotations,
     sample_task,
     task_arrays,
 )
-from pipeline.tasks.task import RedundancySampling, Task, load_task
+from pipeline.tasks.task import RedundancySampling, Task, load_task, parse_task
 
-HOLES = Path(__file__).resolve().parents[2] / "tasks" / "holes.yaml"
+TASKS = Path(__file__).resolve().parents[2] / "tasks"
+HOLES = TASKS / "holes.yaml"
 _LOOP_STATES = 300
+# tasks/contact.yaml's 0.2 m line at 0.2 mm spacing: 1,000 poses (quick: 10 mm, 20 poses).
+_CONTACT_LINE = "end_m: [0.55, 0.10, 0.30], spacing_m: 0.01"
+_BASELINE_POSES = 100
 
 
 def _holes(step_deg: float | None, rotation_step_deg: float | None, poses: int | None) -> Task:
@@ -81,6 +91,60 @@ def bench_sampling(quick: bool) -> BenchResult:
         description="tasks/holes.yaml: closed-form IK over tool rotation × β × 8 branches and every index, "
         "against the same sampler called one (pose, rotation, β) state at a time",
         extra={"grid_shape": list(grid.shape), "seconds": ours.seconds, "valid_fraction": float(grid.valid.mean())},
+    )
+
+
+def _contact_line(poses: int) -> Task:
+    """tasks/contact.yaml with its line resampled to ``poses`` poses (0.2 m / poses apart)."""
+    spacing = 0.2 / poses
+    end = 0.10 - spacing
+    text = (TASKS / "contact.yaml").read_text()
+    if _CONTACT_LINE not in text:
+        raise ValueError(f"tasks/contact.yaml no longer holds the line {_CONTACT_LINE!r} this benchmark resamples")
+    line = f"end_m: [0.55, {end:.6f}, 0.30], spacing_m: {spacing:.6f}"
+    return parse_task(text.replace(_CONTACT_LINE, line), source="contact.yaml")
+
+
+def _every_branch_seconds(task: Task, poses: int) -> float:
+    """Seconds of evaluate_states over every state of the first ``poses`` poses, in the sampler's chunks."""
+    arrays = task_arrays(task)
+    params = task.redundancy.parameter_values()
+    p_idx, b_idx = (g.ravel() for g in np.meshgrid(np.arange(poses), np.arange(params.size), indexing="ij"))
+    start = time.perf_counter()
+    for first in range(0, p_idx.size, CHUNK_STATES):
+        rows = slice(first, first + CHUNK_STATES)
+        evaluate_states(task, arrays, p_idx[rows], np.zeros(p_idx[rows].size), params[b_idx[rows]])
+    return time.perf_counter() - start
+
+
+@benchmark("sampling_e1")
+def bench_sampling_e1(quick: bool) -> BenchResult:
+    """Configurations per second of sampling a 1,000-pose contact line (E1 every 2°, 8 branches)."""
+    poses = 20 if quick else 1000
+    task = _contact_line(poses)
+    baseline_poses = 5 if quick else _BASELINE_POSES
+    with single_blas_thread():
+        with measure(trace_memory=False) as ours:
+            grid = sample_task(task)
+        with measure() as traced:  # tracing slows numpy: peak memory from a second run
+            sample_task(task)
+        baseline_seconds = _every_branch_seconds(task, baseline_poses) * poses / baseline_poses
+    configurations = grid.valid.size
+    return BenchResult(
+        name="sampling_e1",
+        unit="configurations",
+        per_second=configurations / ours.seconds,
+        baseline_per_second=configurations / baseline_seconds,
+        peak_mib=traced.peak_mib,
+        description=f"tasks/contact.yaml's line at {poses} poses, E1 every 2° × 8 branches: IK and every index "
+        "at the branches inside the limits, against evaluating every branch of every state (extrapolated)",
+        extra={
+            "grid_shape": list(grid.shape),
+            "seconds": ours.seconds,
+            "baseline_seconds_extrapolated": baseline_seconds,
+            "baseline_poses": baseline_poses,
+            "valid_fraction": float(grid.valid.mean()),
+        },
     )
 
 
