@@ -11,13 +11,20 @@ import pytest
 from typer.testing import CliRunner
 
 from pipeline.cli.app import app
+from pipeline.cli.tables import fmt
+from pipeline.exceptions import InputError
 from pipeline.kinematics.forward import tcp_poses
 from pipeline.kinematics.ik_srs import kuka_status
+from pipeline.planning.infeasible import Limit
 from pipeline.planning.pose_bests import per_pose_grid_best
+from pipeline.planning.task_infeasible import describe
 from pipeline.planning.task_plan import plan_task
 from pipeline.record import read_archive, read_plan_poses
 from pipeline.record.assemble import summary_of
+from pipeline.sampling.sampler import landscapes, sample_task
 from pipeline.tasks.task import load_task
+
+from ..record.rrd_content import blueprint_views, entity_rows
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 runner = CliRunner()
@@ -108,8 +115,13 @@ def test_bad_task_exits_2_with_file_line_and_field(tmp_path: Path) -> None:
     bad.write_text((TASKS / "milling.yaml").read_text().replace("robot: iiwa14", "robot: iiwa99"))
     result = runner.invoke(app, ["run", str(bad), "--out", str(tmp_path / "x"), "--quiet"])
     assert result.exit_code == 2
-    assert f"{bad}:" in result.output and "robot" in result.output and "iiwa99" in result.output
-    assert "Traceback" not in result.output
+    with pytest.raises(InputError) as caught:
+        load_task(bad)
+    error = caught.value
+    assert (error.file, error.field) == (str(bad), "robot") and error.line is not None
+    assert bad.read_text().splitlines()[error.line - 1].startswith("robot: iiwa99")
+    assert result.output == f"error: {error}\n"  # the whole output: one located message, no traceback
+    assert not (tmp_path / "x").exists()
 
 
 def test_infeasible_path_exits_3_and_explains(tmp_path: Path) -> None:
@@ -118,14 +130,20 @@ def test_infeasible_path_exits_3_and_explains(tmp_path: Path) -> None:
     tight.write_text(text)
     result = runner.invoke(app, ["run", str(tight), "--out", str(tmp_path / "x"), "--quiet"])
     assert result.exit_code == 3, result.output
-    assert "joint" in result.output
+    planned = plan_task(load_task(tight))
+    explanation = planned.plan.explanation
+    assert explanation is not None and explanation.limit is Limit.JOINT_STEP
+    assert result.output == f"error: {describe(planned.task, planned.grid, explanation)}\n"
+    assert "0.01" in result.output  # the limit as the task file gives it
     assert not (tmp_path / "x").exists()
 
 
 def test_replay_recreates_a_recording(holes_run: Path, tmp_path: Path) -> None:
     result = runner.invoke(app, ["replay", str(holes_run / "plan.mcap"), "--out", str(tmp_path / "re.rrd")])
     assert result.exit_code == 0, result.output
-    assert (tmp_path / "re.rrd").stat().st_size > 10_000
+    # The replayed recording logs the same rows on every entity as the run's own, with the same views.
+    assert entity_rows(tmp_path / "re.rrd") == entity_rows(holes_run / "plan.rrd")
+    assert blueprint_views(tmp_path / "re.rrd") == blueprint_views(holes_run / "plan.rrd")
 
 
 def test_replay_of_a_truncated_archive_exits_2(holes_run: Path, tmp_path: Path) -> None:
@@ -142,8 +160,17 @@ def test_every_example_task_samples_or_runs(tmp_path: Path) -> None:
         assert result.exit_code == 0, result.output
         rows = json.loads((tmp_path / name / "summary.json").read_text())["poses"]
         assert all(math.isfinite(row["condition_number"]) for row in rows)
-    result = runner.invoke(app, ["sample", str(TASKS.parent / "examples" / "planar3.yaml"), "--quiet"])
-    assert result.exit_code == 0 and "planar3" in result.output
+    planar = TASKS.parent / "examples" / "planar3.yaml"
+    result = runner.invoke(app, ["sample", str(planar), "--quiet"])
+    assert result.exit_code == 0, result.output
+    task = load_task(planar)
+    grid = sample_task(task)
+    lines = result.output.splitlines()
+    for pose, land in zip(task.poses, landscapes(grid), strict=True):  # one row per pose, in order, its numbers
+        row = next(line for line in lines if line.startswith(f"│ {pose.name} "))
+        cells = [cell.strip() for cell in row.strip("│").split("│")]
+        assert cells[:2] == [pose.name, f"{100 * land.feasible_fraction:.1f} %"]
+        assert cells[4] == f"{fmt(land.condition_number[0])} … {fmt(land.condition_number[1])}"
 
 
 def test_trade_off_plans_are_non_dominated() -> None:
