@@ -7,11 +7,13 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from pipeline.exceptions import UnreachablePoseError
 from pipeline.kinematics.forward import tcp_poses
 from pipeline.kinematics.redundancy_arcs import beta_arc_table
+from pipeline.robots.reference import pinocchio_arm
 from pipeline.sampling import sampler as sampling
 from pipeline.sampling.sampler import (
     evaluate_states,
@@ -104,11 +106,37 @@ def test_grid_values_equal_one_state_evaluation(holes: Task, holes_grid) -> None
     np.testing.assert_array_equal(ev.valid[0], holes_grid.valid[1, 2, 17])
 
 
-def test_landscape_orders_worst_and_best(holes_grid) -> None:
-    for land in landscapes(holes_grid):
-        assert 0 < land.feasible_fraction <= 1
-        assert land.lambda_sat[0] <= land.lambda_sat[1]
-        assert land.condition_number[0] >= land.condition_number[1] >= 1
+def _pinocchio_indices(task: Task, pose: int, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """λ_sat and the condition number at configurations ``q (N, 7)`` of ``pose``, one at a time with
+    Pinocchio's Jacobian, gravity and TCP frame (not the pipeline's kinematics or indices)."""
+    ref = pinocchio_arm(task.robot, task.tool, task.masses)
+    data = ref.model.createData()
+    tau_max = np.asarray(task.robot.tau_max_nm)
+    wrench = task.poses[pose].wrench  # the tool's wrench, TCP frame, moment about the TCP
+    lam, cond = [], []
+    for qk in q:
+        pin.framesForwardKinematics(ref.model, data, qk)
+        jac = pin.computeFrameJacobian(ref.model, data, qk, ref.tcp_frame, pin.LOCAL_WORLD_ALIGNED)
+        tau_g = pin.computeGeneralizedGravity(ref.model, data, qk)
+        rot = data.oMf[ref.tcp_frame].rotation
+        tau_w = jac.T @ np.concatenate([rot @ wrench[:3], rot @ wrench[3:]])
+        # largest λ ≥ 0 with |τ_g + λ τ_w| ≤ τ_max joint by joint (0 when gravity alone is outside)
+        bounds = [(np.sign(w) * t - g) / w for w, g, t in zip(tau_w, tau_g, tau_max, strict=True) if w != 0]
+        lam.append(0.0 if np.any(np.abs(tau_g) > tau_max) else min(bounds, default=math.inf))
+        singular = np.linalg.svd(jac, compute_uv=False)
+        cond.append(singular[0] / singular[-1])
+    return np.array(lam), np.array(cond)
+
+
+def test_landscape_is_the_worst_and_best_of_an_independent_evaluation(holes: Task, holes_grid) -> None:
+    q = np.asarray(holes_grid.q)
+    for p, land in enumerate(landscapes(holes_grid)):
+        valid = np.asarray(holes_grid.valid[p])
+        assert land.feasible_fraction == pytest.approx(np.count_nonzero(valid) / valid.size, rel=0, abs=0)
+        lam, cond = _pinocchio_indices(holes, p, q[p][valid])
+        assert lam.size > 100 and np.all(np.isfinite(lam)) and lam.min() < lam.max()
+        np.testing.assert_allclose(land.lambda_sat, (lam.min(), lam.max()), rtol=1e-9, atol=0)
+        np.testing.assert_allclose(land.condition_number, (cond.max(), cond.min()), rtol=1e-9, atol=0)
 
 
 def test_out_of_reach_pose_is_named_with_its_distance() -> None:
