@@ -12,9 +12,9 @@ import pytest
 from pipeline.indices.registry import LAMBDA_UNBOUNDED
 from pipeline.planning.from_task import build_problem, fixed_parameter_index, task_mode, zero_rotation_index
 from pipeline.planning.modes import ModeKind
-from pipeline.sampling.grid import SampledGrid
 from pipeline.tasks.task import ObjectiveKind, PlanMode, Task, parse_task
 
+from ..sampling.grids import random_grid
 from ..tasks.task_texts import MINIMAL
 
 SHAPE = (3, 2, 4, 2)  # poses × tool rotations × parameters × branches
@@ -27,28 +27,6 @@ def _task() -> Task:
     return parse_task(text)
 
 
-def _grid(seed: int) -> SampledGrid:
-    rng = np.random.default_rng(seed)
-    lam = rng.uniform(0.0, 3.0, SHAPE)
-    lam[rng.random(SHAPE) < 0.1] = np.inf  # unbounded: the wrench loads no joint
-    lam[rng.random(SHAPE) < 0.05] = np.nan
-    return SampledGrid(
-        parameter_rad=-math.pi + 2 * math.pi * np.arange(SHAPE[2]) / SHAPE[2],
-        tool_rotation_rad=np.array([-0.4, 0.1]),
-        q=rng.uniform(-1.0, 1.0, (*SHAPE, 7)),
-        valid=rng.random(SHAPE) < 0.8,
-        reachable=np.ones(SHAPE[:3], dtype=bool),
-        singular=np.zeros(SHAPE, dtype=bool),
-        lambda_sat=lam,
-        saturating_joint=np.zeros(SHAPE, dtype=np.int64),
-        gravity_infeasible=rng.random(SHAPE) < 0.1,
-        stiffness_n_per_m=rng.uniform(1e3, 1e5, SHAPE),
-        condition_number=rng.uniform(1.0, 50.0, SHAPE),
-        deflection_m=rng.uniform(0.0, 1e-3, SHAPE),
-        clearance_m=rng.uniform(-0.01, 0.1, SHAPE),
-    )
-
-
 @pytest.mark.parametrize("seed", range(10))
 @pytest.mark.parametrize("kind", [ObjectiveKind.LAMBDA_SAT, ObjectiveKind.CONDITION_NUMBER])
 def test_values_are_the_index_where_every_constraint_holds(seed: int, kind: ObjectiveKind) -> None:
@@ -59,7 +37,7 @@ def test_values_are_the_index_where_every_constraint_holds(seed: int, kind: Obje
                                       stiffness_min_n_per_m=2e4),
         limits=dataclasses.replace(task.limits, min_clearance_m=0.0),
     )  # fmt: skip
-    grid = _grid(seed)
+    grid = random_grid(seed)
     problem = build_problem(task, grid, kind)
     assert problem.maximise is (kind is ObjectiveKind.LAMBDA_SAT)
     for state in itertools.product(*map(range, SHAPE)):
@@ -90,14 +68,14 @@ def test_values_are_the_index_where_every_constraint_holds(seed: int, kind: Obje
 
 
 def test_without_constraints_only_validity_gravity_and_finite_values_mask() -> None:
-    task, grid = _task(), _grid(4)
+    task, grid = _task(), random_grid(4)
     problem = build_problem(task, grid)  # lambda_sat, no bounds, no environment
     expected = grid.valid & ~grid.gravity_infeasible & ~np.isnan(grid.lambda_sat)
     np.testing.assert_array_equal(problem.valid, expected)
 
 
 def test_columns_and_modes_of_the_task() -> None:
-    task, grid = _task(), _grid(0)
+    task, grid = _task(), random_grid(0)
     assert zero_rotation_index(grid) == 1  # 0.1 rad is nearer 0 than -0.4 rad
     # parameters -π, -π/2, 0, π/2: a fixed value just below +π is nearest to -π on the circle
     assert fixed_parameter_index(dataclasses.replace(task, fixed_value_rad=math.pi - 0.1), grid) == 0
