@@ -1,0 +1,125 @@
+"""record/assemble.py: pose rows, baseline series, heat maps and warnings, each against its contract."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from pipeline.geometry import quaternion_matrix
+from pipeline.indices.registry import LAMBDA_UNBOUNDED
+from pipeline.planning.task_plan import plan_task
+from pipeline.record.assemble import heat_map, motion_warnings, pose_rows, saturation_warnings, series
+from pipeline.sampling.realise import Realised
+from pipeline.tasks.task import Task, load_task
+
+from ..sampling.grids import random_grid
+
+TASKS = Path(__file__).resolve().parents[2] / "tasks"
+
+
+def test_a_series_reports_the_stand_in_as_unbounded_and_its_worst() -> None:
+    got = series(np.array([2.0, LAMBDA_UNBOUNDED, 1.5]), True, 3, LAMBDA_UNBOUNDED)
+    assert got.json_object() == {"worst": 1.5, "values": [2.0, None, 1.5], "null_reasons": {"values/1": "inf"}}
+    assert got.number("worst") == 1.5
+    minimised = series(np.array([4.0, 7.0]), False, 2)
+    assert minimised.worst == 7.0 and minimised.values == [4.0, 7.0] and minimised.null_reasons == {}
+
+
+def test_a_missing_series_is_null_everywhere_with_reasons() -> None:
+    got = series(None, True, 2)
+    assert got.json_object() == {
+        "worst": None,
+        "values": [None, None],
+        "null_reasons": {"worst": "nan", "values/0": "nan", "values/1": "nan"},
+    }
+    assert math.isnan(got.number("worst"))
+
+
+@pytest.mark.parametrize("name", ["lambda_sat", "condition_number"])
+def test_a_heat_map_is_the_best_over_the_tool_rotation_of_the_allowed_states(name: str) -> None:
+    grid = random_grid(5)
+    allowed = grid.valid & ~grid.gravity_infeasible
+    plan = SimpleNamespace(branch=np.array([1, 0, 1]))
+    plan_b = np.array([3, 0, 2])
+    task = SimpleNamespace()
+    got = heat_map(task, grid, name, allowed, plan, plan_b)  # type: ignore[arg-type]
+    p_count, a_count, b_count, k_count = grid.shape
+    values = getattr(grid, name)
+    for p, b, k in itertools.product(range(p_count), range(b_count), range(k_count)):
+        column = [
+            values[p, a, b, k] for a in range(a_count) if allowed[p, a, b, k] and not np.isnan(values[p, a, b, k])
+        ]
+        expected = (max(column) if name == "lambda_sat" else min(column)) if column else math.nan
+        if math.isnan(expected):
+            assert math.isnan(got.values[p, b, k])
+        else:
+            assert got.values[p, b, k] == expected
+    assert got.index_name == name
+    np.testing.assert_array_equal(got.parameter_rad, grid.parameter_rad)
+    np.testing.assert_array_equal(got.path_parameter_index, plan_b)
+    np.testing.assert_array_equal(got.path_branch, plan.branch)
+
+
+@pytest.fixture(scope="module")
+def holes_plan() -> tuple[Task, Realised]:
+    """The planned states of holes.yaml, evaluated exactly."""
+    planned = plan_task(load_task(TASKS / "holes.yaml"), refine=False)
+    assert planned.realised is not None
+    return planned.task, planned.realised
+
+
+def test_pose_rows_report_the_realised_states(holes_plan: tuple[Task, Realised]) -> None:
+    task, plan = holes_plan
+    rows = pose_rows(task, plan)
+    assert [row.name for row in rows] == [pose.name for pose in task.poses]
+    for p, row in enumerate(rows):
+        np.testing.assert_array_equal(row.position_m, plan.tcp[p, :3, 3])
+        np.testing.assert_allclose(quaternion_matrix(np.array(row.quaternion_wxyz)), plan.tcp[p, :3, :3], atol=1e-12)
+        assert row.q_rad == plan.q[p].tolist() and row.e1_rad == plan.q[p, 2]
+        assert row.tool_rotation_rad == plan.tool_rotation_rad[p] and row.branch == plan.branch[p]
+        assert row.turn == sum(1 << i for i in range(7) if plan.q[p, i] < 0)
+        assert row.lambda_sat == plan.lambda_sat[p] and row.saturating_joint == plan.saturating_joint[p] + 1
+        assert row.deflection_um == pytest.approx(plan.deflection_m[p] * 1e6, rel=1e-15)
+        assert task.environment is None and not {"clearance_m", "nearest_pair"} & set(row.json_object())  # no cell
+        assert row.null_reasons == {}
+
+
+def test_an_unbounded_lambda_is_null_with_its_reason_in_the_row(holes_plan: tuple[Task, Realised]) -> None:
+    task, plan = holes_plan
+    lam = plan.lambda_sat.copy()
+    lam[1] = np.inf
+    joints = plan.saturating_joint.copy()
+    joints[1] = -1
+    unbounded = type(plan)(**{**plan.__dict__, "lambda_sat": lam, "saturating_joint": joints})
+    row = pose_rows(task, unbounded)[1]
+    assert row.lambda_sat is None and row.null_reasons == {"lambda_sat": "inf"} and row.saturating_joint is None
+    assert row.number("lambda_sat") == math.inf
+
+
+def test_the_saturation_warning_names_the_worst_pose_and_counts_the_rest() -> None:
+    task = SimpleNamespace(poses=[SimpleNamespace(name=f"p{i}") for i in range(8)])
+    lam = np.array([1.2, 0.9, 0.4, 3.0, 0.8, 0.7, 0.95, 0.99])
+    plan = SimpleNamespace(lambda_sat=lam, saturating_joint=np.array([0, 1, 2, 3, 4, 5, 6, 0]))
+    (warning,) = saturation_warnings(task, plan)  # type: ignore[arg-type]
+    assert (warning.code, warning.pose) == ("wrench_saturates", "p2")
+    assert warning.message.startswith("the arm cannot hold the task wrench: worst λ_sat 0.4 < 1 at pose 'p2' ")
+    assert "(joint A3 saturates); 6 of 8 poses are below 1 ('p1', 'p2', 'p4', 'p5', 'p6' and 1 more)" in warning.message
+    assert saturation_warnings(task, SimpleNamespace(lambda_sat=lam + 1, saturating_joint=lam)) == []  # type: ignore[arg-type]
+
+
+def test_a_motion_warning_per_colliding_motion() -> None:
+    clearance = {
+        "min_clearance_m": 0.01,
+        "motion": {"colliding": [{"from": "a", "to": "b", "clearance_m": 0.004, "pair": "link_4 vs clamp"}]},
+    }
+    (warning,) = motion_warnings(clearance)
+    assert (warning.code, warning.pose) == ("motion_collides", "b")
+    assert warning.message == (
+        "the joint motion from 'a' to 'b' comes 4.0 mm close (link_4 vs clamp), below the 10.0 mm limit"
+    )
+    assert motion_warnings(None) == []
