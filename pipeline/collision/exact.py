@@ -129,11 +129,13 @@ class ExactClearance:
         q = np.asarray(q, dtype=float).reshape(-1, self.model.nq)
         distance = np.full(q.shape[0], np.nan)
         pair = np.full(q.shape[0], -1, dtype=np.int64)
+        results = self.geom_data.distanceResults
         for row in range(q.shape[0]):
             if np.isfinite(q[row]).all():
-                values = self.pair_distances(q[row])
-                pair[row] = int(np.argmin(values))
-                distance[row] = values[pair[row]]
+                # computeDistances returns the index of the nearest pair: no list of all 104 results.
+                k = int(pin.computeDistances(self.model, self.data, self.geom, self.geom_data, q[row]))
+                pair[row] = k
+                distance[row] = results[k].min_distance
         return distance, pair
 
 
