@@ -24,7 +24,7 @@ from pipeline.tasks.task import Task
 from pipeline.types import FloatArray
 
 # States (pose, rotation, parameter) solved per IK call, × 8 branches: bounds temporary memory.
-_STATES_PER_CALL = 25_000
+_STATES_PER_CALL = 4_096
 
 
 class GridJointAngles:

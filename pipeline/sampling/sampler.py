@@ -45,7 +45,10 @@ from pipeline.types import FloatArray
 # Above this condition number (σ_max/σ_min of the TCP Jacobian) a configuration is
 # flagged singular.
 SINGULAR_CONDITION_NUMBER = 1e6
-CHUNK_STATES = 25_000  # (pose, rotation, parameter) states per chunk, × 8 branches
+# (pose, rotation, parameter) states per chunk, × 8 branches: small enough that the chunk's
+# temporaries stay near the cache (measured on a 1,000-pose E1 line: 4,096 samples faster
+# than 25,000 and peaks 240 MiB lower).
+CHUNK_STATES = 4_096
 
 
 @dataclass(frozen=True)
