@@ -113,23 +113,13 @@ class CvxpyProgram:
     def _fill(self, data: Data) -> None:
         lay = self.layout
         values = {
-            "value": data.value,
-            "slope_tool": data.slope_tool,
-            "slope_beta": data.slope_beta,
-            "tool_low": data.tool_low,
-            "tool_high": data.tool_high,
-            "beta_low": data.beta_low,
-            "beta_high": data.beta_high,
+            **data.program_fields(lay),
             "tool_step": data.tool_step,
             "beta_step": data.beta_step,
             "tool_room": np.array([data.tool_room]),
             "beta_room": np.array([data.beta_room]),
             "joint_step": data.joint_step.ravel(),
             "joint_room": data.joint_room.ravel(),
-            "q_tool_next": data.q_tool[lay.following].ravel(),
-            "q_tool_prev": data.q_tool[lay.previous].ravel(),
-            "q_beta_next": data.q_beta[lay.following].ravel(),
-            "q_beta_prev": data.q_beta[lay.previous].ravel(),
         }
         for name, parameter in self.params.items():
             parameter.value = np.asarray(values[name], dtype=float)

@@ -98,6 +98,23 @@ class Data:
     joint_step: FloatArray
     joint_room: FloatArray
 
+    def program_fields(self, layout: Layout) -> dict[str, FloatArray]:
+        """The arrays both forms of the program read as they are: rows, boxes and the joint
+        derivatives at each transition's two poses (``q_*_next``/``q_*_prev``, ``(L·n,)``)."""
+        return {
+            "value": self.value,
+            "slope_tool": self.slope_tool,
+            "slope_beta": self.slope_beta,
+            "tool_low": self.tool_low,
+            "tool_high": self.tool_high,
+            "beta_low": self.beta_low,
+            "beta_high": self.beta_high,
+            "q_tool_next": self.q_tool[layout.following].ravel(),
+            "q_tool_prev": self.q_tool[layout.previous].ravel(),
+            "q_beta_next": self.q_beta[layout.following].ravel(),
+            "q_beta_prev": self.q_beta[layout.previous].ravel(),
+        }
+
 
 @dataclass(frozen=True)
 class Outcome:
@@ -215,24 +232,14 @@ class LinearProgram:
         beta_room = max(data.beta_room, float(np.max(np.abs(data.beta_step), initial=0.0)))
         joint_step, joint_room = data.joint_step.ravel(), data.joint_room.ravel()
         return {
+            **data.program_fields(lay),
             "one": np.ones(max(lay.row_pose.size, self.n_tool, self.n_beta, lay.previous.size * lay.joints, 1)),
-            "value": data.value,
-            "slope_tool": data.slope_tool,
-            "slope_beta": data.slope_beta,
-            "tool_low": data.tool_low,
-            "tool_high": data.tool_high,
-            "beta_low": data.beta_low,
-            "beta_high": data.beta_high,
             "tool_room_plus": tool_room - data.tool_step,
             "tool_room_minus": tool_room + data.tool_step,
             "beta_room_plus": beta_room - data.beta_step,
             "beta_room_minus": beta_room + data.beta_step,
             "joint_room_plus": joint_room - joint_step,
             "joint_room_minus": joint_room + joint_step,
-            "q_tool_next": data.q_tool[lay.following].ravel(),
-            "q_tool_prev": data.q_tool[lay.previous].ravel(),
-            "q_beta_next": data.q_beta[lay.following].ravel(),
-            "q_beta_prev": data.q_beta[lay.previous].ravel(),
         }
 
     def matrices(self, data: Data) -> tuple[sparse.csc_matrix, FloatArray]:
