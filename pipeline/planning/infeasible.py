@@ -12,6 +12,7 @@ answer: a relaxed problem may still block at a later pose.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from enum import Enum
 from typing import Literal
@@ -65,6 +66,10 @@ class Relaxation:
         return "plan in the varying mode"
 
 
+def _numbered(index: int) -> str:
+    return f"pose {index}"
+
+
 @dataclass(frozen=True)
 class Infeasibility:
     """The first blocked pose (0-based) and what blocks it.
@@ -90,9 +95,14 @@ class Infeasibility:
                     "limits or failing the task's constraints)"
                 )
             return f"pose {self.pose_index} has no valid state that the planning mode allows"
+        return self.transition_message(_numbered)
+
+    def transition_message(self, pose: Callable[[int], str]) -> str:
+        """The blocked transition into :attr:`pose_index` and its smallest single relaxations,
+        each pose named by ``pose(index)``."""
         text = (
-            f"no allowed transition into pose {self.pose_index} from the {self.reachable_states} "
-            f"states reachable at pose {self.pose_index - 1}; blocked by {self.limit.value}"
+            f"no allowed transition into {pose(self.pose_index)} from the {self.reachable_states} "
+            f"states reachable at {pose(self.pose_index - 1)}; blocked by {self.limit.value}"
         )
         if self.relaxations:
             text += "; smallest single relaxations: " + ", ".join(r.describe() for r in self.relaxations)

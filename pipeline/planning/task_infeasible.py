@@ -110,13 +110,7 @@ def describe(task: Task, grid: SampledGrid, explanation: Infeasibility) -> str:
                 "smallest single relaxation: plan in the varying mode"
             )
         return f"{pose_label(task, p)} has no valid state: {_no_state_reason(task, grid, p)}"
-    text = (
-        f"no allowed transition into {pose_label(task, p)} from the {explanation.reachable_states} states "
-        f"reachable at {pose_label(task, p - 1)}; blocked by {explanation.limit.value}"
-    )
-    if explanation.relaxations:
-        text += "; smallest single relaxations: " + ", ".join(r.describe() for r in explanation.relaxations)
-    return text
+    return explanation.transition_message(lambda index: pose_label(task, index))
 
 
 def raise_if_infeasible(planned: PlannedTask) -> None:
