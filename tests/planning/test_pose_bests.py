@@ -6,31 +6,16 @@ import math
 
 import numpy as np
 
-from pipeline.planning import PathProblem
 from pipeline.planning.pose_bests import per_pose_continuous_best, per_pose_grid_best
 
-from .test_refine import Bowl, Smooth, grid_problem
+from .test_refine import Bowl, Smooth, bowl_problem, grid_problem
 
 
 def test_each_pose_reaches_its_own_continuous_optimum() -> None:
     evaluate = Bowl()
-    parameters, rotations = 24, 3
-    beta = -math.pi + 2 * math.pi * np.arange(parameters) / parameters
-    tool = np.linspace(-0.3, 0.3, rotations)
-    p, a, b = (g.ravel() for g in np.meshgrid(np.arange(3), np.arange(rotations), np.arange(parameters), indexing="ij"))
-    terms, q, valid = evaluate(p, tool[a], beta[b], np.zeros_like(p))
-    problem = PathProblem(
-        values=terms[:, 0].reshape(3, rotations, parameters, 1),
-        maximise=True,
-        valid=valid.reshape(3, rotations, parameters, 1),
-        q=q.reshape(3, rotations, parameters, 1, 2),
-        parameter_rad=beta,
-        tool_rotation_rad=tool,
-        max_parameter_step_rad=math.radians(1),  # limits between poses do not apply to poses taken alone
-        max_tool_rotation_step_rad=0.0,
-        max_joint_step_rad=1e-3,
-        allow_branch_change=False,
-        segment_break=np.zeros(3, dtype=bool),
+    # limits between poses do not apply to poses taken alone
+    problem = bowl_problem(
+        evaluate, max_parameter_step_rad=math.radians(1), max_tool_rotation_step_rad=0.0, max_joint_step_rad=1e-3
     )
     grid = per_pose_grid_best(problem)
     best = per_pose_continuous_best(problem, evaluate)

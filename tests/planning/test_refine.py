@@ -138,25 +138,34 @@ class Bowl:
         return terms[:, None], q, np.ones(pose.size, dtype=bool)
 
 
-def test_reaches_a_known_continuous_optimum() -> None:
-    evaluate = Bowl()
+def bowl_problem(
+    evaluate: Bowl, *, max_parameter_step_rad: float, max_tool_rotation_step_rad: float, max_joint_step_rad: float
+) -> PathProblem:
+    """Three poses of ``evaluate`` on a grid of 3 tool rotations × 24 β values, one branch."""
     parameters, rotations = 24, 3
     beta = -math.pi + 2 * math.pi * np.arange(parameters) / parameters
     tool = np.linspace(-0.3, 0.3, rotations)
     p, a, b = (g.ravel() for g in np.meshgrid(np.arange(3), np.arange(rotations), np.arange(parameters), indexing="ij"))
     terms, q, valid = evaluate(p, tool[a], beta[b], np.zeros_like(p))
-    problem = PathProblem(
+    return PathProblem(
         values=terms[:, 0].reshape(3, rotations, parameters, 1),
         maximise=True,
         valid=valid.reshape(3, rotations, parameters, 1),
         q=q.reshape(3, rotations, parameters, 1, 2),
         parameter_rad=beta,
         tool_rotation_rad=tool,
-        max_parameter_step_rad=math.inf,
-        max_tool_rotation_step_rad=math.inf,
-        max_joint_step_rad=math.inf,
+        max_parameter_step_rad=max_parameter_step_rad,
+        max_tool_rotation_step_rad=max_tool_rotation_step_rad,
+        max_joint_step_rad=max_joint_step_rad,
         allow_branch_change=False,
         segment_break=np.zeros(3, dtype=bool),
+    )
+
+
+def test_reaches_a_known_continuous_optimum() -> None:
+    evaluate = Bowl()
+    problem = bowl_problem(
+        evaluate, max_parameter_step_rad=math.inf, max_tool_rotation_step_rad=math.inf, max_joint_step_rad=math.inf
     )
     plan = solve(problem)
     refined = refine(problem, plan, evaluate, max_iterations=60)
