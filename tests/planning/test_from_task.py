@@ -15,16 +15,14 @@ from pipeline.planning.modes import ModeKind
 from pipeline.tasks.task import ObjectiveKind, PlanMode, Task, parse_task
 
 from ..sampling.grids import random_grid
-from ..tasks.task_texts import MINIMAL
+from ..tasks.task_texts import MINIMAL, SECOND_POSE
 
 SHAPE = (3, 2, 4, 2)  # poses × tool rotations × parameters × branches
 
 
 def _task() -> Task:
-    text = MINIMAL + "  - name: p2\n    position_m: [0.5, 0.1, 0.5]\n    quaternion_wxyz: [0, 1, 0, 0]\n"
-    text += "    kind: mill\n    segment_break: true\n  - name: p3\n    position_m: [0.5, 0.2, 0.5]\n"
-    text += "    quaternion_wxyz: [0, 1, 0, 0]\n    kind: mill\n"
-    return parse_task(text)
+    second = SECOND_POSE + "    segment_break: true\n"
+    return parse_task(MINIMAL + second + SECOND_POSE.replace("p2", "p3").replace("0.1, 0.5", "0.2, 0.5"))
 
 
 @pytest.mark.parametrize("seed", range(10))

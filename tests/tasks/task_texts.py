@@ -17,6 +17,12 @@ poses:
     quaternion_wxyz: [0, 1, 0, 0]
     kind: mill
 """
+SECOND_POSE = """\
+  - name: p2
+    position_m: [0.5, 0.1, 0.5]
+    quaternion_wxyz: [0, 1, 0, 0]
+    kind: mill
+"""
 
 
 def edit(old: str, new: str, text: str = MINIMAL) -> str:

@@ -12,6 +12,8 @@ from pipeline.exceptions import InputError
 from pipeline.tasks.documents import approach_rotation
 from pipeline.tasks.task import parse_task
 
+from . import task_texts
+
 # Line numbers of PLATE are used by the error tests below.
 PLATE = """\
 name: t
@@ -46,8 +48,7 @@ poses:
 
 
 def edit(old: str, new: str, text: str = PLATE) -> str:
-    assert old in text
-    return text.replace(old, new, 1)
+    return task_texts.edit(old, new, text)
 
 
 def fails(text: str, line: int, field: str, message: str) -> InputError:

@@ -25,27 +25,11 @@ from pipeline.tasks.task import (
     parse_task,
 )
 
+from .task_texts import MINIMAL
+
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 # Rotations built from a few trigonometric products: a few ulps.
 TOL = 1e-12
-
-MINIMAL = """\
-name: t
-robot: iiwa14
-redundancy:
-  parameterisation: swivel
-  step_deg: 10
-objective:
-  maximise: lambda_sat
-limits:
-  max_parameter_step_deg: 10
-  max_joint_step_deg: 20
-poses:
-  - name: p1
-    position_m: [0.5, 0.0, 0.5]
-    quaternion_wxyz: [0, 1, 0, 0]
-    kind: mill
-"""
 
 
 def rz(angle: float) -> np.ndarray:
