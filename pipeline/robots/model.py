@@ -9,6 +9,7 @@ A :class:`Tool` is rigidly attached to the flange frame.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -96,12 +97,20 @@ class SerialArm:
         raise UnknownNameError("mass set", name, [m.name for m in self.mass_sets])
 
     def origin_rotations(self) -> FloatArray:
-        """Fixed rotations of the joint origins, shape ``(n, 3, 3)``."""
-        return np.stack([rpy_matrix(rpy) for rpy in self.joint_rpy_rad])
+        """Fixed rotations of the joint origins, shape ``(n, 3, 3)`` (read-only, computed once per arm)."""
+        return _origin_rotations(self.joint_rpy_rad)
 
     def origin_translations(self) -> FloatArray:
         """Fixed translations of the joint origins in the parent frame, shape ``(n, 3)`` (m)."""
         return np.asarray(self.joint_xyz_m, dtype=float)
+
+
+@functools.lru_cache(maxsize=16)
+def _origin_rotations(joint_rpy_rad: tuple[tuple[float, float, float], ...]) -> FloatArray:
+    """The joint origins' rotation matrices of one arm, built once (the kinematics ask for them per batch)."""
+    rotations = np.stack([rpy_matrix(rpy) for rpy in joint_rpy_rad])
+    rotations.setflags(write=False)
+    return rotations
 
 
 @dataclass(frozen=True)
