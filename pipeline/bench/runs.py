@@ -6,8 +6,8 @@
   the worst condition number minimised at one E1, as ``tasks/contact.yaml``), load to files.
 
 Each run goes through ``plan run``'s stages in a child process, so that its peak
-resident memory (``peak_rss_mib``, also given as ``peak_mib``, from the child's
-resource usage) is the run's alone. The
+resident memory (``peak_rss_mib``, also given as ``peak_mib``: the child's ``VmHWM``)
+is the run's alone. The
 baseline, as for ``run_holes``, is the same run with the sampler called one state at a
 time: the child times that loop on a few hundred states and extrapolates it over the
 grid, planning and writing counted as measured.
@@ -59,6 +59,35 @@ def long_contact_task(folder: Path, quick: bool) -> Path:
                      objective="condition_number", mode="constant-e1")  # fmt: skip
 
 
+def resident_peak_mib() -> float:
+    """This process's peak resident memory (MiB) since it started its program.
+
+    ``VmHWM`` of ``/proc/self/status``: unlike a child's ``ru_maxrss`` seen by its parent,
+    it does not count the parent's memory at the fork. ``ru_maxrss`` where there is no /proc.
+    """
+    status = Path("/proc/self/status")
+    if status.exists():
+        for line in status.read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024  # kB
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def measured_cli(argv: list[str]) -> None:
+    """In a child process: run the ``plan`` command line with ``argv``, then print its exit code and
+    peak resident memory as one JSON line."""
+    from pipeline.cli.app import app
+
+    code = 0
+    try:
+        app(argv, standalone_mode=False)
+    except SystemExit as exit_:
+        code = int(exit_.code or 0)
+    print(json.dumps({"exit_code": code, "peak_rss_mib": resident_peak_mib()}))
+
+
 def child(argv: list[str]) -> None:
     """In the child process: run ``plan run`` on ``argv[0]`` into ``argv[1]`` and time the loop
     sampler on ``argv[2]`` states; print the figures as one JSON object."""
@@ -82,12 +111,13 @@ def child(argv: list[str]) -> None:
         "baseline_seconds": seconds - planned.seconds["sampling"] + states * per_state,
         "grid_shape": list(planned.grid.shape),
         "status": str(planned.plan.status),
+        "peak_rss_mib": resident_peak_mib(),
     }
     print(json.dumps(figures))
 
 
 def _run_child(task_file: Path, out: Path, loop_states: int) -> tuple[dict[str, Any], float]:
-    """The child's figures and its peak resident memory (MiB)."""
+    """The child's figures and its peak resident memory (MiB, as the child measured it)."""
     code = "import sys; from pipeline.bench.runs import child; child(sys.argv[1:])"
     process = subprocess.Popen(
         [sys.executable, "-c", code, str(task_file), str(out), str(loop_states)],
@@ -95,13 +125,11 @@ def _run_child(task_file: Path, out: Path, loop_states: int) -> tuple[dict[str, 
         text=True,
         env={**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"},
     )
-    assert process.stdout is not None
-    output = process.stdout.read()
-    _, status, usage = os.wait4(process.pid, 0)
-    process.returncode = os.waitstatus_to_exitcode(status)
+    output, _ = process.communicate()
     if process.returncode != 0:
         raise RuntimeError(f"the benchmark run of {task_file} failed with exit {process.returncode}")
-    return json.loads(output.strip().splitlines()[-1]), usage.ru_maxrss / 1024  # ru_maxrss: KiB on Linux
+    figures = json.loads(output.strip().splitlines()[-1])
+    return figures, float(figures.pop("peak_rss_mib"))
 
 
 def _bench_run(name: str, description: str, write_task: Callable[[Path, bool], Path], quick: bool) -> BenchResult:

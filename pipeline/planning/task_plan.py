@@ -33,11 +33,11 @@ from pipeline.planning.pareto import ParetoFront, pareto_front
 from pipeline.planning.progress import Stages, stage
 from pipeline.planning.refine import Evaluate, RefineStatus
 from pipeline.robots.model import SerialArm
+from pipeline.sampling.branch_states import branch_states
 from pipeline.sampling.grid import SampledGrid
 from pipeline.sampling.realise import Realised, realise
 from pipeline.sampling.sampler import (
     TaskArrays,
-    evaluate_states,
     sample_task,
     task_arrays,
 )
@@ -97,22 +97,14 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
     def evaluate(
         pose: np.ndarray, tool: np.ndarray, parameter: np.ndarray, branch: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        ev = evaluate_states(task, arrays, pose, tool, parameter, branch=np.asarray(branch, dtype=np.int64))
-        pick = (np.arange(pose.size), np.asarray(branch, dtype=np.int64))
+        ev = branch_states(task, arrays, pose, tool, parameter, np.asarray(branch, dtype=np.int64))
         allowed = states_allowed(
-            task,
-            ev.valid[pick],
-            ev.gravity_infeasible[pick],
-            ev.lambda_sat[pick],
-            ev.condition_number[pick],
-            ev.stiffness_n_per_m[pick],
-            ev.clearance_m[pick],
-        )
-        if kind is ObjectiveKind.LAMBDA_SAT:
-            terms = ev.lambda_joint[pick]  # +inf for a joint the wrench does not load: that term never binds
-        else:
-            terms = ev.index(index_spec(kind).field)[pick][:, None]
-        return terms, ev.q[pick], allowed & ~np.isnan(terms).any(axis=1)
+            task, ev.valid, ev.gravity_infeasible, ev.lambda_sat, ev.condition_number, ev.stiffness_n_per_m,
+            ev.clearance_m,
+        )  # fmt: skip
+        # λ_sat: the per-joint λ_i, +inf for a joint the wrench does not load (that term never binds)
+        terms = ev.lambda_joint if kind is ObjectiveKind.LAMBDA_SAT else ev.index(index_spec(kind).field)[:, None]
+        return terms, ev.q, allowed & ~np.isnan(terms).any(axis=1)
 
     return evaluate
 

@@ -3,7 +3,7 @@ the estimate against the peak resident memory that ``plan run`` really reaches."
 
 from __future__ import annotations
 
-import os
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -68,14 +68,13 @@ def test_a_bad_memory_limit_is_an_input_error(tmp_path: Path) -> None:
 
 
 def _peak_rss_mib(task_file: Path, out: Path) -> float:
-    """Peak resident memory (MiB) of ``plan run`` on ``task_file`` in a child process."""
-    process = subprocess.Popen(
-        [str(Path(sys.executable).parent / "plan"), "run", str(task_file), "--out", str(out), "--quiet"],
-        stdout=subprocess.DEVNULL,
-    )
-    _, status, usage = os.wait4(process.pid, 0)
-    assert os.waitstatus_to_exitcode(status) == 0
-    return usage.ru_maxrss / 1024  # KiB on Linux
+    """Peak resident memory (MiB) of ``plan run`` on ``task_file``, measured in its own process."""
+    code = "import sys; from pipeline.bench.runs import measured_cli; measured_cli(sys.argv[1:])"
+    argv = ["run", str(task_file), "--out", str(out), "--quiet"]
+    result = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, check=True)
+    figures = json.loads(result.stdout.strip().splitlines()[-1])
+    assert figures["exit_code"] == 0, result.stdout
+    return float(figures["peak_rss_mib"])
 
 
 def _check_estimate(task_file: Path, out: Path) -> None:

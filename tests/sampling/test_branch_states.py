@@ -1,0 +1,40 @@
+"""The one-branch evaluation equals the sampler's eight-branch evaluation at the same branch."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.sampling.branch_states import branch_states
+from pipeline.sampling.sampler import evaluate_states, grid_rotations, task_arrays
+from pipeline.tasks.task import load_task
+
+TASKS = Path(__file__).resolve().parents[2] / "tasks"
+FIELDS = ("lambda_sat", "lambda_joint", "stiffness_n_per_m", "condition_number", "clearance_m")
+
+
+@pytest.mark.parametrize("name", ["holes", "contact", "milling", "holes_fixture"])
+def test_every_field_equals_the_eight_branch_evaluation(name: str) -> None:
+    task = load_task(TASKS / f"{name}.yaml")
+    arrays = task_arrays(task)
+    rng = np.random.default_rng(7)
+    n = 400
+    pose = rng.integers(len(task.poses), size=n)
+    rotations = grid_rotations(task)
+    tool = rng.uniform(rotations.min(), rotations.max(), n) if rotations.size > 1 else np.zeros(n)
+    parameter = rng.uniform(-np.pi, np.pi, n)
+    branch = rng.integers(8, size=n)
+    ours = branch_states(task, arrays, pose, tool, parameter, branch)
+    full = evaluate_states(task, arrays, pose, tool, parameter, branch=branch)
+    pick = (np.arange(n), branch)
+    np.testing.assert_array_equal(ours.q, full.q[pick])  # the same closed form, bit for bit
+    np.testing.assert_array_equal(ours.valid, full.valid[pick])
+    np.testing.assert_array_equal(ours.gravity_infeasible, full.gravity_infeasible[pick])
+    assert ours.valid.sum() > n // 10, "too few valid states to compare"
+    for field in FIELDS:
+        expected = np.asarray(getattr(full, field))[pick]
+        # 1e-9: for the swivel angle the sampler evaluates branch 0 and flips its signs, so the round-off
+        # differs, most where a joint carries little wrench torque and λ_i = (τ_max − τ_g) / τ_w is large
+        np.testing.assert_allclose(getattr(ours, field), expected, rtol=1e-9, atol=0, equal_nan=True, err_msg=field)
