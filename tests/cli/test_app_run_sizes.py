@@ -113,8 +113,20 @@ def test_short_paths_plan_for_every_objective_and_mode(tmp_path: Path, poses: in
     _run_case(tmp_path, poses, case)
 
 
-@pytest.mark.parametrize("case", ONE_D_CASES, ids=lambda c: "-".join(map(str, c[:4])))
+# One case per objective in the default run, every 1-D case with -m slow.
+DEFAULT_33 = [ONE_D_CASES[0], ONE_D_CASES[5], ONE_D_CASES[6], ONE_D_CASES[9]]
+
+
+@pytest.mark.parametrize("case", DEFAULT_33, ids=lambda c: "-".join(map(str, c[:4])))
 def test_33_poses_at_a_1_degree_grid(tmp_path: Path, case: tuple) -> None:
+    _run_case(tmp_path, 33, case)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "case", [c for c in ONE_D_CASES if c not in DEFAULT_33], ids=lambda c: "-".join(map(str, c[:4]))
+)
+def test_33_poses_at_a_1_degree_grid_every_case(tmp_path: Path, case: tuple) -> None:
     _run_case(tmp_path, 33, case)
 
 
