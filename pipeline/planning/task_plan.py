@@ -16,7 +16,7 @@ import numpy as np
 
 from pipeline.collision.cell import cell_model
 from pipeline.exceptions import InfeasiblePlanError, InputError
-from pipeline.indices.registry import index_spec
+from pipeline.indices.registry import index_spec, worst
 from pipeline.planning import GridPlan, PathProblem
 from pipeline.planning.baselines import Baselines, compare_baselines
 from pipeline.planning.from_task import (
@@ -164,6 +164,17 @@ def plan_task(
     if baselines.refined is not None:
         seconds["refinement"] = baselines.refined.total_s
     plan = baselines.grid_optimum
+    continuous_best = baselines.continuous_best_by_pose
+    if realised is not None and baselines.refined is not None and baselines.refined.status is RefineStatus.IMPROVED:
+        # the refined plan as realised exactly (its round-off may differ from the evaluator's) bounds each
+        # pose's continuous best from below, as the refinement's own values do in compare_baselines
+        values = realised.index(index_spec(task.objective.kind).field)
+        continuous_best = np.fmax(continuous_best, values) if problem.maximise else np.fmin(continuous_best, values)
+        baselines = dataclasses.replace(
+            baselines,
+            continuous_best_by_pose=continuous_best,
+            per_pose_continuous_best=worst(continuous_best, problem.maximise),
+        )
     return PlannedTask(
         task=task,
         grid=grid,
@@ -172,7 +183,7 @@ def plan_task(
         baselines=baselines,
         realised=realised,
         per_pose_grid_best=baselines.grid_best_by_pose,
-        per_pose_continuous_best=baselines.continuous_best_by_pose,
+        per_pose_continuous_best=continuous_best,
         seconds=seconds,
         motion=motion,
     )
