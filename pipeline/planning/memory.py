@@ -136,5 +136,5 @@ def check_run_memory(task: Task, limit_bytes: int | None = None) -> MemoryEstima
             f"{estimate.states:,} states), but {limit / GIB:.1f} GiB is available; "
             + "; ".join(_reductions(task, estimate))
         )
-        raise RunTooLargeError(message, file=task.source, field="redundancy.step_deg")
+        raise RunTooLargeError(message, file=task.source, line=task.redundancy.line, field="redundancy.step_deg")
     return estimate

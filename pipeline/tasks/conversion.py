@@ -50,6 +50,7 @@ def redundancy_sampling(
                 raise locate.error(message, path + (name,), line_path=path, key=True)
         parameterisation = Parameterisation(spec.parameterisation)
         step_rad = math.radians(spec.step_deg)  # type: ignore[arg-type]
+    line = locate.doc.line_of(path + ("step_deg",), key=True)
     rotation = spec.tool_rotation
     drill = next((p for p in poses if p.kind is PoseKind.DRILL), None)
     if rotation is None:
@@ -67,7 +68,7 @@ def redundancy_sampling(
                 line_path=path,
                 key=True,
             )
-        return RedundancySampling(parameterisation, step_rad, 0.0, 0.0, 0.0, spec.swivel_reference)
+        return RedundancySampling(parameterisation, step_rad, 0.0, 0.0, 0.0, spec.swivel_reference, line)
     return RedundancySampling(
         parameterisation,
         step_rad,
@@ -75,6 +76,7 @@ def redundancy_sampling(
         math.radians(rotation.max_deg),
         math.radians(rotation.step_deg),
         spec.swivel_reference,
+        line,
     )
 
 

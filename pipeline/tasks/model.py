@@ -106,6 +106,7 @@ class RedundancySampling:
     tool_rotation_max_rad: float
     tool_rotation_step_rad: float
     swivel_reference: str = "seed"  # "seed" or "stereographic": pipeline.kinematics.swivel_reference
+    line: int | None = field(default=None, compare=False)  # line of redundancy.step_deg in the task file
 
     def parameter_values(self) -> FloatArray:
         """The sampled β or E1 values (rad), ascending, in ``[-π, π)``."""

@@ -37,6 +37,10 @@ def test_a_run_over_the_limit_is_refused_naming_the_settings_that_reduce_it() ->
     assert "redundancy.step_deg 10 (now 5)" in message
     assert "redundancy.tool_rotation.step_deg 30 (now 15)" in message
     assert err.value.file == str(TASKS / "holes.yaml") and err.value.field == "redundancy.step_deg"
+    line = (TASKS / "holes.yaml").read_text().splitlines().index("  step_deg: 5") + 1
+    assert err.value.line == line and message.startswith(
+        f"{TASKS / 'holes.yaml'}:{line}, field 'redundancy.step_deg': "
+    )
     assert check_run_memory(task, limit_bytes=64 * GIB).states == 179_712
 
 

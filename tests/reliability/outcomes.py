@@ -139,9 +139,10 @@ def input_error_problems(error: InputError, path: Path) -> list[str]:
 
 
 def _raised_in_parser(error: InputError) -> bool:
-    """True when ``error`` comes from reading or parsing the file (pipeline.tasks.safe_yaml),
+    """True when ``error`` comes from reading or parsing the file (pipeline.tasks.files, pipeline.tasks.safe_yaml),
     where a field does not exist yet and a line not always (a file too large)."""
-    return any(Path(frame.filename).name == "safe_yaml.py" for frame in traceback.extract_tb(error.__traceback__))
+    readers = {"safe_yaml.py", "files.py"}
+    return any(Path(frame.filename).name in readers for frame in traceback.extract_tb(error.__traceback__))
 
 
 def _parses_as_mapping(raw: bytes) -> bool:
