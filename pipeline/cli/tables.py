@@ -18,6 +18,7 @@ from rich.text import Text
 
 from pipeline.exceptions import InputError
 from pipeline.indices.registry import index_spec
+from pipeline.table_fit import dropped_note, fit_columns
 from pipeline.tasks.task import ObjectiveKind
 
 if TYPE_CHECKING:
@@ -251,22 +252,13 @@ def plan_table(summary: Summary, console: Console, columns: list[str] | None = N
     """
     keys = list(columns) if columns is not None else default_plan_columns(summary)
     keep = {"pose", _OBJECTIVE_COLUMN.get(summary.objective.kind, "pose")}
-    order = [k for k in (DROP_ORDER if columns is None else reversed(keys)) if k in keys and k not in keep]
-    dropped: list[str] = []
-    table, narrowest = _plan_table_of(summary, keys)
-    while narrowest > console.width and order:
-        dropped.append(order.pop(0))
-        keys.remove(dropped[-1])
-        table, narrowest = _plan_table_of(summary, keys)
-    return table, dropped
+    order = [k for k in (DROP_ORDER if columns is None else reversed(keys)) if k not in keep]
+    return fit_columns(lambda kept: _plan_table_of(summary, kept), keys, order, console.width)
 
 
 def dropped_line(dropped: list[str], width: int) -> str:
-    """The note under a fitted table naming the columns left out."""
-    return (
-        f"{width} columns: left out {', '.join(dropped)} (dropped in the order {', '.join(DROP_ORDER)}; "
-        "choose with --columns)"
-    )
+    """The note under a fitted plan table naming the columns left out."""
+    return dropped_note(dropped, width, DROP_ORDER)
 
 
 def clearance_line(summary: Summary) -> str:

@@ -22,6 +22,8 @@ from pipeline.sweep.execute import Progress as ProgressCallback
 from pipeline.sweep.execute import StudyRun
 from pipeline.sweep.outcome import VariantResult, VariantStatus
 from pipeline.sweep.study import ParameterValue
+from pipeline.table_fit import dropped_note as table_dropped_note
+from pipeline.table_fit import fit_columns
 
 _STATUS_STYLE = {
     VariantStatus.PLANNED: "green",
@@ -132,19 +134,9 @@ def results_table(run: StudyRun, width: int, columns: list[str] | None = None) -
     until no name or number is cut."""
     cell = run.study.task.environment is not None
     keys = list(columns) if columns is not None else [k for k in _ALL if cell or k != "clearance"]
-    order = [k for k in DROP_ORDER if k in keys]
-    dropped: list[str] = []
-    table, narrowest = _table_of(run, keys)
-    while narrowest > width and order:
-        dropped.append(order.pop(0))
-        keys.remove(dropped[-1])
-        table, narrowest = _table_of(run, keys)
-    return table, dropped
+    return fit_columns(lambda kept: _table_of(run, kept), keys, DROP_ORDER, width)
 
 
 def dropped_note(dropped: list[str], width: int) -> str:
     """The note under a fitted results table naming the columns left out."""
-    return (
-        f"{width} columns: left out {', '.join(dropped)} (dropped in the order {', '.join(DROP_ORDER)}; "
-        "choose with --columns)"
-    )
+    return table_dropped_note(dropped, width, DROP_ORDER)
