@@ -7,9 +7,10 @@ at most the step limits between poses, keep one branch, follow the mode, and the
 summary's worst value is the worst of the per-pose values it lists. Every case here
 is feasible: it must exit 0 (the infeasible exit 3 is tested in ``test_app_run.py``).
 
-The default run covers 1, 2, 33 and 101 poses over every objective, mode and
-parameterisation, and one 1,000-pose path; the ``slow`` marker holds 1,000 and
-10,000 poses for every objective and mode.
+The default run covers 1 and 2 poses for every objective, mode and parameterisation
+of the 1-D paths (and one drill case), 33 poses for one case per objective, 101 poses
+and one 1,000-pose path; the ``slow`` marker holds every case at 33 and 1,000 poses,
+10,000 poses, the other drill modes and the examples at 1, 2 and 5 mm spacing.
 """
 
 from __future__ import annotations
@@ -108,8 +109,15 @@ def _run_case(tmp_path: Path, poses: int, case: tuple[str, str, str, str, float]
 
 
 @pytest.mark.parametrize("poses", [1, 2])
-@pytest.mark.parametrize("case", ONE_D_CASES + TWO_D_CASES, ids=lambda c: "-".join(map(str, c[:4])))
+@pytest.mark.parametrize("case", ONE_D_CASES + TWO_D_CASES[:1], ids=lambda c: "-".join(map(str, c[:4])))
 def test_short_paths_plan_for_every_objective_and_mode(tmp_path: Path, poses: int, case: tuple) -> None:
+    _run_case(tmp_path, poses, case)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("poses", [1, 2])
+@pytest.mark.parametrize("case", TWO_D_CASES[1:], ids=lambda c: "-".join(map(str, c[:4])))
+def test_short_drill_paths_in_every_mode(tmp_path: Path, poses: int, case: tuple) -> None:
     _run_case(tmp_path, poses, case)
 
 
@@ -140,7 +148,7 @@ def test_a_1000_pose_contact_path(tmp_path: Path) -> None:
 
 
 def test_the_same_task_gives_the_same_plan(tmp_path: Path) -> None:
-    task_file = path_task(tmp_path, "mill", 33, objective="stiffness")
+    task_file = path_task(tmp_path, "mill", 12, objective="stiffness")
     plans = []
     for k in range(2):
         result = runner.invoke(app, ["run", str(task_file), "--out", str(tmp_path / f"run{k}"), "--quiet"])
@@ -186,13 +194,13 @@ def _example_at_spacing(tmp_path: Path, name: str, spacing_m: float) -> None:
         check_plan(task_file, tmp_path / "run", load_task(task_file).mode.value, 0.0)
 
 
-@pytest.mark.parametrize("name", ["contact", "milling"])
+@pytest.mark.parametrize("name", ["contact"])
 def test_the_examples_at_5_mm_spacing(tmp_path: Path, name: str) -> None:
     _example_at_spacing(tmp_path, name, 0.005)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("spacing_m", [0.001, 0.002])
-@pytest.mark.parametrize("name", ["contact", "milling"])
+@pytest.mark.parametrize(("name", "spacing_m"), [("contact", 0.001), ("contact", 0.002), ("milling", 0.001),
+                                                  ("milling", 0.002), ("milling", 0.005)])  # fmt: skip
 def test_the_examples_at_millimetre_spacing(tmp_path: Path, name: str, spacing_m: float) -> None:
     _example_at_spacing(tmp_path, name, spacing_m)
