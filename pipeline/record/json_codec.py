@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -30,27 +31,73 @@ def _reason(value: float) -> str:
     return "inf" if value > 0 else "-inf"
 
 
-def _convert(value: object, here: str, reasons: dict[str, str]) -> JsonValue:
+def _path(here: str, index: int) -> str:
+    return f"{here}/{index}" if here else str(index)
+
+
+def _convert(value: Any, here: str, reasons: dict[str, str]) -> JsonValue:
     """Convert ``value``; non-finite floats below it are reported into ``reasons``."""
+    kind = type(value)
+    if kind is float:
+        if math.isfinite(value):
+            return value
+        reasons[here] = _reason(value)
+        return None
+    if kind is list or kind is tuple:
+        return _convert_sequence(value, here, reasons)
+    if value is None or kind is str or kind is int or kind is bool:
+        return value
     if isinstance(value, Mapping):
         return _convert_object(value)
     if isinstance(value, np.ndarray):
-        return _convert(value.tolist(), here, reasons)
+        if value.dtype.kind == "f" and np.isfinite(value).all():
+            return value.tolist()
+        return _convert_sequence(value.tolist(), here, reasons)
     if isinstance(value, (list, tuple)):
-        return [_convert(item, f"{here}/{index}" if here else str(index), reasons) for index, item in enumerate(value)]
+        return _convert_sequence(value, here, reasons)
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (int, np.integer)):
         return int(value)
     if isinstance(value, (float, np.floating)):
-        number = float(value)
-        if math.isfinite(number):
-            return number
-        reasons[here] = _reason(number)
-        return None
-    if value is None or isinstance(value, str):
-        return value
+        return _convert(float(value), here, reasons)
+    if isinstance(value, str):
+        return str(value)
     raise TypeError(f"{type(value).__name__} at {here or '<root>'!r} is not JSON-ready")
+
+
+_PLAIN_NUMBERS = frozenset({float, type(None)})
+_LIST = frozenset({list})
+
+
+def _finite_numbers(items: Sequence[Any], kinds: set[type]) -> bool:
+    """Whether ``items``, of the types ``kinds``, are floats and ``None`` with every float finite."""
+    if not kinds <= _PLAIN_NUMBERS:
+        return False
+    numbers = items if type(None) not in kinds else [item for item in items if item is not None]
+    return math.isfinite(sum(numbers))  # a NaN or an infinity makes the sum non-finite
+
+
+def _convert_sequence(items: Sequence[Any], here: str, reasons: dict[str, str]) -> list[JsonValue]:
+    """A list or tuple as a list. A run of plain floats and ``None`` (a heat-map column) is
+    checked at once (its sum is finite only if every float is); otherwise item by item, the
+    common items taking no call and an item's path built only when it is needed."""
+    kinds = set(map(type, items))
+    if kinds <= _PLAIN_NUMBERS and _finite_numbers(items, kinds):
+        return list(items)
+    if kinds == _LIST:  # rows of a table: checked as one run
+        flat = list(chain.from_iterable(items))
+        if _finite_numbers(flat, set(map(type, flat))):
+            return [list(row) for row in items]
+    out: list[JsonValue] = []
+    append = out.append
+    for index, item in enumerate(items):
+        kind = type(item)
+        if (kind is float and math.isfinite(item)) or item is None or kind is int or kind is str or kind is bool:
+            append(item)
+        else:
+            append(_convert(item, _path(here, index), reasons))
+    return out
 
 
 def _convert_object(value: Mapping[Any, Any]) -> dict[str, JsonValue]:

@@ -65,31 +65,38 @@ def branch_states(
     (angles in rad; the tool rotation of a non-drill pose is taken as 0, as in the sampler)."""
     robot, tool = serial_arm(task.robot), task.tool
     pose_index = np.asarray(pose_index, dtype=np.int64)
-    rows = np.arange(pose_index.size)
     sol, tcp = solve_states(task, arrays, pose_index, tool_rotation, parameter)
-    picked = (rows, np.asarray(branch, dtype=np.int64))
+    picked = (np.arange(pose_index.size), np.asarray(branch, dtype=np.int64))
     q = sol.q[picked]
     valid = sol.valid[picked] & np.all(np.isfinite(q), axis=-1)
-    nan = np.where(valid, 1.0, np.nan)
-    q_eval = np.where(valid[:, None], q, 0.0)
-    wrench_base, eta = wrench_and_direction(arrays, pose_index, tcp)
-    frames = chain_frames(robot, q_eval)
-    jac = tcp_jacobians(robot, tool, q_eval, frames)
-    tau_g = gravity_torques(robot, task.masses, tool, q_eval, frames)
+    # Only the valid states are evaluated (an invalid one at q = 0 would be a stretched,
+    # singular arm sent to the SVD fallback); the others hold NaN.
+    (inside,) = np.nonzero(valid)
+    q_in = q[inside]
+    wrench_base, eta = wrench_and_direction(arrays, pose_index[inside], tcp[inside])
+    frames = chain_frames(robot, q_in)
+    jac = tcp_jacobians(robot, tool, q_in, frames)
+    tau_g = gravity_torques(robot, task.masses, tool, q_in, frames)
     tau_max = np.asarray(robot.tau_max_nm)
     cap = force_capacity_from_torques(joint_torques_per_wrench(jac, wrench_base), tau_g, -tau_max, tau_max)
-    stiffness = np.full(pose_index.size, np.nan)
+
+    def spread(values: np.ndarray, fill: float | bool) -> np.ndarray:
+        out: np.ndarray = np.full((pose_index.size,) + values.shape[1:], fill, dtype=values.dtype)
+        out[inside] = values
+        return out
+
+    stiffness = np.full(inside.size, np.nan)
     if robot.joint_stiffness_nm_per_rad is not None:
         compliance = cartesian_compliance(jac, np.asarray(robot.joint_stiffness_nm_per_rad))
-        stiffness = directional_stiffness(compliance, eta) * nan
+        stiffness = directional_stiffness(compliance, eta)
     clearance, _ = state_clearance(task, q, valid)
     return BranchStates(
         q=q,
         valid=valid,
-        gravity_infeasible=cap.gravity_infeasible & valid,
-        lambda_sat=cap.lambda_sat * nan,
-        lambda_joint=cap.lambda_joint * nan[:, None],
-        stiffness_n_per_m=stiffness,
-        condition_number=condition_number(jac) * nan,
-        clearance_m=clearance * nan,
+        gravity_infeasible=spread(cap.gravity_infeasible, False),
+        lambda_sat=spread(cap.lambda_sat, np.nan),
+        lambda_joint=spread(cap.lambda_joint, np.nan),
+        stiffness_n_per_m=spread(stiffness, np.nan),
+        condition_number=spread(condition_number(jac), np.nan),
+        clearance_m=np.where(valid, clearance, np.nan),
     )

@@ -11,20 +11,19 @@ less, so :func:`grid_states` does less, with the same values:
   ``Jᵀ w`` differs by signs and gravity follows from one set of frames. Each state is
   evaluated once, from its first branch inside the limits flipped back to branch 0,
   exactly as :func:`~pipeline.sampling.sampler.evaluate_states` does.
-- **E1: per branch.** With q3 held the wrist flip (branch ``b + 4``) and the shoulder
-  and elbow flips together (``b`` XOR 3) keep q3, so groups of four E1 branches share
-  one Jacobian up to signs as well. Their condition numbers are then equal, and which
-  of them the planner takes on an exact tie would follow the tie rule instead of the
-  round-off of separate evaluations: the plans of ``tasks/contact.yaml`` change. So
-  E1 branches are evaluated one by one, each with the same arithmetic as
-  :func:`~pipeline.sampling.sampler.evaluate_states` except gravity, which comes from
-  the one-product formula of :func:`~pipeline.kinematics.branches.branch_gravity_torques`
-  (the same torques to round-off, about 1e-15 relative; λ_sat likewise).
+- **E1: in two groups of four.** With q3 held the wrist flip (branch ``b`` XOR 4) and
+  the shoulder and elbow flips together (``b`` XOR 3) keep q3, so the E1 branches
+  {0, 3, 4, 7} and {1, 2, 5, 6} are flips of one another in the same way: each group
+  is evaluated once, from its first branch inside the limits flipped to the group's
+  first branch. The four branches of a group then hold equal condition numbers,
+  stiffnesses and deflections (mathematically equal; evaluated separately they would
+  differ by round-off, about 1e-15 relative), so on such a tie the planner's tie rule
+  decides, not the round-off.
 - **Valid branches only.** Groups with no branch inside the limits are not evaluated;
   their branches hold NaN as in :func:`~pipeline.sampling.sampler.evaluate_states`.
 
-Both equal :func:`~pipeline.sampling.sampler.evaluate_states` bit for bit but for the E1
-gravity torques and λ_sat (tested in ``tests/sampling/test_grid_states.py``).
+For the swivel angle the values equal :func:`~pipeline.sampling.sampler.evaluate_states`
+bit for bit; for E1 they equal it to round-off (``tests/sampling/test_grid_states.py``).
 """
 
 from __future__ import annotations
@@ -48,6 +47,11 @@ from pipeline.robots import serial_arm
 from pipeline.sampling.sampler import SINGULAR_CONDITION_NUMBER, TaskArrays, solve_states, wrench_and_direction
 from pipeline.tasks.task import Parameterisation, Task
 from pipeline.types import FloatArray
+
+# Branches that share one Jacobian up to column signs, each row its first branch XOR the
+# flips (0, 3, 4, 7) for E1 (q3 held) and every flip for the swivel angle.
+_SWIVEL_GROUPS = np.arange(N_BRANCHES)[None, :]
+_E1_GROUPS = np.array([[0, 3, 4, 7], [1, 2, 5, 6]])
 
 
 @dataclass(frozen=True)
@@ -86,25 +90,19 @@ def grid_states(
     n_states = q.shape[0]
     wrench_base, eta = wrench_and_direction(arrays, pose_index, tcp)
     finite: np.ndarray = np.all(np.isfinite(q), axis=-1)
-    if task.redundancy.parameterisation is Parameterisation.SWIVEL:
-        # One configuration per state with a branch inside the limits: the first such
-        # branch flipped back to branch 0 (angles wrapped, as flip does).
-        (state,) = np.nonzero(finite.any(axis=-1))
-        first = np.argmax(finite[state], axis=-1)
-        reference = flip(q[state, first], first)
-        frames = chain_frames(robot, reference)
-        signs = branch_signs(robot)
-        tau_g = branch_gravity_torques(robot, task.masses, tool, frames, signs)  # (M, 8, n)
-        axis_signs = signs.joint_axes
-        columns = np.broadcast_to(np.arange(N_BRANCHES), (state.size, N_BRANCHES))
-    else:
-        # One configuration per branch inside the limits.
-        state, branch = np.nonzero(finite)
-        reference = q[state, branch]
-        frames = chain_frames(robot, reference)
-        tau_g = branch_gravity_torques(robot, task.masses, tool, frames, branch_signs(robot), flips=(0,))  # (M, 1, n)
-        axis_signs = np.ones((1, robot.n_joints))
-        columns = branch[:, None]
+    groups = _SWIVEL_GROUPS if task.redundancy.parameterisation is Parameterisation.SWIVEL else _E1_GROUPS
+    # One configuration per (state, group) with a branch inside the limits: the group's
+    # first such branch flipped to the group's first branch (angles wrapped, as flip does).
+    inside = finite[:, groups]  # (N, groups, flips)
+    state, group = np.nonzero(inside.any(axis=-1))
+    first = groups[group, np.argmax(inside[state, group], axis=-1)]
+    reference = flip(q[state, first], first ^ groups[group, 0])
+    frames = chain_frames(robot, reference)
+    flips = tuple(int(k) for k in groups[0] ^ groups[0, 0])
+    signs = branch_signs(robot)
+    tau_g = branch_gravity_torques(robot, task.masses, tool, frames, signs, flips=flips)  # (M, flips, n)
+    axis_signs = signs.joint_axes[list(flips)]
+    columns = groups[group]  # (M, flips): the branch of each flip
     jac = tcp_jacobians(robot, tool, reference, frames)
     tau_w = joint_torques_per_wrench(jac, wrench_base[state])[:, None, :] * axis_signs
     tau_max = np.asarray(robot.tau_max_nm)

@@ -61,3 +61,21 @@ def test_canonical_bytes_sort_keys_and_round_trip_floats_exactly() -> None:
 def test_decode_refuses_nan_literals() -> None:
     with pytest.raises(ValueError, match="non-standard JSON number NaN"):
         decode(b'{"x": NaN}')
+
+
+@pytest.mark.parametrize("hidden", [math.inf, -math.inf, math.nan])
+def test_table_rows_checked_as_one_run_still_name_the_cell(hidden: float) -> None:
+    rows = np.random.default_rng(4).normal(size=(30, 8)).tolist()
+    rows[7][3] = None  # an infeasible cell stays null without a reason
+    expected = [list(row) for row in rows]
+    rows[21][5] = hidden
+    out = json_ready({"values": rows})
+    expected[21][5] = None
+    assert out["values"] == expected
+    assert out["null_reasons"] == {"values/21/5": json_ready({"x": hidden})["null_reasons"]["x"]}
+
+
+def test_finite_floats_whose_sum_overflows_are_kept() -> None:
+    out = json_ready({"big": [1e308, 1e308, None], "rows": [[1e308], [1e308]]})
+    assert out == {"big": [1e308, 1e308, None], "rows": [[1e308], [1e308]]}
+    assert type(json_ready({"f": [np.float64(1.5)]})["f"][0]) is float

@@ -29,8 +29,8 @@ def contact() -> Task:
 
 
 def test_e1_branches_in_fours_share_one_condition_number(contact: Task) -> None:
-    # Why E1 branches are evaluated one by one (module docstring): b, b XOR 3, b XOR 4 and
-    # b XOR 7 keep q3 and share the Jacobian up to signs, so they tie on the condition number.
+    # Why E1 branches are evaluated in groups of four (module docstring): b, b XOR 3, b XOR 4
+    # and b XOR 7 keep q3 and share the Jacobian up to signs, so they tie on the condition number.
     pose, tool, e1 = _states(contact, 3000, seed=40)
     q = solve_states(contact, task_arrays(contact), pose, tool, e1)[0].q
     kappa = evaluate_states(contact, task_arrays(contact), pose, tool, e1).condition_number
@@ -50,11 +50,17 @@ def test_e1_grid_states_equal_the_per_branch_evaluation(contact: Task) -> None:
     slow = evaluate_states(contact, arrays, pose, tool, e1)
     valid = slow.valid
     assert valid.sum() > 8000 and (~valid).sum() > 1000
-    for name in FLAGS + ("stiffness_n_per_m", "condition_number", "deflection_m", "clearance_m"):
+    for name in FLAGS + ("clearance_m",):
         np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)
-    # Gravity from the one-product formula: λ_sat to round-off.
-    np.testing.assert_allclose(fast.lambda_sat, slow.lambda_sat, rtol=1e-12, atol=0)
+    # One evaluation per group of four, gravity from the one-product formula: to round-off.
+    for name in ("lambda_sat", "stiffness_n_per_m", "condition_number", "deflection_m"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), rtol=1e-11, atol=0, err_msg=name)
     np.testing.assert_array_equal(fast.saturating_joint, slow.saturating_joint)
+    for group in ((0, 3, 4, 7), (1, 2, 5, 6)):  # the group's values are one value, exactly
+        cells = fast.condition_number[:, group]
+        shared = np.isfinite(cells).sum(axis=-1) > 1
+        assert shared.sum() > 100
+        assert (np.nanmax(cells[shared], axis=-1) == np.nanmin(cells[shared], axis=-1)).all()
 
 
 def test_swivel_grid_states_equal_the_shared_branch_evaluation_bit_for_bit() -> None:
