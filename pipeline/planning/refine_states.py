@@ -121,19 +121,24 @@ class StateEvaluator:
         """Finite-difference slopes w.r.t. ``(a_p, β_p)``: central, one-sided where one side is invalid.
 
         A slope is 0 where neither side is valid or the difference is not finite (a
-        term at ``+inf``).
+        term at ``+inf``). With one tool rotation on the grid (no free rotation about
+        the tool axis) the tool slopes are 0 and only β is perturbed.
         """
         h, count = self.step_rad, self.poses.size
-        pose, branch = np.tile(self.poses, 4), np.tile(self.branch, 4)
-        tool = np.concatenate([current.tool + h, current.tool - h, current.tool, current.tool])
-        beta = np.concatenate([current.beta, current.beta, current.beta + h, current.beta - h])
+        tool_free = self.problem.state_shape[0] > 1
+        sides = 4 if tool_free else 2
+        pose, branch = np.tile(self.poses, sides), np.tile(self.branch, sides)
+        tool_sides = [current.tool + h, current.tool - h] if tool_free else []
+        tool = np.concatenate(tool_sides + [current.tool, current.tool])
+        beta = np.concatenate([current.beta] * (sides - 2) + [current.beta + h, current.beta - h])
         flat_terms, flat_q, flat_valid = self.evaluate(pose, tool, beta, branch)
-        terms = flat_terms.reshape((4, count) + flat_terms.shape[1:])
-        q = flat_q.reshape((4, count) + flat_q.shape[1:])
-        valid = flat_valid.reshape(4, count)
-        out = []
+        terms = flat_terms.reshape((sides, count) + flat_terms.shape[1:])
+        q = flat_q.reshape((sides, count) + flat_q.shape[1:])
+        valid = flat_valid.reshape(sides, count)
+        out = [] if tool_free else [np.zeros_like(current.terms), np.zeros_like(current.q)]
         with np.errstate(invalid="ignore"):
-            for plus, minus in ((0, 1), (2, 3)):  # tool rotation, then β
+            for plus in range(0, sides, 2):  # tool rotation (when free), then β
+                minus = plus + 1
                 ok_plus, ok_minus = valid[plus][:, None], valid[minus][:, None]
                 for sampled, centre in ((terms, current.terms), (q, current.q)):
                     central = (sampled[plus] - sampled[minus]) / (2 * h)
