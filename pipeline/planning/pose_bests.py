@@ -21,7 +21,7 @@ from pipeline.indices.registry import best_per_pose
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.refine import RELEVANT_RATIO
 from pipeline.planning.refine_program import Data, Layout, LinearProgram
-from pipeline.planning.refine_states import Evaluate, StateEvaluator, States
+from pipeline.planning.refine_states import Evaluate, Slopes, StateEvaluator, States
 from pipeline.types import BoolArray, FloatArray, IntArray
 
 
@@ -119,7 +119,7 @@ def per_pose_continuous_best(
         active = rho >= min_trust_region
         if not active.any():
             break
-        slopes = evaluator.slopes(current)
+        slopes = _slopes_of(evaluator, current, np.flatnonzero(active))
         still = np.isfinite(current.terms[row_start, row_term])
         out_of_reach = current.signed + RELEVANT_RATIO * np.maximum(np.abs(current.signed), 1.0)
         reach_tool = np.where(active, rho, 0.0)[tool_index] * problem.tool_rotation_spacing_rad
@@ -153,7 +153,17 @@ def per_pose_continuous_best(
         gain = predicted - current.signed
         converged = gain <= tolerance * np.maximum(1.0, np.abs(current.signed))
         rho = np.where(converged, 0.0, rho)
-        candidate = evaluator.states(np.clip(current.tool + outcome.d_tool, low, high), current.beta + outcome.d_beta)
+        moving = np.flatnonzero(active & ~converged)
+        if moving.size == 0:
+            continue
+        candidate = _at(
+            evaluator.on(moving).states(
+                np.clip(current.tool[moving] + outcome.d_tool[moving], low, high),
+                current.beta[moving] + outcome.d_beta[moving],
+            ),
+            moving,
+            current,
+        )
         better = active & ~converged & candidate.ok & (candidate.signed > current.signed)
         with np.errstate(invalid="ignore", divide="ignore"):
             ratio = (candidate.signed - current.signed) / gain
@@ -167,6 +177,58 @@ def per_pose_continuous_best(
         np.isnan(grid_best), np.nan, np.fmax(found, grid_best) if sign > 0 else np.fmin(found, grid_best)
     )
     return out
+
+
+def _at(some: States, index: IntArray, current: States) -> States:
+    """``current`` with the states ``index`` replaced by ``some`` (the states of those starts, in order)."""
+    take = np.zeros(current.tool.size, dtype=bool)
+    take[index] = True
+    spread = replace(
+        current,
+        tool=_put(current.tool, index, some.tool),
+        beta=_put(current.beta, index, some.beta),
+        terms=_put(current.terms, index, some.terms),
+        q=_put(current.q, index, some.q),
+        values=_put(current.values, index, some.values),
+        signed=_put(current.signed, index, some.signed),
+        ok=_put(current.ok, index, some.ok) & take,
+    )
+    return spread
+
+
+def _put(full: np.ndarray, index: IntArray, values: np.ndarray) -> np.ndarray:
+    out = full.copy()
+    out[index] = values
+    return out
+
+
+def _slopes_of(evaluator: StateEvaluator, current: States, index: IntArray) -> Slopes:
+    """The slopes at the starts ``index`` (finite differences there only); 0 at the others."""
+    some = evaluator.on(index).slopes(_take(current, index))
+    return Slopes(
+        *(
+            _put(np.zeros_like(whole), index, part)
+            for whole, part in zip(
+                (current.terms, current.q, current.terms, current.q),
+                (some.terms_tool, some.q_tool, some.terms_beta, some.q_beta),
+                strict=True,
+            )
+        )
+    )
+
+
+def _take(current: States, index: IntArray) -> States:
+    """The states ``index`` of ``current``."""
+    return replace(
+        current,
+        tool=current.tool[index],
+        beta=current.beta[index],
+        terms=current.terms[index],
+        q=current.q[index],
+        values=current.values[index],
+        signed=current.signed[index],
+        ok=current.ok[index],
+    )
 
 
 def _rows(current: States, sign: float) -> BoolArray:

@@ -76,6 +76,13 @@ class StateEvaluator:
         self.poses = np.arange(problem.n_poses) if pose_index is None else np.asarray(pose_index, dtype=np.int64)
         self.evaluate_s = 0.0
 
+    def on(self, index: IntArray) -> StateEvaluator:
+        """The evaluator of the states ``index`` of this one's, with no limits between them."""
+        unlinked = np.zeros(max(index.size - 1, 0), dtype=bool)
+        return StateEvaluator(
+            self.problem, self.branch[index], self.evaluate_fn, unlinked, self.step_rad, self.poses[index]
+        )
+
     def wrap(self, beta: FloatArray) -> FloatArray:
         """β on the grid's circle ``[β_0, β_0 + 2π)``."""
         start = self.problem.parameter_rad[0]
