@@ -21,11 +21,11 @@ difference of their float32 roundings differs from the float64 difference by at 
 ``4·Q·2⁻²⁴·(1 + 2⁻²⁴) + 2·Q·2⁻⁵³ < 5·Q·2⁻²⁴ = m``; float32 rounding is monotone, so the
 float32 window extremum is the rounding of the float64 one. Hence a float32 extremum
 ``≤ L − m`` proves every float64 edge ``≤ L``, and one ``< −L − m`` proves every edge
-``< −L``. Edges of mixed targets are screened the same way, and those within ``m`` of
-the limit are checked in float64. The result therefore agrees exactly with checking
-every edge in float64. The thresholds are float32 values rounded outwards (the largest
-float32 ≤ L − m, the smallest ≥ L + m), so float32 comparisons with them are exact
-and no weaker than the bounds.
+``< −L``. The thresholds are the largest float32 values not above ``L − m`` and
+``−L − m``, so float32 comparisons with them are exact and no weaker than the bounds.
+Edges of mixed targets are checked one by one in float64
+(:mod:`pipeline.planning.mixed_edges`), so the result agrees exactly with checking
+every edge in float64.
 """
 
 from __future__ import annotations
@@ -37,15 +37,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.planning.mixed_edges import mixed_passing
 from pipeline.planning.modes import Rule
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.window_edges import WindowEdges
 from pipeline.planning.windows import window_extrema
-from pipeline.types import BoolArray, FloatArray, IntArray
+from pipeline.types import BoolArray, IntArray
 
-# Candidate edges of mixed targets screened at once (bounds temporary memory), and the
-# most edges per layer kept as source indices (larger layers keep one bit per edge).
-_EDGES_PER_BATCH = 1 << 16
+# The most edges per layer kept as source indices (larger layers keep one bit per edge).
 _KEPT_EDGES = 1 << 14
 _ALL_TRUE = np.frombuffer(np.ones(8, dtype=np.bool_).tobytes(), dtype=np.uint64)[0]
 
@@ -95,25 +94,10 @@ class JointStepLayer:
 UNCHECKED = JointStepLayer(None, np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=np.int64), None)
 
 
-def _largest_step(q_target: FloatArray, q_source: FloatArray) -> FloatArray:
-    """``max_i |q_target_i − q_source_i|`` over the last axis (rad)."""
-    step = np.abs(q_target - q_source)
-    out: FloatArray = step[..., 0].copy()
-    for joint in range(1, step.shape[-1]):
-        np.maximum(out, step[..., joint], out=out)
-    return out
-
-
 def _float32_at_most(value: float) -> np.float32:
     """The largest float32 not above ``value``: comparing float32 arrays with it stays exact."""
     out = np.float32(value)
     return np.nextafter(out, np.float32(-np.inf)) if float(out) > value else out
-
-
-def _float32_at_least(value: float) -> np.float32:
-    """The smallest float32 not below ``value``."""
-    out = np.float32(value)
-    return np.nextafter(out, np.float32(np.inf)) if float(out) < value else out
 
 
 def screening_margin(problem: PathProblem) -> float:
@@ -184,7 +168,7 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
         np.subtract(target, w_low, out=down)
         mixed = target_ok & ~_all_lanes(np.maximum(up, down) <= sure_pass)
     layer_of, targets = np.divmod(np.flatnonzero(mixed), problem.n_states)
-    passing, sources = _mixed_passing(problem, exact, block, layer_of, targets, edges, margin)
+    passing, sources = mixed_passing(exact, ok, layer_of, targets, edges)
     bounds = np.searchsorted(layer_of, np.arange(count + 1))
     small = np.diff(bounds) * edges.count <= _KEPT_EDGES
     kept = np.where(passing, sources, edges.sentinel).astype(edges.index_type) if small.any() else sources
@@ -196,46 +180,3 @@ def classify(problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: 
         else:
             layers.append(JointStepLayer(pairs, targets[lo:hi], None, np.packbits(passing[:, lo:hi], axis=0)))
     return layers
-
-
-def _mixed_passing(
-    problem: PathProblem,
-    exact: FloatArray,
-    block: NDArray[np.float32],
-    layer_of: IntArray,
-    targets: IntArray,
-    edges: WindowEdges,
-    margin: float,
-) -> tuple[BoolArray, IntArray]:
-    """Which window edges ``(E, M)`` of the mixed ``targets`` pass, exactly, and their sources.
-
-    Screened on the float32 ``block`` (m + 1, A, B, K, lanes), where absent sources are
-    NaN and fail, with ``margin``; edges within the margin of the limit are checked in
-    float64 on ``exact``, the float64 angles of the same poses.
-    """
-    states, lanes = problem.n_states, block.shape[-1]
-    limit = edges.rule.joint_limit_rad
-    sure_pass, maybe_pass = _float32_at_most(limit - margin), _float32_at_least(limit + margin)
-    rows = block.reshape(-1, lanes)
-    out = np.zeros((edges.count, targets.size), dtype=bool)
-    all_sources = np.zeros((edges.count, targets.size), dtype=np.int64)
-    batch = max(1, _EDGES_PER_BATCH // edges.count)
-    for start in range(0, targets.size, batch):
-        part = slice(start, start + batch)
-        sources, inside = edges.sources(targets[part])  # (E, F)
-        q_source = rows.take(sources + layer_of[part] * states, axis=0)  # (E, F, lanes)
-        q_target = rows.take((layer_of[part] + 1) * states + targets[part], axis=0)  # (F, lanes)
-        step = np.abs(q_source - q_target)  # NaN for absent sources
-        sure = inside & _all_lanes(step <= sure_pass)
-        near = inside & ~sure & _all_lanes(step <= maybe_pass)
-        if near.any():
-            close = np.nonzero(near)
-            column = close[1] + start
-            q_rows = np.ascontiguousarray(exact).reshape(-1, problem.n_joints)  # a view when contiguous
-            source_pose = layer_of[column]
-            exact_source = q_rows.take(source_pose * states + sources[close], axis=0)
-            exact_target = q_rows.take((source_pose + 1) * states + targets[column], axis=0)
-            sure[close] = _largest_step(exact_target, exact_source) <= limit
-        out[:, part] = sure
-        all_sources[:, part] = sources
-    return out, all_sources

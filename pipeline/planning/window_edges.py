@@ -71,6 +71,19 @@ class WindowEdges:
         sources += self._source_a.take(a, axis=1)
         return sources, self._inside.take(a, axis=1)
 
+    def lookup_tables(self) -> tuple[IntArray, BoolArray, IntArray, IntArray]:
+        """The tables :meth:`sources` reads, as contiguous arrays: flat offset of the source tool
+        rotation ``(E, A)``, whether it is on the grid ``(E, A)``, flat offset of the source
+        parameter ``(E, B)`` and the source branch of each edge ``(E,)`` (0 for same-branch
+        rules, whose source branch is the target's)."""
+        branch = self.dk if self._source_k is not None else np.zeros(self.count, dtype=np.int64)
+        return (
+            np.ascontiguousarray(self._source_a, dtype=np.int64),
+            np.ascontiguousarray(self._inside, dtype=np.bool_),
+            np.ascontiguousarray(self._source_b, dtype=np.int64),
+            np.ascontiguousarray(branch, dtype=np.int64),
+        )
+
     def of_target(self, target: int) -> tuple[IntArray, BoolArray, FloatArray]:
         """Sources (E,), on-grid flags and motion of the edges into one flat ``target``."""
         a, rest = divmod(target, self.parameters * self.branches)
