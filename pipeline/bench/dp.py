@@ -17,9 +17,13 @@ The baseline is :func:`pipeline.planning.edgewise.solve_edgewise`, the same two
 recursions checking every edge, run in the same process on the first poses of the
 same problem and extrapolated per pose; its answer on that slice is compared with the
 planner's (``agree``). ``seconds`` is the planner's wall time for the whole problem
-(building and validating the problem excluded: ``build_seconds``), ``cpu_seconds`` its
-process CPU time (what a busy shared machine inflates least); ``peak_mib`` comes from
-a second, traced run (tracing slows numpy), beside ``input_mib`` of the arrays.
+(building and validating the problem excluded: ``build_seconds``; both:
+``seconds_with_build``), ``cpu_seconds`` its process CPU time (what a busy shared
+machine inflates least); ``peak_mib`` comes from a second, traced run (tracing slows
+numpy), beside ``input_mib`` of the stored arrays. The joint angles are not stored:
+:class:`~pipeline.bench.synthetic_angles.SyntheticAngles` computes them when the
+planner asks (``angles_mib_not_stored`` is what they would take), as the pipeline's
+own problems solve them again from the inverse kinematics.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ import time
 import numpy as np
 
 from pipeline.bench import BenchResult, benchmark, measure, single_blas_thread
+from pipeline.bench.synthetic_angles import SyntheticAngles
 from pipeline.planning import Mode, PathProblem, solve
 from pipeline.planning.edgewise import solve_edgewise
 from pipeline.planning.modes import transition_rule
@@ -68,23 +73,19 @@ def synthetic_problem(
     coupling = rng.uniform(-0.2, 0.2, _JOINTS)
     coupling[6] = 1.0
     value_phase = rng.uniform(-math.pi, math.pi, branches)
-    q = np.empty(shape + (_JOINTS,))
+    q = SyntheticAngles(
+        offset, amplitude, phase, drift, coupling, beta, rotation, poses, float(np.max(_JOINT_RANGE_RAD))
+    )
     values = np.empty(shape)
     valid = np.empty(shape, dtype=bool)
-    b = beta[None, None, :, None, None]
-    a = rotation[None, :, None, None, None]
+    b = beta[None, None, :, None]
+    a = rotation[None, :, None, None]
     for start in range(0, poses, _POSES_PER_CHUNK):
         stop = min(poses, start + _POSES_PER_CHUNK)
-        p = np.arange(start, stop, dtype=float)[:, None, None, None, None]
-        angles = offset + amplitude * np.sin(b + phase + drift * p) + coupling * a
-        q[start:stop] = angles
-        smooth = (
-            2.0
-            + 0.8 * np.sin(b[..., 0] + value_phase + 0.002 * p[..., 0])
-            + 0.3 * np.cos(2.0 * b[..., 0] - value_phase + 0.5 * a[..., 0])
-        )
+        p = np.arange(start, stop, dtype=float)[:, None, None, None]
+        smooth = 2.0 + 0.8 * np.sin(b + value_phase + 0.002 * p) + 0.3 * np.cos(2.0 * b - value_phase + 0.5 * a)
         values[start:stop] = smooth + 0.05 * rng.standard_normal(smooth.shape)
-        inside = (np.abs(angles) <= _JOINT_RANGE_RAD).all(axis=-1)
+        inside = (np.abs(q.block(start, stop)) <= _JOINT_RANGE_RAD).all(axis=-1)
         valid[start:stop] = inside & (rng.random(inside.shape) > 0.02)
     return PathProblem(
         values=values,
@@ -156,7 +157,9 @@ def _run(name: str, sizes: tuple[int, int, int, int], joint_step_rad: float, bas
             "baseline_seconds_extrapolated": baseline_seconds,
             "baseline_poses": baseline_poses,
             "build_seconds": build_seconds,
-            "input_mib": (problem.q.nbytes + problem.values.nbytes + problem.valid.nbytes) / 2**20,
+            "input_mib": (problem.values.nbytes + problem.valid.nbytes) / 2**20,
+            "angles_mib_not_stored": problem.q.nbytes / 2**20,
+            "seconds_with_build": build_seconds + ours.seconds,
             "edge_checked_fraction": _edge_checked_fraction(problem),
             "worst_value": plan.worst_value,
             "agree": agree,

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 from pipeline.bench import registry
@@ -26,6 +27,8 @@ FIGURES = (
     "baseline_seconds_extrapolated",
     "build_seconds",
     "input_mib",
+    "angles_mib_not_stored",
+    "seconds_with_build",
     "edge_checked_fraction",
 )
 
@@ -60,6 +63,6 @@ def test_quick_benchmark_agrees_with_its_baseline(name: str) -> None:
 def test_synthetic_problem_is_seeded() -> None:
     first = synthetic_problem(3, 2, 36, 2, seed=1)
     second = synthetic_problem(3, 2, 36, 2, seed=1)
-    assert (first.q == second.q).all() and (first.valid == second.valid).all()
+    assert np.array_equal(np.asarray(first.q), np.asarray(second.q)) and (first.valid == second.valid).all()
     assert 0.5 < first.valid.mean() < 1.0
-    assert not (synthetic_problem(3, 2, 36, 2, seed=2).q == first.q).all()
+    assert not np.array_equal(np.asarray(synthetic_problem(3, 2, 36, 2, seed=2).q), np.asarray(first.q))
