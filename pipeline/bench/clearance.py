@@ -4,12 +4,15 @@
 ``clearance``: the iiwa 14 with the holes tool in a 10-primitive cell (a table, three
 boxes, three cylinders, two spheres, one mesh hull), random seeded configurations within
 the joint limits; the baseline is ``pin.computeDistances`` over the same pairs, one
-configuration at a time.
+configuration at a time. The batched model runs compiled (numba) on one thread; its first
+call, which compiles the kernels or loads them from numba's cache, is not timed but
+reported as ``compile_seconds``.
 """
 
 from __future__ import annotations
 
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -58,7 +61,10 @@ def bench_clearance(quick: bool) -> BenchResult:
     """Configurations per second of the batched clearance bound against Pinocchio + coal one at a time."""
     arm = get_robot("iiwa14")
     tool = Tool(name="drill", tcp=tcp_from_offset_tilt(0.05, np.radians(20.0), 0.20), collision_radius_m=0.03)
+    start = time.perf_counter()
     batch = BatchClearance(arm, tool, bench_cell())
+    batch.evaluate(np.zeros((1, 7)))
+    compile_seconds = time.perf_counter() - start
     exact = ExactClearance(batch, tool)
     rng = np.random.default_rng(0)
     q = rng.uniform(-1.0, 1.0, (20_000 if quick else 200_000, 7)) * np.asarray(arm.q_max_rad)
@@ -78,8 +84,14 @@ def bench_clearance(quick: bool) -> BenchResult:
         baseline_per_second=loop.shape[0] / base.seconds,
         peak_mib=traced.peak_mib,
         description="iiwa 14 + tool in a 10-primitive cell: smallest signed distance over "
-        f"{len(batch.pairs.names)} pairs, numpy bound batched against pin.computeDistances one at a time",
-        extra={"pairs": len(batch.pairs.names), "configurations": int(q.shape[0]), "seconds": ours.seconds},
+        f"{len(batch.pairs.names)} pairs, compiled bound batched on one thread against pin.computeDistances one at a "
+        "time",
+        extra={
+            "pairs": len(batch.pairs.names),
+            "configurations": int(q.shape[0]),
+            "seconds": ours.seconds,
+            "compile_seconds": compile_seconds,
+        },
     )
 
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.collision.distances import segment_segment_distance
+from pipeline.collision.kernels import segment_segment_distance
 from pipeline.robots.collision import ARM_COLLISION, ArmCollision
 from pipeline.robots.model import SerialArm, Tool
 from pipeline.tasks.environment import Environment

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from pipeline.collision.batch import BatchClearance
-from pipeline.collision.distances import segment_segment_distance
 from pipeline.collision.exact import ExactClearance
+from pipeline.collision.kernels import segment_segment_distance
 from pipeline.robots import ROBOTS
 from pipeline.robots.model import Tool, tcp_from_offset_tilt
 from pipeline.tasks.environment import Environment, Obstacle, ObstacleKind

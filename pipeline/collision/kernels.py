@@ -1,0 +1,480 @@
+"""Compiled kernels of the batched clearance model: link frames, capsule placement, bounds and pair values.
+
+Every kernel is compiled by numba (``cache=True``: compiled once, then loaded from
+``__pycache__``) and loops over the configurations itself, so one call evaluates a
+whole batch ``q (N, n)`` (rad) without Python in the loop. Every array is float64 or
+int64 and C-contiguous, so each entry point has one compiled signature.
+
+One module on purpose, longer than most for it: numba's cache notices a change only in
+the file of the compiled entry point, so every function the entry points call lives here.
+
+The model (all lengths m, base frame unless stated):
+
+- ``joint_rot (n, 3, 3)``, ``joint_pos (n, 3)``: the joint origins (parent frame);
+  frame ``i`` of link ``i`` is ``R_i = R_{i−1} · joint_rot[i−1] · Rz(q_{i−1})``,
+  ``p_i = p_{i−1} + R_{i−1} · joint_pos[i−1]``; frame 0 is the base.
+- ``body_frame (M,)``, ``body_ends (M, 2, 3)`` (segment ends in that frame) and
+  ``body_size (M, 3)``: radius ``r``, half segment length ``ℓ`` and bounding-sphere
+  radius ``ρ = ℓ + r`` about the segment midpoint ``c``.
+- ``pairs (P, 2)``: rows ``< n_self`` hold two bodies, the others a body and an obstacle.
+- obstacles: ``obst_kind (O,)`` (:data:`HALFSPACE` … :data:`MESH`), ``obst_rot (O, 3, 3)``
+  and ``obst_origin (O, 3)`` (its own frame: ``x = R · local + origin``), ``obst_size
+  (O, 3)`` (a box's half sides — for a mesh the half sides of its vertices' box, which
+  holds the hull —, a cylinder's radius and half length about its z axis, a sphere's
+  radius, a half-space's outward normal), ``obst_ball (O, 5)``: a centre, an outer radius
+  (the ball holds the obstacle) and an inner one (the ball lies in it), and for a
+  half-space ``obst_ball[o, 3]`` its offset (inside: ``normal · x ≤ offset``).
+
+Pair values never exceed the exact signed distance of separated solids and are
+negative for penetrating ones: capsule–capsule, –sphere and –half-space are closed
+forms; capsule–box (and a mesh's box) the exact segment–box distance less ``r`` (the
+squared distance is a quadratic in the segment parameter between the points where the
+segment crosses a face plane); capsule–cylinder the same between the crossings of the
+side and the end planes, except where both the side and an end are active: there a
+certified lower bound of the convex distance function (tangent lines, bisected until
+within :data:`TANGENT_TOL_M`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
+
+import numba
+import numpy as np
+
+from pipeline.types import FloatArray, IntArray
+
+HALFSPACE, SPHERE, BOX, CYLINDER, MESH = 0, 1, 2, 3, 4
+TANGENT_TOL_M = 1e-9  # how far the capsule–cylinder bound may be below the exact distance (m)
+_EPS = 1e-18
+_BISECTIONS = 80
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _compiled(function: _F) -> _F:
+    return cast(_F, numba.njit(cache=True, nogil=True, fastmath=False)(function))
+
+
+# The per-pair work is written out in the kernels' loops, and the building blocks they call
+# per pair take scalars: a call passing arrays costs many times the arithmetic here.
+
+
+@_compiled
+def _frames(
+    q: FloatArray, row: int, joint_rot: FloatArray, joint_pos: FloatArray, rot: FloatArray, pos: FloatArray
+) -> None:
+    """World frames ``rot (n + 1, 3, 3)``, ``pos (n + 1, 3)`` of the base and the links at ``q[row] (n,)``."""
+    for r in range(3):
+        for c in range(3):
+            rot[0, r, c] = 1.0 if r == c else 0.0
+        pos[0, r] = 0.0
+    for i in range(joint_rot.shape[0]):
+        cq, sq = math.cos(q[row, i]), math.sin(q[row, i])
+        for r in range(3):
+            p, f0, f1, f2 = 0.0, 0.0, 0.0, 0.0
+            for k in range(3):
+                w = rot[i, r, k]
+                p += w * joint_pos[i, k]
+                f0 += w * joint_rot[i, k, 0]
+                f1 += w * joint_rot[i, k, 1]
+                f2 += w * joint_rot[i, k, 2]
+            pos[i + 1, r] = pos[i, r] + p
+            rot[i + 1, r, 0] = f0 * cq + f1 * sq
+            rot[i + 1, r, 1] = f1 * cq - f0 * sq
+            rot[i + 1, r, 2] = f2
+
+
+@_compiled
+def _configuration(
+    q: FloatArray, row: int, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray,
+    body_ends: FloatArray, rot: FloatArray, pos: FloatArray, ends: FloatArray, mid: FloatArray,
+) -> bool:  # fmt: skip
+    """Place the bodies at ``q[row]``: ends ``(M, 2, 3)``, midpoints ``(3, M)``; ``False`` for a non-finite ``q``."""
+    for i in range(q.shape[1]):
+        if not math.isfinite(q[row, i]):
+            return False
+    _frames(q, row, joint_rot, joint_pos, rot, pos)
+    for m in range(body_frame.shape[0]):
+        f = body_frame[m]
+        for e in range(2):
+            x, y, z = body_ends[m, e, 0], body_ends[m, e, 1], body_ends[m, e, 2]
+            for r in range(3):
+                ends[m, e, r] = pos[f, r] + rot[f, r, 0] * x + rot[f, r, 1] * y + rot[f, r, 2] * z
+        for r in range(3):
+            mid[r, m] = 0.5 * (ends[m, 0, r] + ends[m, 1, r])
+    return True
+
+
+@_compiled
+def _clip01(x: float) -> float:
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+@_compiled
+def _segment_segment(
+    px: float, py: float, pz: float, d1x: float, d1y: float, d1z: float,
+    qx: float, qy: float, qz: float, d2x: float, d2y: float, d2z: float,
+) -> float:  # fmt: skip
+    """Distance between segments ``p + s d1`` and ``q + t d2`` (s, t in [0, 1]; either may be a point)."""
+    rx, ry, rz = px - qx, py - qy, pz - qz
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    s, t = 0.0, 0.0
+    if a <= _EPS:
+        t = _clip01(f / e) if e > _EPS else 0.0
+    else:
+        c = d1x * rx + d1y * ry + d1z * rz
+        if e <= _EPS:
+            s = _clip01(-c / a)
+        else:
+            b = d1x * d2x + d1y * d2y + d1z * d2z
+            denom = a * e - b * b
+            s = _clip01((b * f - c * e) / denom) if denom > 1e-12 * a * e else 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t, s = 0.0, _clip01(-c / a)
+            elif t > 1.0:
+                t, s = 1.0, _clip01((b - c) / a)
+    gx, gy, gz = rx + s * d1x - t * d2x, ry + s * d1y - t * d2y, rz + s * d1z - t * d2z
+    return math.sqrt(gx * gx + gy * gy + gz * gz)
+
+
+@_compiled
+def _box_sdf(x: float, y: float, z: float, hx: float, hy: float, hz: float) -> float:
+    """Signed distance of point ``(x, y, z)`` (box frame) to the box ``|x| ≤ hx, |y| ≤ hy, |z| ≤ hz``."""
+    gx, gy, gz = abs(x) - hx, abs(y) - hy, abs(z) - hz
+    inside = max(gx, gy, gz)
+    if inside <= 0.0:
+        return inside
+    ox, oy, oz = max(gx, 0.0), max(gy, 0.0), max(gz, 0.0)
+    return math.sqrt(ox * ox + oy * oy + oz * oz)
+
+
+@_compiled
+def _cylinder_sdf(x: float, y: float, z: float, radius: float, half_length: float) -> float:
+    """Signed distance of point ``(x, y, z)`` (cylinder frame) to ``x² + y² ≤ radius², |z| ≤ half_length``."""
+    radial, axial = math.sqrt(x * x + y * y) - radius, abs(z) - half_length
+    if radial <= 0.0 and axial <= 0.0:
+        return max(radial, axial)
+    radial, axial = max(radial, 0.0), max(axial, 0.0)
+    return math.sqrt(radial * radial + axial * axial)
+
+
+@_compiled
+def _add_breaks(a: float, d: float, level: float, ts: FloatArray, count: int) -> int:
+    """Append to ``ts`` the parameters in (0, 1) where ``a + t d = ±level``; the new count."""
+    if d != 0.0:
+        for target in (level, -level):
+            t = (target - a) / d
+            if 0.0 < t < 1.0:
+                ts[count] = t
+                count += 1
+    return count
+
+
+@_compiled
+def _sort(ts: FloatArray, count: int) -> None:
+    """Sort ``ts[:count]`` in place (a handful of values: insertion)."""
+    for i in range(1, count):
+        v, j = ts[i], i - 1
+        while j >= 0 and ts[j] > v:
+            ts[j + 1] = ts[j]
+            j -= 1
+        ts[j + 1] = v
+
+
+@_compiled
+def _segment_box(local: FloatArray, half: FloatArray, o: int, ts: FloatArray) -> float:
+    """Distance from segment ``local[0:3]``–``local[3:6]`` (box frame) to box ``half[o]``; negative inside it."""
+    ts[0], ts[1] = 0.0, 1.0
+    count = 2
+    for k in range(3):
+        count = _add_breaks(local[k], local[3 + k] - local[k], half[o, k], ts, count)
+    _sort(ts, count)
+    best = math.inf
+    for j in range(count - 1):
+        t0, t1 = ts[j], ts[j + 1]
+        if t1 <= t0:
+            continue
+        tm = 0.5 * (t0 + t1)
+        # On (t0, t1) each coordinate stays above, below or within its slab: the squared
+        # distance is the sum over the ones outside of (x_k(t) ∓ half_k)², a quadratic in t.
+        quad, lin, inside = 0.0, 0.0, -math.inf
+        for k in range(3):
+            d = local[3 + k] - local[k]
+            x = local[k] + tm * d
+            inside = max(inside, abs(x) - half[o, k])
+            if abs(x) > half[o, k]:
+                quad += d * d
+                lin += (local[k] - math.copysign(half[o, k], x)) * d
+        if inside <= 0.0:
+            return inside  # the segment is in the box on this interval
+        t = -lin / quad if quad > 0.0 else t0
+        t = t0 if t < t0 else (t1 if t > t1 else t)
+        total = 0.0
+        for k in range(3):
+            d = local[3 + k] - local[k]
+            x = local[k] + tm * d
+            if abs(x) > half[o, k]:
+                g = local[k] + t * d - math.copysign(half[o, k], x)
+                total += g * g
+        best = min(best, total)
+    return math.sqrt(best)
+
+
+@_compiled
+def _rim_distance(local: FloatArray, t: float, radius: float, half_length: float, side: float) -> tuple[float, float]:
+    """Distance to a cylinder's rim at parameter ``t`` of the segment in ``local`` (beyond its side and its end
+    ``side`` = ±1), and its slope ``d/dt``."""
+    dx, dy, dz = local[3] - local[0], local[4] - local[1], local[5] - local[2]
+    x, y, z = local[0] + t * dx, local[1] + t * dy, local[2] + t * dz
+    rho = math.sqrt(x * x + y * y)
+    radial, axial = rho - radius, side * z - half_length
+    value = math.sqrt(radial * radial + axial * axial)
+    if value <= 0.0 or rho <= 0.0:
+        return 0.0, 0.0  # on the rim: touching
+    return value, (radial * (x * dx + y * dy) / rho + axial * side * dz) / value
+
+
+@_compiled
+def _rim_lower_bound(local: FloatArray, t0: float, t1: float, radius: float, half_length: float, side: float) -> float:
+    """A lower bound within :data:`TANGENT_TOL_M` of the convex rim distance's minimum on ``[t0, t1]``.
+
+    A convex function lies above its tangents: where the slope changes sign between
+    ``t0`` and ``t1`` the minimum is at least the two tangents' crossing; bisect until that
+    is within the tolerance of the least value seen.
+    """
+    f0, g0 = _rim_distance(local, t0, radius, half_length, side)
+    if g0 >= 0.0:
+        return f0
+    f1, g1 = _rim_distance(local, t1, radius, half_length, side)
+    if g1 <= 0.0:
+        return f1
+    bound = f0
+    for _ in range(_BISECTIONS):
+        bound = f0 + g0 * ((f1 - f0 + g0 * t0 - g1 * t1) / (g0 - g1) - t0)
+        if min(f0, f1) - bound <= TANGENT_TOL_M:
+            break
+        tm = 0.5 * (t0 + t1)
+        fm, gm = _rim_distance(local, tm, radius, half_length, side)
+        if gm == 0.0:
+            return fm
+        if gm < 0.0:
+            t0, f0, g0 = tm, fm, gm
+        else:
+            t1, f1, g1 = tm, fm, gm
+    return bound
+
+
+@_compiled
+def _segment_cylinder(local: FloatArray, size: FloatArray, o: int, ts: FloatArray) -> float:
+    """Distance (a lower bound, see the module) from segment ``local[0:3]``–``local[3:6]`` (cylinder frame)
+    to cylinder ``size[o]``; negative inside it."""
+    radius, half_length = float(size[o, 0]), float(size[o, 1])
+    ax, ay, az = local[0], local[1], local[2]
+    dx, dy, dz = local[3] - ax, local[4] - ay, local[5] - az
+    ts[0], ts[1] = 0.0, 1.0
+    count = _add_breaks(az, dz, half_length, ts, 2)
+    qa, qb = dx * dx + dy * dy, ax * dx + ay * dy
+    disc = qb * qb - qa * (ax * ax + ay * ay - radius * radius)
+    if qa > 0.0 and disc > 0.0:
+        root = math.sqrt(disc)
+        for t in ((-qb - root) / qa, (-qb + root) / qa):
+            if 0.0 < t < 1.0:
+                ts[count] = t
+                count += 1
+    _sort(ts, count)
+    best = math.inf
+    for j in range(count - 1):
+        t0, t1 = ts[j], ts[j + 1]
+        if t1 <= t0:
+            continue
+        tm = 0.5 * (t0 + t1)
+        xm, ym, zm = ax + tm * dx, ay + tm * dy, az + tm * dz
+        radial = math.sqrt(xm * xm + ym * ym) - radius
+        axial = abs(zm) - half_length
+        side = 1.0 if zm >= 0.0 else -1.0
+        if radial <= 0.0 and axial <= 0.0:
+            return float(max(radial, axial))  # the segment is in the cylinder on this interval
+        if radial <= 0.0:  # beyond an end, within the radius: the height above it, linear in t
+            value = min(side * (az + t0 * dz), side * (az + t1 * dz)) - half_length
+        elif axial <= 0.0:  # beside the side: ρ(t) − radius, ρ² a quadratic in t
+            t = -qb / qa if qa > 0.0 else t0
+            t = t0 if t < t0 else (t1 if t > t1 else t)
+            x, y = ax + t * dx, ay + t * dy
+            value = math.sqrt(x * x + y * y) - radius
+        else:
+            value = _rim_lower_bound(local, t0, t1, radius, half_length, side)
+        best = min(best, value)
+    return best
+
+
+@_compiled
+def _point_segment(px: float, py: float, pz: float, ax: float, ay: float, az: float, dx: float, dy: float,
+                   dz: float) -> float:  # fmt: skip
+    """Distance from point ``p`` to segment ``a + t d`` (t in [0, 1])."""
+    wx, wy, wz = px - ax, py - ay, pz - az
+    dd = dx * dx + dy * dy + dz * dz
+    t = _clip01((wx * dx + wy * dy + wz * dz) / dd) if dd > _EPS else 0.0
+    gx, gy, gz = wx - t * dx, wy - t * dy, wz - t * dz
+    return math.sqrt(gx * gx + gy * gy + gz * gz)
+
+
+@_compiled
+def clearance(
+    q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray, body_ends: FloatArray,
+    body_size: FloatArray, pairs: IntArray, n_self: int, obst_kind: IntArray, obst_rot: FloatArray,
+    obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray, pair_radii: FloatArray,
+    distance: FloatArray, pair: IntArray, values: FloatArray,
+) -> None:  # fmt: skip
+    """The smallest pair value ``distance (N,)`` and its pair ``pair (N,)`` of configurations ``q (N, n)``.
+
+    Every pair first gets bounding-sphere bounds (a half-space its exact value); ``U``, the
+    least upper bound, bounds the minimum. The pairs whose lower bound is at most ``U`` are
+    refined in increasing order of it, against a threshold that falls to the least value
+    or upper bound found so far. A box or cylinder pair is first bounded by its midpoint's
+    signed distance (the field is 1-Lipschitz; the segment lies within ``ℓ`` of its
+    midpoint), then valued exactly. A pair whose lower bound exceeds the threshold is
+    skipped: the threshold ends at or above the result, so it cannot be the minimum.
+    NaN / −1 for a non-finite ``q``.
+
+    ``values (N, P)``, when it has rows, gets the value of every pair, all refined (no
+    pruning); pass ``(0, P)`` otherwise.
+    """
+    n, m, p, n_obst = joint_rot.shape[0], body_frame.shape[0], pairs.shape[0], obst_kind.shape[0]
+    every = values.shape[0] > 0
+    rot, pos = np.empty((n + 1, 3, 3)), np.empty((n + 1, 3))
+    ends, mid = np.empty((m, 2, 3)), np.empty((3, m))
+    body_gap, obst_gap = np.empty((m, m)), np.empty((n_obst, m))
+    lower, order, local, ts = np.empty(p), np.empty(p, dtype=np.int64), np.empty(6), np.empty(8)
+    for row in range(q.shape[0]):
+        distance[row], pair[row] = math.nan, -1
+        if not _configuration(q, row, joint_rot, joint_pos, body_frame, body_ends, rot, pos, ends, mid):
+            if every:
+                values[row] = math.nan
+            continue
+        # Bounding-sphere gaps, body–body and body–obstacle, dense (contiguous, vectorised).
+        for a in range(m):
+            for b in range(m):
+                dx, dy, dz = mid[0, a] - mid[0, b], mid[1, a] - mid[1, b], mid[2, a] - mid[2, b]
+                body_gap[a, b] = math.sqrt(dx * dx + dy * dy + dz * dz)
+        for o in range(n_obst):
+            cx, cy, cz = obst_ball[o, 0], obst_ball[o, 1], obst_ball[o, 2]
+            for b in range(m):
+                dx, dy, dz = mid[0, b] - cx, mid[1, b] - cy, mid[2, b] - cz
+                obst_gap[o, b] = math.sqrt(dx * dx + dy * dy + dz * dz)
+        upper = math.inf
+        for k in range(p):
+            i, j = pairs[k, 0], pairs[k, 1]
+            if k < n_self:
+                gap = body_gap[i, j]
+            elif obst_kind[j] != HALFSPACE:
+                gap = obst_gap[j, i]
+            else:
+                nx, ny, nz = obst_size[j, 0], obst_size[j, 1], obst_size[j, 2]
+                h0 = nx * ends[i, 0, 0] + ny * ends[i, 0, 1] + nz * ends[i, 0, 2]
+                h1 = nx * ends[i, 1, 0] + ny * ends[i, 1, 1] + nz * ends[i, 1, 2]
+                gap = min(h0, h1) - obst_ball[j, 3]  # the exact value: radii (r, r) for a half-space
+            lower[k] = gap - pair_radii[k, 0]
+            upper = min(upper, gap - pair_radii[k, 1])
+        count = 0
+        for k in range(p):
+            if every:
+                order[count] = k
+                count += 1
+            elif lower[k] <= upper:  # a candidate, inserted in order of its lower bound (they are few)
+                c = count
+                while c > 0 and lower[order[c - 1]] > lower[k]:
+                    order[c] = order[c - 1]
+                    c -= 1
+                order[c] = k
+                count += 1
+        best, arg, threshold = math.inf, -1, math.inf if every else upper
+        for c in range(count):
+            k = order[c]
+            if lower[k] > threshold:
+                break
+            i, j = pairs[k, 0], pairs[k, 1]
+            r = body_size[i, 0]
+            ax, ay, az = ends[i, 0, 0], ends[i, 0, 1], ends[i, 0, 2]
+            dx, dy, dz = ends[i, 1, 0] - ax, ends[i, 1, 1] - ay, ends[i, 1, 2] - az
+            value, up = math.inf, math.inf
+            kind = obst_kind[j] if k >= n_self else -1
+            if kind < 0:
+                bx, by, bz = ends[j, 0, 0], ends[j, 0, 1], ends[j, 0, 2]
+                value = _segment_segment(ax, ay, az, dx, dy, dz, bx, by, bz, ends[j, 1, 0] - bx, ends[j, 1, 1] - by,
+                                         ends[j, 1, 2] - bz) - r - body_size[j, 0]  # fmt: skip
+                up = value
+            elif kind == HALFSPACE:
+                value = up = lower[k]
+            elif kind == SPHERE:
+                value = _point_segment(obst_ball[j, 0], obst_ball[j, 1], obst_ball[j, 2], ax, ay, az, dx, dy, dz)
+                value = up = value - obst_ball[j, 3] - r
+            else:
+                ox, oy, oz = mid[0, i] - obst_origin[j, 0], mid[1, i] - obst_origin[j, 1], mid[2, i] - obst_origin[j, 2]
+                lx = obst_rot[j, 0, 0] * ox + obst_rot[j, 1, 0] * oy + obst_rot[j, 2, 0] * oz
+                ly = obst_rot[j, 0, 1] * ox + obst_rot[j, 1, 1] * oy + obst_rot[j, 2, 1] * oz
+                lz = obst_rot[j, 0, 2] * ox + obst_rot[j, 1, 2] * oy + obst_rot[j, 2, 2] * oz
+                if kind == CYLINDER:
+                    centre = _cylinder_sdf(lx, ly, lz, obst_size[j, 0], obst_size[j, 1])
+                else:
+                    centre = _box_sdf(lx, ly, lz, obst_size[j, 0], obst_size[j, 1], obst_size[j, 2])
+                if centre - body_size[i, 1] - r <= threshold:
+                    if kind != MESH:  # a mesh's box holds its hull: no upper bound from it
+                        up = centre - r
+                    for e in range(2):
+                        ox = ends[i, e, 0] - obst_origin[j, 0]
+                        oy = ends[i, e, 1] - obst_origin[j, 1]
+                        oz = ends[i, e, 2] - obst_origin[j, 2]
+                        for a in range(3):
+                            local[3 * e + a] = obst_rot[j, 0, a] * ox + obst_rot[j, 1, a] * oy + obst_rot[j, 2, a] * oz
+                    if kind == CYLINDER:
+                        segment = _segment_cylinder(local, obst_size, j, ts)
+                    else:
+                        segment = _segment_box(local, obst_size, j, ts)
+                    value = min(segment - r, up)
+            if every:
+                values[row, k] = value
+            else:
+                threshold = min(threshold, up, value)
+            if value < best:
+                best, arg = value, k
+        if arg < 0 and count > 0:  # only by rounding (a bound an ulp above the threshold): take the least bound
+            arg = order[0]
+            best = lower[arg]
+        distance[row], pair[row] = best, arg
+
+
+@_compiled
+def link_frames(q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, rot: FloatArray, pos: FloatArray) -> None:
+    """Frames ``rot (N, n + 1, 3, 3)``, ``pos (N, n + 1, 3)`` of the base and the links at finite ``q (N, n)``."""
+    n = joint_rot.shape[0]
+    frame_rot, frame_pos = np.empty((n + 1, 3, 3)), np.empty((n + 1, 3))
+    for row in range(q.shape[0]):
+        _frames(q, row, joint_rot, joint_pos, frame_rot, frame_pos)
+        rot[row] = frame_rot
+        pos[row] = frame_pos
+
+
+@_compiled
+def segment_distances(p1: FloatArray, q1: FloatArray, p2: FloatArray, q2: FloatArray, out: FloatArray) -> None:
+    """Distances ``out (K,)`` between segments ``p1[k]``–``q1[k]`` and ``p2[k]``–``q2[k]`` (``(K, 3)`` each)."""
+    for k in range(out.shape[0]):
+        out[k] = _segment_segment(
+            p1[k, 0], p1[k, 1], p1[k, 2], q1[k, 0] - p1[k, 0], q1[k, 1] - p1[k, 1], q1[k, 2] - p1[k, 2],
+            p2[k, 0], p2[k, 1], p2[k, 2], q2[k, 0] - p2[k, 0], q2[k, 1] - p2[k, 1], q2[k, 2] - p2[k, 2],
+        )  # fmt: skip
+
+
+def segment_segment_distance(p1: FloatArray, q1: FloatArray, p2: FloatArray, q2: FloatArray) -> FloatArray:
+    """Distance between segments ``p1``–``q1`` and ``p2``–``q2`` (``(..., 3)`` each, broadcast; m)."""
+    arrays = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (p1, q1, p2, q2)))
+    lead = arrays[0].shape[:-1]
+    p1f, q1f, p2f, q2f = (np.ascontiguousarray(x.reshape(-1, 3)) for x in arrays)
+    out = np.empty(p1f.shape[0])
+    segment_distances(p1f, q1f, p2f, q2f, out)
+    return out.reshape(lead)

@@ -1,0 +1,91 @@
+"""The compiled kernels: forward kinematics against chain_frames, segment–box/cylinder against brute force."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.collision import kernels
+from pipeline.collision.batch import BatchClearance
+from pipeline.kinematics.forward import chain_frames
+from pipeline.robots import ROBOTS
+from pipeline.tasks.environment import Environment
+
+from .test_batch import TOOL, random_cell
+
+
+@pytest.mark.parametrize("robot", ["iiwa14", "iiwa7"])
+def test_kernel_frames_and_segments_equal_chain_frames_to_1e12(robot: str) -> None:
+    arm = ROBOTS[robot]
+    q = np.random.default_rng(3).uniform(-1.0, 1.0, (257, 7)) * np.asarray(arm.q_max_rad)
+    ref = chain_frames(arm, q)
+    rot, pos = np.empty((257, 8, 3, 3)), np.empty((257, 8, 3))
+    kernels.link_frames(q, np.array(arm.origin_rotations()), np.array(arm.origin_translations()), rot, pos)
+    np.testing.assert_allclose(rot[:, 1:], ref.rotations, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(pos[:, 1:], ref.positions, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(rot[:, 0], np.broadcast_to(np.eye(3), (257, 3, 3)))
+    batch = BatchClearance(arm, TOOL, Environment(()))
+    a, b = batch.segments(q)
+    frame = batch.bodies.frame
+    full_rot = np.concatenate([np.broadcast_to(np.eye(3), (257, 1, 3, 3)), ref.rotations], axis=1)
+    full_pos = np.concatenate([np.zeros((257, 1, 3)), ref.positions], axis=1)
+    expected = np.einsum("nmij,mj->nmi", full_rot[:, frame], batch.bodies.b) + full_pos[:, frame]
+    np.testing.assert_allclose(b, expected, rtol=0, atol=1e-12)
+    assert a.shape == b.shape == (257, len(batch.bodies.names), 3)
+
+
+def _brute(sdf: object, local: np.ndarray, samples: int = 20001) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, samples)
+    points = local[:, None, :3] + t[None, :, None] * (local[:, None, 3:] - local[:, None, :3])
+    out: np.ndarray = sdf(points).min(axis=1)  # type: ignore[operator]
+    return out
+
+
+def _box_sdf(p: np.ndarray, half: np.ndarray) -> np.ndarray:
+    g = np.abs(p) - half
+    return np.where(g.max(axis=-1) > 0, np.linalg.norm(np.maximum(g, 0), axis=-1), g.max(axis=-1))
+
+
+def _cylinder_sdf(p: np.ndarray, radius: float, half_length: float) -> np.ndarray:
+    radial, axial = np.hypot(p[..., 0], p[..., 1]) - radius, np.abs(p[..., 2]) - half_length
+    outside = np.hypot(np.maximum(radial, 0), np.maximum(axial, 0))
+    return np.where((radial > 0) | (axial > 0), outside, np.maximum(radial, axial))
+
+
+@pytest.mark.parametrize("shape", ["box", "cylinder"])
+def test_segment_primitive_distance_is_a_tight_lower_bound(shape: str) -> None:
+    """Exact (to the tangent tolerance) where the segment is outside; negative where it enters."""
+    rng = np.random.default_rng(11)
+    local = rng.uniform(-0.6, 0.6, (400, 6))
+    local[:40, 3:] = local[:40, :3]  # points
+    local[40:80, 5] = local[40:80, 2]  # level with an end face (cylinder) / parallel to a face (box)
+    local[80:120, :2] = local[80:120, 3:5] = rng.uniform(-0.1, 0.1, (40, 2))  # along the axis
+    size = np.array([[0.15, 0.25, 0.1]]) if shape == "box" else np.array([[0.12, 0.3, 0.0]])
+    ts = np.empty(8)
+    routine = kernels._segment_box if shape == "box" else kernels._segment_cylinder
+    closed = np.array([routine(np.ascontiguousarray(row), size, 0, ts) for row in local])
+    if shape == "box":
+        brute = _brute(lambda p: _box_sdf(p, size[0]), local)
+    else:
+        brute = _brute(lambda p: _cylinder_sdf(p, size[0, 0], size[0, 1]), local)
+    outside = brute > 0
+    assert outside.sum() > 250 and (~outside).sum() > 20
+    assert (closed[outside] <= brute[outside] + 1e-12).all()
+    # 20,001 samples of a segment at most 2.1 m long: the brute minimum is within 1e-4 m.
+    assert (brute[outside] - closed[outside] <= 1e-4 + kernels.TANGENT_TOL_M).all()
+    assert (closed[~outside] <= 1e-12).all()
+
+
+def test_pruned_minimum_equals_the_minimum_of_every_pair_and_nan_stays_nan() -> None:
+    arm = ROBOTS["iiwa14"]
+    batch = BatchClearance(arm, TOOL, random_cell(4))
+    q = np.random.default_rng(9).uniform(-1.0, 1.0, (500, 7)) * np.asarray(arm.q_max_rad)
+    q[3, 2], q[7, 0] = np.nan, np.inf
+    every = batch.pair_distances(q)
+    c = batch.evaluate(q)
+    finite = np.isfinite(q).all(axis=1)
+    assert np.isnan(c.distance_m[~finite]).all() and (c.pair[~finite] == -1).all()
+    assert np.isnan(every[~finite]).all()
+    np.testing.assert_array_equal(c.distance_m[finite], every[finite].min(axis=1))
+    np.testing.assert_array_equal(every[finite][np.arange(finite.sum()), c.pair[finite]], c.distance_m[finite])
+    assert batch.evaluate(q.reshape(20, 25, 7)).distance_m.shape == (20, 25)
