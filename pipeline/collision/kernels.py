@@ -58,11 +58,16 @@ def _compiled(function: _F) -> _F:
     return cast(_F, numba.njit(cache=True, nogil=True, fastmath=False)(function))
 
 
+def _inlined(function: _F) -> _F:
+    """Compiled into each caller (numba's own inlining): a call passing arrays costs more than a small body."""
+    return cast(_F, numba.njit(cache=True, nogil=True, fastmath=False, inline="always")(function))
+
+
 # The per-pair work is written out in the kernels' loops, and the building blocks they call
 # per pair take scalars: a call passing arrays costs many times the arithmetic here.
 
 
-@_compiled
+@_inlined
 def _frames(
     q: FloatArray, row: int, joint_rot: FloatArray, joint_pos: FloatArray, rot: FloatArray, pos: FloatArray
 ) -> None:
@@ -87,7 +92,7 @@ def _frames(
             rot[i + 1, r, 2] = f2
 
 
-@_compiled
+@_inlined
 def _configuration(
     q: FloatArray, row: int, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray,
     body_ends: FloatArray, rot: FloatArray, pos: FloatArray, ends: FloatArray, mid: FloatArray,
