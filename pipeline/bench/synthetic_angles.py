@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.types import FloatArray
+from pipeline.types import FloatArray, IntArray
 
 
 @dataclass(eq=False)
@@ -35,19 +35,25 @@ class SyntheticAngles:
 
     def __post_init__(self) -> None:
         branches, joints = self.offset.shape
-        shape = (self.poses, self.tool_rotation_rad.size, self.parameter_rad.size, branches, joints)
-        self.shape = shape
+        self.shape = (self.poses, self.tool_rotation_rad.size, self.parameter_rad.size, branches, joints)
+        angle = self.parameter_rad[:, None, None] + self.phase  # (B, K, n)
+        self._sine, self._cosine = np.sin(angle), np.cos(angle)
 
     @property
     def nbytes(self) -> int:
         """Bytes the array would take if it were stored."""
         return int(np.prod(self.shape)) * 8
 
-    def _at(self, pose: FloatArray, rotation: FloatArray, parameter: FloatArray) -> FloatArray:
-        """Angles at broadcast ``pose``, ``rotation`` and ``parameter`` (rad), branches and joints last."""
+    def _at(self, pose: FloatArray, rotation: FloatArray, parameter: IntArray) -> FloatArray:
+        """Angles at broadcast ``pose``, ``rotation`` (rad) and parameter index arrays, branches and joints last.
+
+        The sine of a sum is expanded, ``sin(β + φ + d p) = sin(β + φ) cos(d p) + cos(β + φ) sin(d p)``,
+        with the first factors tabulated once per (β, branch, joint): no sine per angle.
+        """
+        turn = self.drift * pose[..., None, None]
         out: FloatArray = (
             self.offset
-            + self.amplitude * np.sin(parameter[..., None, None] + self.phase + self.drift * pose[..., None, None])
+            + self.amplitude * (self._sine[parameter] * np.cos(turn) + self._cosine[parameter] * np.sin(turn))
             + self.coupling * rotation[..., None, None]
         )
         return out
@@ -55,18 +61,18 @@ class SyntheticAngles:
     def block(self, start: int, stop: int) -> FloatArray:
         """Angles of poses ``start … stop − 1``, ``(m, A, B, K, n)``."""
         pose = np.arange(start, min(stop, self.poses), dtype=float)[:, None, None]
-        return self._at(pose, self.tool_rotation_rad[None, :, None], self.parameter_rad[None, None, :])
+        return self._at(pose, self.tool_rotation_rad[None, :, None], np.arange(self.shape[2])[None, None, :])
 
     def rotation_block(self, start: int, stop: int, rotation: int) -> FloatArray:
         """Angles of poses ``start … stop − 1`` at tool rotation index ``rotation``, ``(m, 1, B, K, n)``."""
         pose = np.arange(start, min(stop, self.poses), dtype=float)[:, None, None]
         rotations = self.tool_rotation_rad[rotation : rotation + 1][None, :, None]
-        return self._at(pose, rotations, self.parameter_rad[None, None, :])
+        return self._at(pose, rotations, np.arange(self.shape[2])[None, None, :])
 
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
         """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``."""
         poses, a, b, k = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b, k))
-        every = self._at(poses.astype(float), self.tool_rotation_rad[a], self.parameter_rad[b])  # (N, K, n)
+        every = self._at(poses.astype(float), self.tool_rotation_rad[a], b)  # (N, K, n)
         out: FloatArray = every[np.arange(poses.size), k]
         return out
 

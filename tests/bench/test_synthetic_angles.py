@@ -19,7 +19,7 @@ def test_blocks_states_and_head_agree_with_the_whole_array() -> None:
         + angles.amplitude[k] * np.sin(angles.parameter_rad[b] + angles.phase[k] + angles.drift * p)
         + angles.coupling * angles.tool_rotation_rad[a]
     )
-    np.testing.assert_array_equal(whole[p, a, b, k], expected)
+    np.testing.assert_allclose(whole[p, a, b, k], expected, rtol=0, atol=1e-15)  # rad
     np.testing.assert_array_equal(problem.q_block(2, 7), whole[2:7])
     np.testing.assert_array_equal(problem.q_block(2, 7, rotation=1), whole[2:7, 1:2])
     poses, rot, par, br = np.array([0, 8, 3]), np.array([0, 2, 1]), np.array([35, 0, 9]), np.array([7, 0, 4])
