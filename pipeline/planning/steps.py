@@ -43,7 +43,7 @@ def best_predecessor(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer
     if layer.mixed.size:
         if not best.flags.writeable or np.may_share_memory(best, previous_ext):
             best = best.copy()  # never write into the caller's previous values
-        best.reshape(-1)[layer.mixed] = previous_ext.take(layer.masked_sources(edges)).max(axis=0)
+        best.reshape(-1)[layer.mixed] = layer.extreme(previous_ext, edges, minimise=False)
     return best
 
 
@@ -60,8 +60,7 @@ def least_motion(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, ed
     if layer.mixed.size:
         if not value.flags.writeable or np.may_share_memory(value, previous_ext):
             value = value.copy()  # never write into the caller's previous values
-        total = previous_ext.take(layer.masked_sources(edges)) + edges.motion(layer.mixed)
-        value.reshape(-1)[layer.mixed] = total.min(axis=0)
+        value.reshape(-1)[layer.mixed] = layer.extreme(previous_ext, edges, minimise=True)
     return value
 
 

@@ -37,12 +37,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pipeline.planning.mixed_edges import mixed_passing
+from pipeline.planning.mixed_edges import mixed_extreme, mixed_passing
 from pipeline.planning.modes import Rule
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.window_edges import WindowEdges
 from pipeline.planning.windows import window_extrema
-from pipeline.types import BoolArray, IntArray
+from pipeline.types import BoolArray, FloatArray, IntArray
 
 # The most edges per layer kept as source indices (larger layers keep one bit per edge).
 _KEPT_EDGES = 1 << 14
@@ -68,19 +68,16 @@ class JointStepLayer:
     sources: NDArray[np.integer[Any]] | None
     packed: NDArray[np.uint8] | None
 
-    def masked_sources(self, edges: WindowEdges) -> NDArray[np.integer[Any]]:
-        """Sources ``(E, M)`` of the mixed targets, failing edges at the sentinel ``n_states``."""
-        if self.sources is not None:
-            return self.sources
-        if self.packed is None:
+    def extreme(self, previous_ext: FloatArray, edges: WindowEdges, *, minimise: bool) -> FloatArray:
+        """Per mixed target, the largest previous value over its passing edges (−inf: none), or with
+        ``minimise`` the least previous motion + edge motion (inf: none); see
+        :func:`~pipeline.planning.mixed_edges.mixed_extreme`."""
+        if self.sources is None and self.packed is None:
             raise ValueError("a joint-step layer keeps either its sources or its packed edges")
-        sources, _ = edges.sources(self.mixed)
-        passing = np.unpackbits(self.packed, axis=0, count=edges.count).astype(bool)
-        out: IntArray = np.where(passing, sources, edges.sentinel)
-        return out
+        return mixed_extreme(previous_ext, self.mixed, self.sources, self.packed, edges, minimise=minimise)
 
     def masked_sources_of(self, edges: WindowEdges, row: int) -> IntArray:
-        """Column ``row`` of :meth:`masked_sources` (E,), the sources of the mixed target ``mixed[row]``."""
+        """The sources (E,) of the mixed target ``mixed[row]``, failing edges at the sentinel ``n_states``."""
         if self.sources is not None:
             return self.sources[:, row].astype(np.int64)
         if self.packed is None:

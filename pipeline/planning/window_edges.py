@@ -93,11 +93,3 @@ class WindowEdges:
         if self.rule.branch_any:
             motion = motion + self.problem.branch_change_cost_rad * (self.dk != k)
         return sources, self._inside[:, a], motion
-
-    def motion(self, targets: IntArray) -> FloatArray:
-        """Motion (rad) of the edges ``(E, F)`` into ``targets`` (F,)."""
-        if not self.rule.branch_any:
-            return self.offset_motion[:, None]
-        change = self.dk[:, None] != targets % self.branches
-        out: FloatArray = self.offset_motion[:, None] + self.problem.branch_change_cost_rad * change
-        return out

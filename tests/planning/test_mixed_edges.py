@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.bench.dp import synthetic_problem
-from pipeline.planning.mixed_edges import mixed_passing
+from pipeline.planning.mixed_edges import mixed_extreme, mixed_passing
 from pipeline.planning.modes import Rule
 from pipeline.planning.window_edges import WindowEdges
 
@@ -42,3 +42,27 @@ def test_every_edge_verdict_matches_the_float64_check(rotations: int, rule: Rule
     expected = inside & flags[source_rows] & (step <= rule.joint_limit_rad)
     np.testing.assert_array_equal(passing, expected)
     assert expected.any() and not expected.all()
+
+
+@pytest.mark.parametrize("branch_any", [False, True])
+def test_extremes_over_passing_edges_match_numpy_from_kept_and_packed_edges(branch_any: bool) -> None:
+    problem = synthetic_problem(3, 4, 24, 8, seed=12)
+    rule = Rule(tool_radius=1, parameter_radius=3, branch_any=branch_any, joint_limit_rad=0.3)
+    edges = WindowEdges(problem, rule)
+    rng = np.random.default_rng(5)
+    targets = np.sort(rng.choice(problem.n_states, 150, replace=False))
+    layer_of = np.zeros(targets.size, dtype=np.int64)
+    passing, sources = mixed_passing(problem.q_block(0, 2), problem.valid[0:2], layer_of, targets, edges)
+    assert passing.any() and not passing.all()
+    kept = np.where(passing, sources, edges.sentinel)
+    previous = np.append(rng.normal(size=problem.n_states), 0.0)
+    motion = edges.offset_motion[:, None] + problem.branch_change_cost_rad * (
+        (edges.dk[:, None] != targets % edges.branches) if branch_any else 0.0
+    )
+    for minimise, neutral in ((False, -np.inf), (True, np.inf)):
+        previous[-1] = neutral
+        expected = (previous[kept] + motion).min(axis=0) if minimise else previous[kept].max(axis=0)
+        from_kept = mixed_extreme(previous, targets, kept, None, edges, minimise=minimise)
+        from_bits = mixed_extreme(previous, targets, None, np.packbits(passing, axis=0), edges, minimise=minimise)
+        np.testing.assert_array_equal(from_kept, expected)
+        np.testing.assert_array_equal(from_bits, expected)

@@ -25,7 +25,7 @@ def passing(layer: JointStepLayer, edges: WindowEdges, ok_source: np.ndarray, ok
         sources, inside, _ = edges.of_target(int(t))
         row = np.searchsorted(layer.mixed, t)
         if row < layer.mixed.size and layer.mixed[row] == t:
-            kept = layer.masked_sources(edges)[:, row].astype(np.int64)
+            kept = layer.masked_sources_of(edges, int(row))
             out[kept[kept != edges.sentinel], t] = True
             continue
         keep = inside & ok_source[np.where(inside, sources, 0)]
