@@ -169,7 +169,7 @@ def _cylinder_sdf(x: float, y: float, z: float, radius: float, half_length: floa
     return math.sqrt(radial * radial + axial * axial)
 
 
-@_compiled
+@_inlined
 def _add_breaks(a: float, d: float, level: float, ts: FloatArray, count: int) -> int:
     """Append to ``ts`` the parameters in (0, 1) where ``a + t d = ±level``; the new count."""
     if d != 0.0:
@@ -181,7 +181,7 @@ def _add_breaks(a: float, d: float, level: float, ts: FloatArray, count: int) ->
     return count
 
 
-@_compiled
+@_inlined
 def _sort(ts: FloatArray, count: int) -> None:
     """Sort ``ts[:count]`` in place (a handful of values: insertion)."""
     for i in range(1, count):
@@ -193,12 +193,15 @@ def _sort(ts: FloatArray, count: int) -> None:
 
 
 @_compiled
-def _segment_box(local: FloatArray, half: FloatArray, o: int, ts: FloatArray) -> float:
-    """Distance from segment ``local[0:3]``–``local[3:6]`` (box frame) to box ``half[o]``; negative inside it."""
+def _segment_box(
+    ax: float, ay: float, az: float, bx: float, by: float, bz: float, hx: float, hy: float, hz: float, ts: FloatArray
+) -> float:
+    """Distance from segment ``a``–``b`` (box frame) to the box ``|x| ≤ h``; negative where it enters the box."""
+    axes = ((ax, bx - ax, hx), (ay, by - ay, hy), (az, bz - az, hz))
     ts[0], ts[1] = 0.0, 1.0
     count = 2
-    for k in range(3):
-        count = _add_breaks(local[k], local[3 + k] - local[k], half[o, k], ts, count)
+    for a, d, h in axes:
+        count = _add_breaks(a, d, h, ts, count)
     _sort(ts, count)
     best = math.inf
     for j in range(count - 1):
@@ -207,36 +210,35 @@ def _segment_box(local: FloatArray, half: FloatArray, o: int, ts: FloatArray) ->
             continue
         tm = 0.5 * (t0 + t1)
         # On (t0, t1) each coordinate stays above, below or within its slab: the squared
-        # distance is the sum over the ones outside of (x_k(t) ∓ half_k)², a quadratic in t.
+        # distance is the sum over the ones outside of (x_k(t) ∓ h_k)², a quadratic in t.
         quad, lin, inside = 0.0, 0.0, -math.inf
-        for k in range(3):
-            d = local[3 + k] - local[k]
-            x = local[k] + tm * d
-            inside = max(inside, abs(x) - half[o, k])
-            if abs(x) > half[o, k]:
+        for a, d, h in axes:
+            x = a + tm * d
+            inside = max(inside, abs(x) - h)
+            if abs(x) > h:
                 quad += d * d
-                lin += (local[k] - math.copysign(half[o, k], x)) * d
+                lin += (a - math.copysign(h, x)) * d
         if inside <= 0.0:
             return inside  # the segment is in the box on this interval
         t = -lin / quad if quad > 0.0 else t0
         t = t0 if t < t0 else (t1 if t > t1 else t)
         total = 0.0
-        for k in range(3):
-            d = local[3 + k] - local[k]
-            x = local[k] + tm * d
-            if abs(x) > half[o, k]:
-                g = local[k] + t * d - math.copysign(half[o, k], x)
+        for a, d, h in axes:
+            x = a + tm * d
+            if abs(x) > h:
+                g = a + t * d - math.copysign(h, x)
                 total += g * g
         best = min(best, total)
     return math.sqrt(best)
 
 
 @_compiled
-def _rim_distance(local: FloatArray, t: float, radius: float, half_length: float, side: float) -> tuple[float, float]:
-    """Distance to a cylinder's rim at parameter ``t`` of the segment in ``local`` (beyond its side and its end
-    ``side`` = ±1), and its slope ``d/dt``."""
-    dx, dy, dz = local[3] - local[0], local[4] - local[1], local[5] - local[2]
-    x, y, z = local[0] + t * dx, local[1] + t * dy, local[2] + t * dz
+def _rim_distance(
+    ax: float, ay: float, az: float, dx: float, dy: float, dz: float, t: float, radius: float, half_length: float,
+    side: float,
+) -> tuple[float, float]:  # fmt: skip
+    """Distance to a cylinder's rim at ``a + t d`` (beyond its side and its end ``side`` = ±1), and its slope."""
+    x, y, z = ax + t * dx, ay + t * dy, az + t * dz
     rho = math.sqrt(x * x + y * y)
     radial, axial = rho - radius, side * z - half_length
     value = math.sqrt(radial * radial + axial * axial)
@@ -246,17 +248,20 @@ def _rim_distance(local: FloatArray, t: float, radius: float, half_length: float
 
 
 @_compiled
-def _rim_lower_bound(local: FloatArray, t0: float, t1: float, radius: float, half_length: float, side: float) -> float:
+def _rim_lower_bound(
+    ax: float, ay: float, az: float, dx: float, dy: float, dz: float, t0: float, t1: float, radius: float,
+    half_length: float, side: float,
+) -> float:  # fmt: skip
     """A lower bound within :data:`TANGENT_TOL_M` of the convex rim distance's minimum on ``[t0, t1]``.
 
     A convex function lies above its tangents: where the slope changes sign between
     ``t0`` and ``t1`` the minimum is at least the two tangents' crossing; bisect until that
     is within the tolerance of the least value seen.
     """
-    f0, g0 = _rim_distance(local, t0, radius, half_length, side)
+    f0, g0 = _rim_distance(ax, ay, az, dx, dy, dz, t0, radius, half_length, side)
     if g0 >= 0.0:
         return f0
-    f1, g1 = _rim_distance(local, t1, radius, half_length, side)
+    f1, g1 = _rim_distance(ax, ay, az, dx, dy, dz, t1, radius, half_length, side)
     if g1 <= 0.0:
         return f1
     bound = f0
@@ -265,7 +270,7 @@ def _rim_lower_bound(local: FloatArray, t0: float, t1: float, radius: float, hal
         if min(f0, f1) - bound <= TANGENT_TOL_M:
             break
         tm = 0.5 * (t0 + t1)
-        fm, gm = _rim_distance(local, tm, radius, half_length, side)
+        fm, gm = _rim_distance(ax, ay, az, dx, dy, dz, tm, radius, half_length, side)
         if gm == 0.0:
             return fm
         if gm < 0.0:
@@ -276,12 +281,13 @@ def _rim_lower_bound(local: FloatArray, t0: float, t1: float, radius: float, hal
 
 
 @_compiled
-def _segment_cylinder(local: FloatArray, size: FloatArray, o: int, ts: FloatArray) -> float:
-    """Distance (a lower bound, see the module) from segment ``local[0:3]``–``local[3:6]`` (cylinder frame)
-    to cylinder ``size[o]``; negative inside it."""
-    radius, half_length = float(size[o, 0]), float(size[o, 1])
-    ax, ay, az = local[0], local[1], local[2]
-    dx, dy, dz = local[3] - ax, local[4] - ay, local[5] - az
+def _segment_cylinder(
+    ax: float, ay: float, az: float, bx: float, by: float, bz: float, radius: float, half_length: float,
+    ts: FloatArray,
+) -> float:  # fmt: skip
+    """Distance (a lower bound, see the module) from segment ``a``–``b`` (cylinder frame, axis z) to the
+    cylinder ``x² + y² ≤ radius², |z| ≤ half_length``; negative where it enters it."""
+    dx, dy, dz = bx - ax, by - ay, bz - az
     ts[0], ts[1] = 0.0, 1.0
     count = _add_breaks(az, dz, half_length, ts, 2)
     qa, qb = dx * dx + dy * dy, ax * dx + ay * dy
@@ -313,9 +319,22 @@ def _segment_cylinder(local: FloatArray, size: FloatArray, o: int, ts: FloatArra
             x, y = ax + t * dx, ay + t * dy
             value = math.sqrt(x * x + y * y) - radius
         else:
-            value = _rim_lower_bound(local, t0, t1, radius, half_length, side)
+            value = _rim_lower_bound(ax, ay, az, dx, dy, dz, t0, t1, radius, half_length, side)
         best = min(best, value)
     return best
+
+
+@_inlined
+def _local_point(
+    x: float, y: float, z: float, rot: FloatArray, origin: FloatArray, o: int
+) -> tuple[float, float, float]:
+    """``rot[o]ᵀ (x − origin[o])``: a base-frame point in obstacle ``o``'s frame."""
+    dx, dy, dz = x - origin[o, 0], y - origin[o, 1], z - origin[o, 2]
+    return (
+        rot[o, 0, 0] * dx + rot[o, 1, 0] * dy + rot[o, 2, 0] * dz,
+        rot[o, 0, 1] * dx + rot[o, 1, 1] * dy + rot[o, 2, 1] * dz,
+        rot[o, 0, 2] * dx + rot[o, 1, 2] * dy + rot[o, 2, 2] * dz,
+    )
 
 
 @_compiled
@@ -354,19 +373,15 @@ def clearance(
     every = values.shape[0] > 0
     rot, pos = np.empty((n + 1, 3, 3)), np.empty((n + 1, 3))
     ends, mid = np.empty((m, 2, 3)), np.empty((3, m))
-    body_gap, obst_gap = np.empty((m, m)), np.empty((n_obst, m))
-    lower, order, local, ts = np.empty(p), np.empty(p, dtype=np.int64), np.empty(6), np.empty(8)
+    obst_gap = np.empty((n_obst, m))
+    lower, order, ts = np.empty(p), np.empty(p, dtype=np.int64), np.empty(8)
     for row in range(q.shape[0]):
         distance[row], pair[row] = math.nan, -1
         if not _configuration(q, row, joint_rot, joint_pos, body_frame, body_ends, rot, pos, ends, mid):
             if every:
                 values[row] = math.nan
             continue
-        # Bounding-sphere gaps, body–body and body–obstacle, dense (contiguous, vectorised).
-        for a in range(m):
-            for b in range(m):
-                dx, dy, dz = mid[0, a] - mid[0, b], mid[1, a] - mid[1, b], mid[2, a] - mid[2, b]
-                body_gap[a, b] = math.sqrt(dx * dx + dy * dy + dz * dz)
+        # Bounding-sphere gaps body–obstacle, dense (contiguous, vectorised); body–body per pair.
         for o in range(n_obst):
             cx, cy, cz = obst_ball[o, 0], obst_ball[o, 1], obst_ball[o, 2]
             for b in range(m):
@@ -376,7 +391,8 @@ def clearance(
         for k in range(p):
             i, j = pairs[k, 0], pairs[k, 1]
             if k < n_self:
-                gap = body_gap[i, j]
+                dx, dy, dz = mid[0, i] - mid[0, j], mid[1, i] - mid[1, j], mid[2, i] - mid[2, j]
+                gap = math.sqrt(dx * dx + dy * dy + dz * dz)
             elif obst_kind[j] != HALFSPACE:
                 gap = obst_gap[j, i]
             else:
@@ -420,10 +436,7 @@ def clearance(
                 value = _point_segment(obst_ball[j, 0], obst_ball[j, 1], obst_ball[j, 2], ax, ay, az, dx, dy, dz)
                 value = up = value - obst_ball[j, 3] - r
             else:
-                ox, oy, oz = mid[0, i] - obst_origin[j, 0], mid[1, i] - obst_origin[j, 1], mid[2, i] - obst_origin[j, 2]
-                lx = obst_rot[j, 0, 0] * ox + obst_rot[j, 1, 0] * oy + obst_rot[j, 2, 0] * oz
-                ly = obst_rot[j, 0, 1] * ox + obst_rot[j, 1, 1] * oy + obst_rot[j, 2, 1] * oz
-                lz = obst_rot[j, 0, 2] * ox + obst_rot[j, 1, 2] * oy + obst_rot[j, 2, 2] * oz
+                lx, ly, lz = _local_point(mid[0, i], mid[1, i], mid[2, i], obst_rot, obst_origin, j)
                 if kind == CYLINDER:
                     centre = _cylinder_sdf(lx, ly, lz, obst_size[j, 0], obst_size[j, 1])
                 else:
@@ -431,16 +444,12 @@ def clearance(
                 if centre - body_size[i, 1] - r <= threshold:
                     if kind != MESH:  # a mesh's box holds its hull: no upper bound from it
                         up = centre - r
-                    for e in range(2):
-                        ox = ends[i, e, 0] - obst_origin[j, 0]
-                        oy = ends[i, e, 1] - obst_origin[j, 1]
-                        oz = ends[i, e, 2] - obst_origin[j, 2]
-                        for a in range(3):
-                            local[3 * e + a] = obst_rot[j, 0, a] * ox + obst_rot[j, 1, a] * oy + obst_rot[j, 2, a] * oz
+                    la = _local_point(ends[i, 0, 0], ends[i, 0, 1], ends[i, 0, 2], obst_rot, obst_origin, j)
+                    lb = _local_point(ends[i, 1, 0], ends[i, 1, 1], ends[i, 1, 2], obst_rot, obst_origin, j)
                     if kind == CYLINDER:
-                        segment = _segment_cylinder(local, obst_size, j, ts)
+                        segment = _segment_cylinder(*la, *lb, obst_size[j, 0], obst_size[j, 1], ts)
                     else:
-                        segment = _segment_box(local, obst_size, j, ts)
+                        segment = _segment_box(*la, *lb, obst_size[j, 0], obst_size[j, 1], obst_size[j, 2], ts)
                     value = min(segment - r, up)
             if every:
                 values[row, k] = value

@@ -62,8 +62,10 @@ def test_segment_primitive_distance_is_a_tight_lower_bound(shape: str) -> None:
     local[80:120, :2] = local[80:120, 3:5] = rng.uniform(-0.1, 0.1, (40, 2))  # along the axis
     size = np.array([[0.15, 0.25, 0.1]]) if shape == "box" else np.array([[0.12, 0.3, 0.0]])
     ts = np.empty(8)
-    routine = kernels._segment_box if shape == "box" else kernels._segment_cylinder
-    closed = np.array([routine(np.ascontiguousarray(row), size, 0, ts) for row in local])
+    if shape == "box":
+        closed = np.array([kernels._segment_box(*row, *size[0], ts) for row in local])
+    else:
+        closed = np.array([kernels._segment_cylinder(*row, *size[0, :2], ts) for row in local])
     if shape == "box":
         brute = _brute(lambda p: _box_sdf(p, size[0]), local)
     else:
