@@ -137,6 +137,7 @@ class BatchClearance:
             np.stack([np.where(half, radius[env_body], reach[env_body] + o.ball[env_obstacle, 3]),
                       radius[env_body] + np.where(half, 0.0, o.ball[env_obstacle, 4])], axis=1),
         ])  # fmt: skip
+        self._unplaced = np.empty((0, len(bodies.names), 2, 3))
         self._model = (
             *self._chain,
             np.ascontiguousarray(bodies.frame, dtype=np.int64),
@@ -162,7 +163,7 @@ class BatchClearance:
             distance[:] = np.where(np.isfinite(flat).all(axis=-1), np.inf, np.nan)
             pair[:] = -1
         else:
-            kernels.clearance(flat, *self._model, distance, pair, np.empty((0, len(self.pairs.names))))
+            kernels.clearance(flat, *self._model, distance, pair, np.empty((0, len(self.pairs.names))), self._unplaced)
         return Clearance(distance.reshape(lead), pair.reshape(lead))
 
     def pair_distances(self, q: FloatArray) -> FloatArray:
@@ -171,16 +172,23 @@ class BatchClearance:
         values = np.empty((flat.shape[0], len(self.pairs.names)))
         if flat.shape[0]:
             unused = np.empty(flat.shape[0])
-            kernels.clearance(flat, *self._model, unused, np.empty(flat.shape[0], dtype=np.int64), values)
+            kernels.clearance(
+                flat, *self._model, unused, np.empty(flat.shape[0], dtype=np.int64), values, self._unplaced
+            )
         return values
 
     def segments(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """World segment ends ``(N, M, 3)`` of every body at finite configurations ``q (N, 7)``."""
+        """World segment ends ``(N, M, 3)`` of every body at configurations ``q (N, 7)`` (NaN for a non-finite q)."""
         flat = self._configurations(q)
-        n = self.arm.n_joints
-        rot, pos = np.empty((flat.shape[0], n + 1, 3, 3)), np.empty((flat.shape[0], n + 1, 3))
-        kernels.link_frames(flat, *self._chain, rot, pos)
-        frame = self.bodies.frame
-        a = np.einsum("nmij,mj->nmi", rot[:, frame], self.bodies.a) + pos[:, frame]
-        b = np.einsum("nmij,mj->nmi", rot[:, frame], self.bodies.b) + pos[:, frame]
-        return a, b
+        n, m = flat.shape[0], len(self.bodies.names)
+        placed = np.empty((n, m, 2, 3))
+        if n:
+            kernels.clearance(
+                flat,
+                *self._model,
+                np.empty(n),
+                np.empty(n, dtype=np.int64),
+                np.empty((0, len(self.pairs.names))),
+                placed,
+            )
+        return placed[:, :, 0], placed[:, :, 1]

@@ -353,7 +353,7 @@ def clearance(
     q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray, body_ends: FloatArray,
     body_size: FloatArray, pairs: IntArray, n_self: int, obst_kind: IntArray, obst_rot: FloatArray,
     obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray, pair_radii: FloatArray,
-    distance: FloatArray, pair: IntArray, values: FloatArray,
+    distance: FloatArray, pair: IntArray, values: FloatArray, placed: FloatArray,
 ) -> None:  # fmt: skip
     """The smallest pair value ``distance (N,)`` and its pair ``pair (N,)`` of configurations ``q (N, n)``.
 
@@ -367,10 +367,11 @@ def clearance(
     NaN / −1 for a non-finite ``q``.
 
     ``values (N, P)``, when it has rows, gets the value of every pair, all refined (no
-    pruning); pass ``(0, P)`` otherwise.
+    pruning); ``placed (N, M, 2, 3)``, when it has rows, the bodies' segment ends (base
+    frame, m). Pass ``(0, P)`` and ``(0, M, 2, 3)`` otherwise.
     """
     n, m, p, n_obst = joint_rot.shape[0], body_frame.shape[0], pairs.shape[0], obst_kind.shape[0]
-    every = values.shape[0] > 0
+    every, place = values.shape[0] > 0, placed.shape[0] > 0
     rot, pos = np.empty((n + 1, 3, 3)), np.empty((n + 1, 3))
     ends, mid = np.empty((m, 2, 3)), np.empty((3, m))
     obst_gap = np.empty((n_obst, m))
@@ -378,9 +379,17 @@ def clearance(
     for row in range(q.shape[0]):
         distance[row], pair[row] = math.nan, -1
         if not _configuration(q, row, joint_rot, joint_pos, body_frame, body_ends, rot, pos, ends, mid):
-            if every:
-                values[row] = math.nan
+            for k in range(values.shape[1] if every else 0):
+                values[row, k] = math.nan
+            for b in range(m if place else 0):  # element by element: a slice assignment compiles slowly
+                for e in range(2):
+                    for a in range(3):
+                        placed[row, b, e, a] = math.nan
             continue
+        for b in range(m if place else 0):
+            for e in range(2):
+                for a in range(3):
+                    placed[row, b, e, a] = ends[b, e, a]
         # Bounding-sphere gaps body–obstacle, dense (contiguous, vectorised); body–body per pair.
         for o in range(n_obst):
             cx, cy, cz = obst_ball[o, 0], obst_ball[o, 1], obst_ball[o, 2]
@@ -461,17 +470,6 @@ def clearance(
             arg = order[0]
             best = lower[arg]
         distance[row], pair[row] = best, arg
-
-
-@_compiled
-def link_frames(q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, rot: FloatArray, pos: FloatArray) -> None:
-    """Frames ``rot (N, n + 1, 3, 3)``, ``pos (N, n + 1, 3)`` of the base and the links at finite ``q (N, n)``."""
-    n = joint_rot.shape[0]
-    frame_rot, frame_pos = np.empty((n + 1, 3, 3)), np.empty((n + 1, 3))
-    for row in range(q.shape[0]):
-        _frames(q, row, joint_rot, joint_pos, frame_rot, frame_pos)
-        rot[row] = frame_rot
-        pos[row] = frame_pos
 
 
 @_compiled

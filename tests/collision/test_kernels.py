@@ -15,23 +15,38 @@ from .test_batch import TOOL, random_cell
 
 
 @pytest.mark.parametrize("robot", ["iiwa14", "iiwa7"])
-def test_kernel_frames_and_segments_equal_chain_frames_to_1e12(robot: str) -> None:
+def test_kernel_forward_kinematics_equals_chain_frames_to_1e12(robot: str) -> None:
+    """The segment ends the kernel places (both ends of every body, base and links 1-7, tool) against
+    the same points placed with :func:`chain_frames`; three bodies with points off their frame's axes."""
     arm = ROBOTS[robot]
     q = np.random.default_rng(3).uniform(-1.0, 1.0, (257, 7)) * np.asarray(arm.q_max_rad)
     ref = chain_frames(arm, q)
-    rot, pos = np.empty((257, 8, 3, 3)), np.empty((257, 8, 3))
-    kernels.link_frames(q, np.array(arm.origin_rotations()), np.array(arm.origin_translations()), rot, pos)
-    np.testing.assert_allclose(rot[:, 1:], ref.rotations, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(pos[:, 1:], ref.positions, rtol=0, atol=1e-12)
-    np.testing.assert_array_equal(rot[:, 0], np.broadcast_to(np.eye(3), (257, 3, 3)))
     batch = BatchClearance(arm, TOOL, Environment(()))
     a, b = batch.segments(q)
-    frame = batch.bodies.frame
-    full_rot = np.concatenate([np.broadcast_to(np.eye(3), (257, 1, 3, 3)), ref.rotations], axis=1)
-    full_pos = np.concatenate([np.zeros((257, 1, 3)), ref.positions], axis=1)
-    expected = np.einsum("nmij,mj->nmi", full_rot[:, frame], batch.bodies.b) + full_pos[:, frame]
-    np.testing.assert_allclose(b, expected, rtol=0, atol=1e-12)
-    assert a.shape == b.shape == (257, len(batch.bodies.names), 3)
+    bodies = batch.bodies
+    rot = np.concatenate([np.broadcast_to(np.eye(3), (257, 1, 3, 3)), ref.rotations], axis=1)[:, bodies.frame]
+    pos = np.concatenate([np.zeros((257, 1, 3)), ref.positions], axis=1)[:, bodies.frame]
+    np.testing.assert_allclose(a, np.einsum("nmij,mj->nmi", rot, bodies.a) + pos, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(b, np.einsum("nmij,mj->nmi", rot, bodies.b) + pos, rtol=0, atol=1e-12)
+    assert a.shape == (257, len(bodies.names), 3)
+    q[5, 3] = np.nan
+    assert np.isnan(batch.segments(q)[0][5]).all()
+    # Every frame with points along each of its axes: its whole rotation, not only the bodies' offsets.
+    frames = np.repeat(np.arange(8), 2)
+    ends = np.tile(np.array([[[0.3, 0.0, 0.0], [0.0, 0.2, 0.0]], [[0.0, 0.0, 0.4], [0.1, -0.2, 0.3]]]), (8, 1, 1))
+    placed = np.empty((257, 16, 2, 3))
+    q[5, 3] = 0.0
+    no_pairs = np.empty((0, 2), dtype=np.int64)
+    kernels.clearance(
+        q, np.array(arm.origin_rotations()), np.array(arm.origin_translations()), frames, ends, np.zeros((16, 3)),
+        no_pairs, 0, np.empty(0, dtype=np.int64), np.empty((0, 3, 3)), np.empty((0, 3)), np.empty((0, 3)),
+        np.empty((0, 5)), np.empty((0, 2)), np.empty(257), np.empty(257, dtype=np.int64), np.empty((0, 0)), placed,
+    )  # fmt: skip
+    ref = chain_frames(arm, q)
+    rot = np.concatenate([np.broadcast_to(np.eye(3), (257, 1, 3, 3)), ref.rotations], axis=1)[:, frames]
+    pos = np.concatenate([np.zeros((257, 1, 3)), ref.positions], axis=1)[:, frames]
+    expected = np.einsum("nmij,mej->nmei", rot, ends) + pos[:, :, None, :]
+    np.testing.assert_allclose(placed, expected, rtol=0, atol=1e-12)
 
 
 def _brute(sdf: object, local: np.ndarray, samples: int = 20001) -> np.ndarray:
