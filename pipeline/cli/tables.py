@@ -267,12 +267,12 @@ def clearance_line(summary: Summary) -> str:
     info = summary.clearance
     if info is None:
         return ""
-    motion = info["motion"]
+    motion = info.motion
     return (
-        f"clearance: worst {fmt(_mm(info['worst_m']), '.1f')} mm at {info['worst_pose']} "
-        f"({info['worst_pair']}), limit {fmt(_mm(info['min_clearance_m']), '.1f')} mm; "
-        f"joint motions: {motion['checks']} checks at ≤ 1°, worst {fmt(_mm(motion['worst_m']), '.1f')} mm, "
-        f"{len(motion['colliding'])} below the limit, {len(motion.get('refused', []))} refused and re-planned"
+        f"clearance: worst {fmt(_mm(info.worst_m), '.1f')} mm at {info.worst_pose} "
+        f"({info.worst_pair}), limit {fmt(_mm(info.min_clearance_m), '.1f')} mm; "
+        f"joint motions: {motion.checks} checks at ≤ 1°, worst {fmt(_mm(motion.worst_m), '.1f')} mm, "
+        f"{len(motion.colliding)} below the limit, {len(motion.refused)} refused and re-planned"
     )
 
 
@@ -287,8 +287,8 @@ def baselines_table(summary: Summary) -> Table:
     from pipeline.record.summary import BASELINE_NAMES
 
     baselines = summary.baselines
-    objective = summary.objective.model_extra or {}
-    strategies = Table(title=f"worst {objective['index']} along the path ({objective['sense']})")
+    objective = summary.objective
+    strategies = Table(title=f"worst {objective.index} along the path ({objective.sense})")
     reasons = baselines.reasons
     # names and numbers never wrap or get cut; the reason wraps at spaces
     strategies.add_column("strategy", justify="right", no_wrap=True, min_width=max(map(len, BASELINE_NAMES)))

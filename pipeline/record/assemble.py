@@ -25,11 +25,25 @@ from pipeline.kinematics.ik_srs import kuka_status, kuka_turn, swivel_angles
 from pipeline.kinematics.swivel_reference import SwivelReference, configuration_clearance_rad
 from pipeline.planning.result import GridPlan
 from pipeline.planning.task_plan import PlannedTask
-from pipeline.record.json_codec import Nulled, json_ready
+from pipeline.record.json_codec import Nulled
 from pipeline.record.reasons import baseline_reasons
 from pipeline.record.run_record import HeatMap, RunRecord
-from pipeline.record.summary import Baselines, BaselineSeries, GainPercent, ObjectiveRow, PoseRow, Summary, WarningRow
-from pipeline.record.task_document import limits_document, task_document, tool_document
+from pipeline.record.summary import (
+    Baselines,
+    BaselineSeries,
+    Clearance,
+    ClearanceBaselines,
+    CollidingMotion,
+    GainPercent,
+    MotionChecks,
+    ObjectiveRow,
+    PoseRow,
+    Refinement,
+    RefusedMotion,
+    Summary,
+    WarningRow,
+)
+from pipeline.record.task_document import limits_row, task_document, tool_row
 from pipeline.robots import serial_arm
 from pipeline.robots.urdf import arm_urdf
 from pipeline.run_warnings import RunWarning
@@ -110,50 +124,69 @@ def series(values: FloatArray | None, maximise: bool, count: int, unbounded_at: 
     )
 
 
-def clearance_document(planned: PlannedTask) -> dict[str, Any] | None:
+def _motion_checks(planned: PlannedTask, q: FloatArray) -> MotionChecks:
+    """The joint motions of the plan ``q`` checked for collision, and the motions refused before it."""
+    task, outcome = planned.task, planned.motion
+    motion = outcome.check if outcome is not None else check_motion(task, q)
+    steps = [] if motion is None else motion.steps
+    names = [pose.name for pose in task.poses]
+    nulls = Nulled()
+    return MotionChecks(
+        interpolation="joint",
+        resolution_rad=None if motion is None else motion.resolution_rad,
+        checks=sum(m.checks for m in steps),
+        worst_m=nulls.number("worst_m", min((m.clearance_m for m in steps), default=math.nan)),
+        colliding=[
+            CollidingMotion(from_pose=names[m.start], to=names[m.start + 1], clearance_m=m.clearance_m, pair=m.pair)
+            for m in (motion.colliding if motion is not None else ())
+        ],
+        refused=[
+            RefusedMotion(
+                from_pose=names[r.step.start],
+                to=names[r.step.start + 1],
+                clearance_m=r.step.clearance_m,
+                pair=r.step.pair,
+                forbidden_state=[int(i) for i in r.forbidden],
+            )
+            for r in (() if outcome is None else outcome.refused)
+        ],
+        null_reasons=nulls.reasons,
+    )
+
+
+def clearance_row(planned: PlannedTask) -> Clearance | None:
     """Clearance of the plan (coal, exact), of the grid baselines, and of the motions between poses."""
-    task, grid, realised = planned.task, planned.grid, planned.realised
-    if task.environment is None or realised is None or grid.clearance_m is None:
+    task, realised, grid_clearance = planned.task, planned.realised, planned.grid.clearance_m
+    limit = task.limits.min_clearance_m
+    if task.environment is None or realised is None or grid_clearance is None or limit is None:
         return None
     count = len(task.poses)
     poses = np.arange(count)
     values = np.asarray(realised.clearance_m, dtype=float)
     worst = int(np.nanargmin(values)) if np.isfinite(values).any() else 0
-    b = planned.baselines
-    baselines = {}
-    for key, plan in (("standard", b.standard), ("best_constant", b.best_constant), ("grid_optimum", b.grid_optimum)):
+
+    def clearance_series(plan: GridPlan) -> BaselineSeries:
         picked = None
         if plan.feasible:
-            picked = grid.clearance_m[poses, plan.path[:, 0], plan.path[:, 1], plan.path[:, 2]]
-        baselines[key] = series(picked, True, count).json_object()
-    outcome = planned.motion
-    motion = outcome.check if outcome is not None else check_motion(task, realised.q)
-    motions = [] if motion is None else motion.steps
-    refused = () if outcome is None else outcome.refused
-    return {
-        "min_clearance_m": task.limits.min_clearance_m,
-        "worst_m": _number(float(values[worst])),
-        "worst_pose": task.poses[worst].name,
-        "worst_pair": realised.clearance_pair[worst],
-        "values_m": [_number(float(v)) for v in values],
-        "baselines": baselines,
-        "motion": {
-            "interpolation": "joint",
-            "resolution_rad": None if motion is None else motion.resolution_rad,
-            "checks": sum(m.checks for m in motions),
-            "worst_m": _number(min((m.clearance_m for m in motions), default=float("nan"))),
-            "colliding": [
-                {"from": task.poses[m.start].name, "to": task.poses[m.start + 1].name, "clearance_m": m.clearance_m,
-                 "pair": m.pair}
-                for m in (motion.colliding if motion is not None else ())
-            ],
-            "refused": [
-                {"from": task.poses[r.step.start].name, "to": task.poses[r.step.start + 1].name,
-                 "clearance_m": r.step.clearance_m, "pair": r.step.pair, "forbidden_state": list(r.forbidden)}
-                for r in refused
-            ],
-        },
-    }  # fmt: skip
+            picked = grid_clearance[poses, plan.path[:, 0], plan.path[:, 1], plan.path[:, 2]]
+        return series(picked, True, count)
+
+    b = planned.baselines
+    nulls = Nulled()
+    return Clearance(
+        min_clearance_m=limit,
+        worst_m=nulls.number("worst_m", values[worst]),
+        worst_pose=task.poses[worst].name,
+        worst_pair=realised.clearance_pair[worst],
+        values_m=nulls.numbers("values_m", values),
+        baselines=ClearanceBaselines(
+            standard=clearance_series(b.standard),
+            best_constant=clearance_series(b.best_constant),
+            grid_optimum=clearance_series(b.grid_optimum),
+        ),
+        motion=_motion_checks(planned, realised.q),
+        null_reasons=nulls.reasons,
+    )
 
 
 def heat_map(
@@ -231,24 +264,53 @@ def saturation_warnings(task: Task, plan: Realised) -> list[RunWarning]:
     return [RunWarning("wrench_saturates", message, task.poses[worst].name)]
 
 
-def motion_warnings(clearance: dict[str, Any] | None) -> list[RunWarning]:
+def motion_warnings(clearance: Clearance | None) -> list[RunWarning]:
     """A ``motion_collides`` warning for every joint motion between poses that comes closer than the limit."""
     if clearance is None:
         return []
     out = []
-    for m in clearance["motion"]["colliding"]:
+    for m in clearance.motion.colliding:
         message = (
-            f"the joint motion from {m['from']!r} to {m['to']!r} comes {m['clearance_m'] * 1000:.1f} mm close "
-            f"({m['pair']}), below the {clearance['min_clearance_m'] * 1000:.1f} mm limit"
+            f"the joint motion from {m.from_pose!r} to {m.to!r} comes {m.clearance_m * 1000:.1f} mm close "
+            f"({m.pair}), below the {clearance.min_clearance_m * 1000:.1f} mm limit"
         )
-        out.append(RunWarning("motion_collides", message, m["to"]))
+        out.append(RunWarning("motion_collides", message, m.to))
     return out
 
 
-def summary_warnings(planned: PlannedTask, clearance: dict[str, Any] | None = None) -> list[RunWarning]:
+def summary_warnings(planned: PlannedTask, clearance: Clearance | None = None) -> list[RunWarning]:
     """Every warning of a planned task: the task loader's, then the plan's."""
     plan_warnings = [] if planned.realised is None else saturation_warnings(planned.task, planned.realised)
     return [*planned.task.warnings, *plan_warnings, *motion_warnings(clearance)]
+
+
+def objective_row(planned: PlannedTask) -> ObjectiveRow:
+    """The objective of a planned task: its index and sense, mode, bounds, and how the refinement went."""
+    task, refined = planned.task, planned.baselines.refined
+    obj = task.objective
+    refinement = None
+    if refined is not None:
+        nulls = Nulled()
+        refinement = Refinement(
+            status=refined.status.value,
+            improvement=nulls.number("improvement", refined.improvement),
+            iterations=refined.iterations,
+            solver_s=refined.solver_s,
+            message=refined.message,
+            null_reasons=nulls.reasons,
+        )
+    spec = index_spec(obj.kind)
+    return ObjectiveRow(
+        kind=obj.kind.value,
+        index=spec.field,
+        sense=spec.sense,
+        mode=task.mode.value,
+        parameterisation=task.redundancy.parameterisation.value,
+        lambda_sat_min=obj.lambda_sat_min,
+        condition_number_max=obj.condition_number_max,
+        stiffness_min_n_per_m=obj.stiffness_min_n_per_m,
+        refinement=refinement,
+    )
 
 
 def typed_summary(planned: PlannedTask) -> Summary:
@@ -275,27 +337,7 @@ def typed_summary(planned: PlannedTask) -> Summary:
         key: gains.number(key, gain_percent_of(plan_worst, plans[key].number("worst"), maximise))
         for key in ("standard", "best_constant", "grid_optimum")
     }
-    refined = b.refined
-    clearance = clearance_document(planned)
-    objective = {
-        "kind": task.objective.kind.value,
-        "index": name,
-        "sense": spec.sense,
-        "mode": task.mode.value,
-        "parameterisation": task.redundancy.parameterisation.value,
-        "lambda_sat_min": task.objective.lambda_sat_min,
-        "condition_number_max": task.objective.condition_number_max,
-        "stiffness_min_n_per_m": task.objective.stiffness_min_n_per_m,
-        "refinement": None
-        if refined is None
-        else {
-            "status": refined.status.value,
-            "improvement": refined.improvement,
-            "iterations": refined.iterations,
-            "solver_s": refined.solver_s,
-            "message": refined.message,
-        },
-    }
+    clearance = clearance_row(planned)
     run_warnings = summary_warnings(planned, clearance)
     summary = Summary(
         poses=pose_rows(task, realised),
@@ -310,14 +352,14 @@ def typed_summary(planned: PlannedTask) -> Summary:
             reasons=baseline_reasons(planned),
             null_reasons={},
         ),
-        objective=ObjectiveRow.model_validate(json_ready(objective)),
-        limits=json_ready(limits_document(task)),
-        tool=json_ready(tool_document(task)),
+        objective=objective_row(planned),
+        limits=limits_row(task),
+        tool=tool_row(task),
         warnings=[WarningRow(code=w.code, message=w.message, pose=w.pose) for w in run_warnings],
     )
     if clearance is None:
         return summary
-    return summary.model_copy(update={"clearance": json_ready(clearance)})
+    return summary.model_copy(update={"clearance": clearance})
 
 
 def summary_of(planned: PlannedTask) -> dict[str, Any]:

@@ -19,9 +19,11 @@ from typing import Annotated, Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from pipeline.record.json_codec import JsonValue, canonical_bytes
-from pipeline.record.summary import Baselines, Document, NullReasons, ObjectiveRow, PoseRow, Warnings
+from pipeline.record.summary import Baselines, Document, Limits, NullReasons, ObjectiveRow, PoseRow, ToolRow, Warnings
 
-SCHEMA_VERSION = 4  # 2: KUKA turn; 3: /joint_states (foxglove.JointStates); 4: swivel reference clearance
+# 2: KUKA turn; 3: /joint_states (foxglove.JointStates); 4: swivel reference clearance;
+# 5: /plan/config's objective, limits and tool typed field by field (the same messages as 4)
+SCHEMA_VERSION = 5
 POSE_PERIOD_NS = 1_000_000_000
 BASE_FRAME = "link_0"
 
@@ -154,8 +156,8 @@ class PlanConfig(Document):
     model_config = ConfigDict(**_STRICT, title="pipeline.PlanConfig")
 
     objective: ObjectiveRow
-    limits: dict[str, Any]
-    tool: dict[str, Any]
+    limits: Limits
+    tool: ToolRow
     warnings: Warnings
 
 

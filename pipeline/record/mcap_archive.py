@@ -60,7 +60,7 @@ METADATA_NAME = "plan"
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 MAX_ARCHIVE_BYTES = 1 << 30  # an archive of 10,000 poses with its heat map is far below 1 GiB
 MAX_DECOMPRESSED_BYTES = 4 << 30  # all chunks of one archive, uncompressed
-SUPPORTED_SCHEMA_VERSIONS = (SCHEMA_VERSION,)
+SUPPORTED_SCHEMA_VERSIONS = (4, SCHEMA_VERSION)  # version 4 wrote exactly the messages of 5
 _FOOTER_TAIL = 4 + 8  # summary_crc field and closing magic: outside the summary CRC
 _PARSE_ERRORS = (
     McapError,

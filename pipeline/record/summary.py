@@ -1,10 +1,13 @@
 """``summary.json``: the plan in one reviewable file, and the models that define it.
 
 The summary is a JSON object with keys ``poses`` (one :class:`PoseRow` per pose, in
-path order), ``baselines`` (:class:`Baselines`), ``objective``, ``limits``, ``tool``
-and ``warnings`` (a list of :class:`WarningRow` objects ``{code, message, pose}``, see
-:mod:`pipeline.run_warnings`). The same pose rows are the ``/plan/poses`` messages of
-the MCAP archive, so the models here are the single definition of both.
+path order), ``baselines`` (:class:`Baselines`), ``objective`` (:class:`ObjectiveRow`),
+``limits`` (:class:`Limits`), ``tool`` (:class:`ToolRow`), ``warnings`` (a list of
+:class:`WarningRow` objects ``{code, message, pose}``, see :mod:`pipeline.run_warnings`)
+and, with an environment, ``clearance`` (:class:`Clearance`). No object allows other
+keys. The same pose rows are the ``/plan/poses`` messages of the MCAP archive, and
+``objective``, ``limits``, ``tool`` and ``warnings`` its ``/plan/config`` message, so
+the models here are the single definition of both.
 
 Units are SI (m, rad, N/m) except where a field's name says otherwise
 (``deflection_um`` is in µm). Positions and orientations are of the TCP in the
@@ -16,7 +19,7 @@ when the force capacity is unbounded (no joint saturates along the wrench).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -49,7 +52,7 @@ class Document(BaseModel):
 
     def json_object(self) -> dict[str, JsonValue]:
         """The JSON object as written: the fields that were given, ``null_reasons`` only when not empty."""
-        out: dict[str, JsonValue] = json_ready(self.model_dump(exclude_unset=True))
+        out: dict[str, JsonValue] = json_ready(self.model_dump(exclude_unset=True, by_alias=True))
         return out
 
     def number(self, field: str) -> float:
@@ -149,12 +152,81 @@ class Baselines(Document):
     null_reasons: NullReasons
 
 
+class Refinement(Document):
+    """How the convex refinement of the grid plan went."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.Refinement")
+
+    status: Literal["improved", "not_improved", "skipped"] = Field(
+        description="improved; not_improved: no step improved the worst value, the grid plan is kept; "
+        "skipped: nothing to refine."
+    )
+    improvement: float | None = Field(
+        description="How much better the refined worst value is than the grid plan's (objective index units, >= 0)."
+    )
+    iterations: int = Field(ge=0, description="Linear programs solved.")
+    solver_s: float = Field(ge=0.0, description="Time spent inside the solver (s).")
+    message: str = Field(description="Why the refinement stopped, one sentence for people.")
+    null_reasons: NullReasons
+
+
 class ObjectiveRow(Document):
-    """The optimised index; further task-specific keys are kept as given."""
+    """The optimised index, how it is read, the task's bounds on the other indices, and the refinement."""
 
-    model_config = ConfigDict(extra="allow", strict=True, allow_inf_nan=False, title="pipeline.Objective")
+    model_config = ConfigDict(**_STRICT, title="pipeline.Objective")
 
-    kind: str = Field(description="Index whose worst value is optimised: lambda_sat, stiffness or condition_number.")
+    kind: Literal["lambda_sat", "stiffness", "condition_number", "clearance"] = Field(
+        description="Index whose worst value along the path is optimised."
+    )
+    index: str = Field(
+        description="The pose-row field of that index: lambda_sat, stiffness_n_per_m (N/m), condition_number or "
+        "clearance_m (m)."
+    )
+    sense: str = Field(description="maximise or minimise: whether a larger or a smaller index is better.")
+    mode: Literal["varying", "constant-beta", "constant-e1", "fixed"] = Field(
+        description="How the redundancy may vary along the path."
+    )
+    parameterisation: Literal["swivel", "e1", "none"] = Field(
+        description="The redundancy parameter: the swivel angle β, KUKA's E1, or none (planar arm)."
+    )
+    lambda_sat_min: float | None = Field(description="Smallest force capacity a state may have (null: no bound).")
+    condition_number_max: float | None = Field(
+        description="Largest condition number a state may have (null: no bound)."
+    )
+    stiffness_min_n_per_m: float | None = Field(
+        description="Smallest stiffness along the task direction a state may have (N/m; null: no bound)."
+    )
+    refinement: Refinement | None = Field(description="The convex refinement (null: refinement is off).")
+
+
+class Limits(Document):
+    """The path limits of the task."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.Limits")
+
+    max_parameter_step_rad: float = Field(gt=0.0, description="Largest step of β or E1 between poses (rad).")
+    max_tool_rotation_step_rad: float = Field(gt=0.0, description="Largest step of the tool rotation (rad).")
+    max_joint_step_rad: float = Field(gt=0.0, description="Largest step of any joint between poses (rad).")
+    allow_branch_change: bool = Field(description="Whether the IK branch may change between poses.")
+    min_clearance_m: float | None = Field(
+        default=None,
+        ge=0.0,
+        description="Smallest clearance a state and a joint motion may have (m); present when the task has an "
+        "environment.",
+    )
+
+
+class ToolRow(Document):
+    """The tool on the flange."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.Tool")
+
+    name: str = Field(description="Tool name from the task file.")
+    mass_kg: float = Field(ge=0.0, description="Tool mass (kg).")
+    com_m: list[float] = Field(min_length=3, max_length=3, description="Centre of mass, flange frame (m).")
+    tcp: list[Annotated[list[float], Field(min_length=4, max_length=4)]] = Field(
+        min_length=4, max_length=4, description="4x4 homogeneous pose of the TCP in the flange frame, rows (m)."
+    )
 
 
 class WarningRow(Document):
@@ -173,6 +245,68 @@ Warnings = Annotated[
 ]
 
 
+class CollidingMotion(Document):
+    """A joint motion between consecutive poses that comes closer than the clearance limit."""
+
+    model_config = ConfigDict(**_STRICT, validate_by_name=True, title="pipeline.CollidingMotion")
+
+    from_pose: str = Field(  # written "from", a Python keyword
+        validation_alias="from", serialization_alias="from", description="Name of the pose the motion starts at."
+    )
+    to: str = Field(description="Name of the pose the motion ends at.")
+    clearance_m: float = Field(description="Smallest clearance along the motion (m; negative: penetration).")
+    pair: str = Field(description="The pair at that distance, e.g. 'link_4 vs clamp'.")
+
+
+class RefusedMotion(CollidingMotion):
+    """A colliding motion of an earlier plan, refused by forbidding one grid state before planning again."""
+
+    model_config = ConfigDict(**_STRICT, validate_by_name=True, title="pipeline.RefusedMotion")
+
+    forbidden_state: list[int] = Field(
+        min_length=4, max_length=4, description="The grid state (pose, tool rotation, parameter, branch) forbidden."
+    )
+
+
+class MotionChecks(Document):
+    """The joint motions between consecutive poses of the plan, checked for collision."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.MotionChecks")
+
+    interpolation: Literal["joint"] = Field(description="How a motion is interpolated: linearly in joint space.")
+    resolution_rad: float | None = Field(description="Largest joint step between checks (rad; null: not checked).")
+    checks: int = Field(ge=0, description="Configurations checked over all motions.")
+    worst_m: float | None = Field(description="Smallest clearance over all motions (m; null: no motion).")
+    colliding: list[CollidingMotion] = Field(description="The motions below the clearance limit.")
+    refused: list[RefusedMotion] = Field(description="The motions refused before this plan, in refusal order.")
+    null_reasons: NullReasons
+
+
+class ClearanceBaselines(Document):
+    """The clearance (m) along the path of the grid baselines."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.ClearanceBaselines")
+
+    standard: BaselineSeries = Field(description="The standard fixed redundancy value.")
+    best_constant: BaselineSeries = Field(description="The best constant redundancy value.")
+    grid_optimum: BaselineSeries = Field(description="The optimum over the sampled grid.")
+
+
+class Clearance(Document):
+    """With an environment: the clearance of the plan, of its baselines and of the motions between poses."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.Clearance")
+
+    min_clearance_m: float = Field(ge=0.0, description="The task's clearance limit (m).")
+    worst_m: float | None = Field(description="Smallest clearance of the plan's poses (m, coal, exact).")
+    worst_pose: str = Field(description="Name of the pose at that clearance.")
+    worst_pair: str = Field(description="The pair at that distance, e.g. 'link_4 vs clamp'.")
+    values_m: list[float | None] = Field(description="Clearance at every pose, in path order (m).")
+    baselines: ClearanceBaselines
+    motion: MotionChecks
+    null_reasons: NullReasons
+
+
 class Summary(Document):
     """Everything ``summary.json`` holds."""
 
@@ -181,14 +315,10 @@ class Summary(Document):
     poses: list[PoseRow] = Field(min_length=1)
     baselines: Baselines
     objective: ObjectiveRow
-    limits: dict[str, Any] = Field(description="Path limits of the task (rad, booleans).")
-    tool: dict[str, Any] = Field(description="The tool: name, mass (kg), TCP in the flange frame (m).")
+    limits: Limits
+    tool: ToolRow
     warnings: Warnings
-    clearance: dict[str, Any] | None = Field(
-        default=None,
-        description="With an environment: the plan's clearance (m) per pose and worst, the baselines' "
-        "clearance, and the joint motions between poses checked for collision.",
-    )
+    clearance: Clearance | None = Field(default=None, description="Present when the task has an environment.")
 
 
 def normalised_summary(summary: dict[str, Any]) -> dict[str, JsonValue]:

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.record.summary import Limits, ToolRow
 from pipeline.tasks.task import Task
 from pipeline.types import FloatArray
 
@@ -26,7 +27,7 @@ def task_document(task: Task) -> dict[str, Any]:
         "name": task.name,
         "robot": task.robot.name,
         "mass_set": task.masses.name,
-        "tool": tool_document(task),
+        "tool": tool_row(task).json_object(),
         "redundancy": {
             "parameterisation": red.parameterisation.value,
             "step_rad": red.step_rad,
@@ -42,7 +43,7 @@ def task_document(task: Task) -> dict[str, Any]:
             "condition_number_max": obj.condition_number_max,
             "stiffness_min_n_per_m": obj.stiffness_min_n_per_m,
         },
-        "limits": limits_document(task),
+        "limits": limits_row(task).json_object(),
         "mode": task.mode.value,
         "fixed_value_rad": task.fixed_value_rad,
         **({} if task.environment is None else {"environment": environment_document(task)}),
@@ -62,29 +63,24 @@ def task_document(task: Task) -> dict[str, Any]:
     }
 
 
-def tool_document(task: Task) -> dict[str, Any]:
+def tool_row(task: Task) -> ToolRow:
     """The tool: name, mass (kg), centre of mass and TCP in the flange frame (m)."""
     tool = task.tool
-    return {
-        "name": tool.name,
-        "mass_kg": tool.mass_kg,
-        "com_m": list(tool.com_m),
-        "tcp": [list(row) for row in tool.tcp],
-    }
+    return ToolRow(name=tool.name, mass_kg=tool.mass_kg, com_m=list(tool.com_m), tcp=[list(row) for row in tool.tcp])
 
 
-def limits_document(task: Task) -> dict[str, Any]:
+def limits_row(task: Task) -> Limits:
     """The path limits (rad), the branch rule and, with an environment, the clearance limit (m)."""
     lim = task.limits
-    out: dict[str, Any] = {
-        "max_parameter_step_rad": lim.max_parameter_step_rad,
-        "max_tool_rotation_step_rad": lim.max_tool_rotation_step_rad,
-        "max_joint_step_rad": lim.max_joint_step_rad,
-        "allow_branch_change": lim.allow_branch_change,
-    }
-    if lim.min_clearance_m is not None:
-        out["min_clearance_m"] = lim.min_clearance_m
-    return out
+    row = Limits(
+        max_parameter_step_rad=lim.max_parameter_step_rad,
+        max_tool_rotation_step_rad=lim.max_tool_rotation_step_rad,
+        max_joint_step_rad=lim.max_joint_step_rad,
+        allow_branch_change=lim.allow_branch_change,
+    )
+    if lim.min_clearance_m is None:
+        return row
+    return row.model_copy(update={"min_clearance_m": lim.min_clearance_m})
 
 
 def environment_document(task: Task) -> list[dict[str, Any]] | None:

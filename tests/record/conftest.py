@@ -80,9 +80,29 @@ def build_record(
     summary = {
         "poses": rows,
         "baselines": baselines,
-        "objective": {"kind": "lambda_sat", "lambda_sat_min": None, "condition_number_max": 1e3},
-        "limits": {"max_parameter_step_rad": 0.2, "max_joint_step_rad": 0.3, "allow_branch_change": False},
-        "tool": {"name": TOOL.name, "mass_kg": TOOL.mass_kg, "tcp": [list(row) for row in TOOL.tcp]},
+        "objective": {
+            "kind": "lambda_sat",
+            "index": "lambda_sat",
+            "sense": "maximise",
+            "mode": "varying",
+            "parameterisation": "swivel",
+            "lambda_sat_min": None,
+            "condition_number_max": 1e3,
+            "stiffness_min_n_per_m": None,
+            "refinement": None,
+        },
+        "limits": {
+            "max_parameter_step_rad": 0.2,
+            "max_tool_rotation_step_rad": 0.5,
+            "max_joint_step_rad": 0.3,
+            "allow_branch_change": False,
+        },
+        "tool": {
+            "name": TOOL.name,
+            "mass_kg": TOOL.mass_kg,
+            "com_m": list(TOOL.com_m),
+            "tcp": [list(row) for row in TOOL.tcp],
+        },
         "warnings": [],
     }
     heatmap = clearance_heatmap = None

@@ -14,6 +14,7 @@ from pipeline.geometry import quaternion_matrix
 from pipeline.indices.registry import LAMBDA_UNBOUNDED
 from pipeline.planning.task_plan import plan_task
 from pipeline.record.assemble import heat_map, motion_warnings, pose_rows, saturation_warnings, series
+from pipeline.record.summary import Clearance
 from pipeline.sampling.realise import Realised
 from pipeline.tasks.task import Task, load_task
 
@@ -113,10 +114,16 @@ def test_the_saturation_warning_names_the_worst_pose_and_counts_the_rest() -> No
 
 
 def test_a_motion_warning_per_colliding_motion() -> None:
-    clearance = {
-        "min_clearance_m": 0.01,
-        "motion": {"colliding": [{"from": "a", "to": "b", "clearance_m": 0.004, "pair": "link_4 vs clamp"}]},
-    }
+    empty = {"worst": None, "values": [None, None], "null_reasons": {"worst": "nan", "values/0": "nan"}}
+    colliding = {"from": "a", "to": "b", "clearance_m": 0.004, "pair": "link_4 vs clamp"}
+    document = {
+        "min_clearance_m": 0.01, "worst_m": 0.02, "worst_pose": "a", "worst_pair": "link_4 vs clamp",
+        "values_m": [0.02, 0.03], "baselines": {"standard": empty, "best_constant": empty, "grid_optimum": empty},
+        "motion": {"interpolation": "joint", "resolution_rad": 0.0174, "checks": 9, "worst_m": 0.004,
+                   "colliding": [colliding], "refused": [{**colliding, "forbidden_state": [1, 0, 3, 6]}]},
+    }  # fmt: skip
+    clearance = Clearance.model_validate(document)
+    assert clearance.json_object() == document  # "from" is read and written under its JSON name
     (warning,) = motion_warnings(clearance)
     assert (warning.code, warning.pose) == ("motion_collides", "b")
     assert warning.message == (

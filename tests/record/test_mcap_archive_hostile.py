@@ -170,3 +170,21 @@ def test_an_archive_from_a_newer_schema_version_says_what_it_needs(good: Path, t
 def test_a_rewritten_but_faithful_archive_still_reads(good: Path, tmp_path: Path) -> None:
     path = rewrite(good, tmp_path / "copy.mcap")
     assert read_archive(path).summary == read_archive(good).summary
+
+
+def test_an_archive_of_schema_version_4_reads_as_version_5(good: Path, tmp_path: Path) -> None:
+    path = rewrite(good, tmp_path / "v4.mcap", metadata={"schema_version": "4"})
+    assert read_archive(path).summary == read_archive(good).summary
+
+
+def _edit_config(topic: str, sequence: int, message: dict[str, Any]) -> dict[str, Any]:
+    if topic == "/plan/config":
+        message["limits"]["max_joint_step_deg"] = 25
+    return message
+
+
+def test_an_unknown_key_in_the_plan_limits_is_named(good: Path, tmp_path: Path) -> None:
+    path = rewrite(good, tmp_path / "limits.mcap", edit=_edit_config)
+    with pytest.raises(InputError, match=r"limits/max_joint_step_deg: Extra inputs are not permitted") as caught:
+        read_archive(path)
+    assert caught.value.field == "/plan/config"

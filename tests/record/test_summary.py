@@ -5,12 +5,15 @@ from __future__ import annotations
 import copy
 import json
 from pathlib import Path
+from typing import get_args
 
 import pytest
 from pydantic import ValidationError
 
+from pipeline.planning.refine import RefineStatus
 from pipeline.record.run_record import RunRecord
-from pipeline.record.summary import normalised_summary, summary_bytes, write_summary
+from pipeline.record.summary import ObjectiveRow, Refinement, normalised_summary, summary_bytes, write_summary
+from pipeline.tasks.task import ObjectiveKind, Parameterisation, PlanMode
 
 from .conftest import build_record
 
@@ -51,6 +54,11 @@ def test_normalising_twice_changes_nothing(record: RunRecord) -> None:
         (lambda s: s["baselines"].pop("refined"), "baselines.refined"),
         (lambda s: s.__setitem__("extra", 1), "extra"),
         (lambda s: s["objective"].pop("kind"), "objective.kind"),
+        (lambda s: s["objective"].__setitem__("kind", "speed"), "objective.kind"),
+        (lambda s: s["objective"].__setitem__("bonus", 1), "objective.bonus"),
+        (lambda s: s["limits"].pop("max_joint_step_rad"), "limits.max_joint_step_rad"),
+        (lambda s: s["limits"].__setitem__("max_joint_step_deg", 25), "limits.max_joint_step_deg"),
+        (lambda s: s["tool"].__setitem__("com_m", [0.0, 0.0]), "tool.com_m"),
     ],
 )
 def test_a_malformed_summary_names_the_bad_field(record: RunRecord, edit: object, location: str) -> None:
@@ -59,3 +67,12 @@ def test_a_malformed_summary_names_the_bad_field(record: RunRecord, edit: object
     with pytest.raises(ValidationError) as caught:
         normalised_summary(summary)
     assert location in {".".join(map(str, e["loc"])) for e in caught.value.errors()}
+
+
+def test_the_summary_names_exactly_the_values_the_task_enums_have() -> None:
+    fields = {name: field.annotation for name, field in ObjectiveRow.model_fields.items()}
+    assert set(get_args(fields["kind"])) == {kind.value for kind in ObjectiveKind}
+    assert set(get_args(fields["mode"])) == {mode.value for mode in PlanMode}
+    assert set(get_args(fields["parameterisation"])) == {p.value for p in Parameterisation}
+    status = Refinement.model_fields["status"].annotation
+    assert set(get_args(status)) == {s.value for s in RefineStatus}
