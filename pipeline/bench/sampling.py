@@ -17,12 +17,14 @@ import dataclasses
 import math
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from pipeline.bench import BenchResult, benchmark, measure, single_blas_thread
 from pipeline.kinematics.branches import N_BRANCHES
+from pipeline.sampling.grid import SampledGrid
 from pipeline.sampling.sampler import (
     CHUNK_STATES,
     evaluate_states,
@@ -71,27 +73,51 @@ def _loop_seconds_per_state(task: Task, states: int) -> float:
     return (time.perf_counter() - start) / states
 
 
+def _sampling_result(
+    name: str, task: Task, baseline_seconds: Callable[[SampledGrid], float], description: str, **extra: object
+) -> BenchResult:
+    """Configurations per second of sampling ``task`` against ``baseline_seconds(grid)`` for the same grid.
+
+    The task is sampled timed, then again traced for its peak memory (tracing slows numpy), then the
+    baseline is timed, all with BLAS on one thread; ``extra`` joins the grid's shape, seconds and valid share.
+    """
+    with single_blas_thread():
+        with measure(trace_memory=False) as ours:
+            grid = sample_task(task)
+        with measure() as traced:
+            sample_task(task)
+        baseline = baseline_seconds(grid)
+    configurations = grid.valid.size
+    return BenchResult(
+        name=name,
+        unit="configurations",
+        per_second=configurations / ours.seconds,
+        baseline_per_second=configurations / baseline,
+        peak_mib=traced.peak_mib,
+        description=description,
+        extra={
+            "grid_shape": list(grid.shape),
+            "seconds": ours.seconds,
+            "baseline_seconds_extrapolated": baseline,
+            **extra,
+            "valid_fraction": float(grid.valid.mean()),
+        },
+    )
+
+
 @benchmark("sampling")
 def bench_sampling(quick: bool) -> BenchResult:
     """Configurations per second of sampling tasks/holes.yaml at 1° β and 5° tool rotation."""
     task = _holes(5.0, 30.0, 2) if quick else _holes(1.0, 5.0, None)
-    with single_blas_thread():
-        with measure(trace_memory=False) as ours:
-            grid = sample_task(task)
-        with measure() as traced:  # tracing slows numpy: peak memory from a second run
-            sample_task(task)
-        per_state = _loop_seconds_per_state(task, 30 if quick else _LOOP_STATES)
-    configurations = grid.valid.size
-    return BenchResult(
-        name="sampling",
-        unit="configurations",
-        per_second=configurations / ours.seconds,
-        baseline_per_second=N_BRANCHES / per_state,
-        peak_mib=traced.peak_mib,
-        description="tasks/holes.yaml: closed-form IK over tool rotation × β × 8 branches and every index, "
-        "against the same sampler called one (pose, rotation, β) state at a time",
-        extra={"grid_shape": list(grid.shape), "seconds": ours.seconds, "valid_fraction": float(grid.valid.mean())},
+
+    def loop_seconds(grid: SampledGrid) -> float:
+        return grid.valid.size / N_BRANCHES * _loop_seconds_per_state(task, 30 if quick else _LOOP_STATES)
+
+    description = (
+        "tasks/holes.yaml: closed-form IK over tool rotation × β × 8 branches and every index, "
+        "against the same sampler called one (pose, rotation, β) state at a time"
     )
+    return _sampling_result("sampling", task, loop_seconds, description)
 
 
 def _contact_line(poses: int) -> Task:
@@ -121,30 +147,18 @@ def _every_branch_seconds(task: Task, poses: int) -> float:
 def bench_sampling_e1(quick: bool) -> BenchResult:
     """Configurations per second of sampling a 1,000-pose contact line (E1 every 2°, 8 branches)."""
     poses = 20 if quick else 1000
-    task = _contact_line(poses)
     baseline_poses = 5 if quick else _BASELINE_POSES
-    with single_blas_thread():
-        with measure(trace_memory=False) as ours:
-            grid = sample_task(task)
-        with measure() as traced:  # tracing slows numpy: peak memory from a second run
-            sample_task(task)
-        baseline_seconds = _every_branch_seconds(task, baseline_poses) * poses / baseline_poses
-    configurations = grid.valid.size
-    return BenchResult(
-        name="sampling_e1",
-        unit="configurations",
-        per_second=configurations / ours.seconds,
-        baseline_per_second=configurations / baseline_seconds,
-        peak_mib=traced.peak_mib,
-        description=f"tasks/contact.yaml's line at {poses} poses, E1 every 2° × 8 branches: IK and every index "
-        "at the branches inside the limits, against evaluating every branch of every state (extrapolated)",
-        extra={
-            "grid_shape": list(grid.shape),
-            "seconds": ours.seconds,
-            "baseline_seconds_extrapolated": baseline_seconds,
-            "baseline_poses": baseline_poses,
-            "valid_fraction": float(grid.valid.mean()),
-        },
+    task = _contact_line(poses)
+    description = (
+        f"tasks/contact.yaml's line at {poses} poses, E1 every 2° × 8 branches: IK and every index "
+        "at the branches inside the limits, against evaluating every branch of every state (extrapolated)"
+    )
+    return _sampling_result(
+        "sampling_e1",
+        task,
+        lambda _: _every_branch_seconds(task, baseline_poses) * poses / baseline_poses,
+        description,
+        baseline_poses=baseline_poses,
     )
 
 
