@@ -35,7 +35,7 @@ from pipeline.indices.registry import gain_percent, worst
 from pipeline.planning.dp import solve
 from pipeline.planning.held import solve_held
 from pipeline.planning.modes import Mode
-from pipeline.planning.pose_bests import per_pose_continuous_best, per_pose_grid_best
+from pipeline.planning.pose_bests import better_of, per_pose_continuous_best, per_pose_grid_best
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress, Stages, stage
 from pipeline.planning.refine import Evaluate, RefinedPlan, RefineStatus, refine
@@ -124,7 +124,7 @@ def compare_baselines(
         continuous_best = per_pose_continuous_best(problem, evaluate)
         if refined is not None and refined.status is RefineStatus.IMPROVED:
             values = np.asarray(refined.values, dtype=float)
-            continuous_best = np.fmax(continuous_best, values) if problem.maximise else np.fmin(continuous_best, values)
+            continuous_best = better_of(continuous_best, values, problem.maximise)
         if report is not None:
             report(1, 1)
     return Baselines(

@@ -25,6 +25,12 @@ from pipeline.planning.refine_states import Evaluate, StateEvaluator, States
 from pipeline.types import BoolArray, FloatArray, IntArray
 
 
+def better_of(first: FloatArray, second: FloatArray, maximise: bool) -> FloatArray:
+    """The better of two values at every pose (the larger when ``maximise``); NaN only where both are NaN."""
+    out: FloatArray = np.fmax(first, second) if maximise else np.fmin(first, second)
+    return out
+
+
 def per_pose_grid_best(problem: PathProblem) -> FloatArray:
     """Each pose's best valid grid value, ``(P,)`` (NaN where a pose has none)."""
     return best_per_pose(problem.values, problem.valid, problem.maximise)
@@ -163,9 +169,7 @@ def per_pose_continuous_best(
     best = np.full(problem.n_poses, -np.inf)
     np.maximum.at(best, pose, np.where(current.ok, current.signed, -np.inf))
     found = sign * best
-    out: FloatArray = np.where(
-        np.isnan(grid_best), np.nan, np.fmax(found, grid_best) if sign > 0 else np.fmin(found, grid_best)
-    )
+    out: FloatArray = np.where(np.isnan(grid_best), np.nan, better_of(found, grid_best, sign > 0))
     return out
 
 

@@ -30,6 +30,7 @@ from pipeline.planning.from_task import (
 from pipeline.planning.memory import check_run_memory
 from pipeline.planning.motion_refusal import MotionOutcome, raise_if_motion_blocked, refuse_colliding_motions
 from pipeline.planning.pareto import ParetoFront, pareto_front
+from pipeline.planning.pose_bests import better_of
 from pipeline.planning.progress import Stages, stage
 from pipeline.planning.refine import Evaluate, RefineStatus
 from pipeline.robots.model import SerialArm
@@ -169,7 +170,7 @@ def plan_task(
         # the refined plan as realised exactly (its round-off may differ from the evaluator's) bounds each
         # pose's continuous best from below, as the refinement's own values do in compare_baselines
         values = realised.index(index_spec(task.objective.kind).field)
-        continuous_best = np.fmax(continuous_best, values) if problem.maximise else np.fmin(continuous_best, values)
+        continuous_best = better_of(continuous_best, values, problem.maximise)
         baselines = dataclasses.replace(
             baselines,
             continuous_best_by_pose=continuous_best,
