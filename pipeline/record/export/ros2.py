@@ -35,15 +35,12 @@ _SEPARATOR = "=" * 80
 
 _TIME = "int32 sec\nuint32 nanosec\n"
 _HEADER = "builtin_interfaces/Time stamp\nstring frame_id\n"
+# the definitions a message with a std_msgs/Header depends on, in the order ROS 2 writes them
+_HEADER_DEFINITIONS = [_SEPARATOR, "MSG: std_msgs/Header", _HEADER, _SEPARATOR, "MSG: builtin_interfaces/Time", _TIME]
 JOINT_TRAJECTORY_MSGDEF = "\n".join(
     [
         "std_msgs/Header header\nstring[] joint_names\nJointTrajectoryPoint[] points",
-        _SEPARATOR,
-        "MSG: std_msgs/Header",
-        _HEADER,
-        _SEPARATOR,
-        "MSG: builtin_interfaces/Time",
-        _TIME,
+        *_HEADER_DEFINITIONS,
         _SEPARATOR,
         "MSG: trajectory_msgs/JointTrajectoryPoint",
         "float64[] positions\nfloat64[] velocities\nfloat64[] accelerations\nfloat64[] effort\n"
@@ -56,12 +53,7 @@ JOINT_TRAJECTORY_MSGDEF = "\n".join(
 JOINT_STATE_MSGDEF = "\n".join(
     [
         "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort",
-        _SEPARATOR,
-        "MSG: std_msgs/Header",
-        _HEADER,
-        _SEPARATOR,
-        "MSG: builtin_interfaces/Time",
-        _TIME,
+        *_HEADER_DEFINITIONS,
     ]
 )
 NS_PER_S = 1_000_000_000
