@@ -32,9 +32,9 @@ from pipeline.record.summary import (
     Baselines,
     BaselineSeries,
     Clearance,
-    ClearanceBaselines,
     CollidingMotion,
     GainPercent,
+    GridBaselines,
     MotionChecks,
     ObjectiveRow,
     PoseRow,
@@ -179,7 +179,7 @@ def clearance_row(planned: PlannedTask) -> Clearance | None:
         worst_pose=task.poses[worst].name,
         worst_pair=realised.clearance_pair[worst],
         values_m=nulls.numbers("values_m", values),
-        baselines=ClearanceBaselines(
+        baselines=GridBaselines(
             standard=clearance_series(b.standard),
             best_constant=clearance_series(b.best_constant),
             grid_optimum=clearance_series(b.grid_optimum),

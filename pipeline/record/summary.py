@@ -125,14 +125,21 @@ class GainPercent(Document):
     null_reasons: NullReasons
 
 
-class Baselines(Document):
-    """The plan against its baselines on the objective index."""
+class GridBaselines(Document):
+    """An index along the path of the three plans made on the grid alone."""
 
-    model_config = ConfigDict(**_STRICT, title="pipeline.Baselines")
+    model_config = ConfigDict(**_STRICT, title="pipeline.GridBaselines")
 
     standard: BaselineSeries = Field(description="The standard fixed redundancy value.")
     best_constant: BaselineSeries = Field(description="The best constant redundancy value.")
     grid_optimum: BaselineSeries = Field(description="The optimum over the sampled grid (dynamic programming).")
+
+
+class Baselines(GridBaselines):
+    """The plan against its baselines on the objective index."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.Baselines")
+
     refined: BaselineSeries = Field(description="The grid optimum after convex refinement: the plan.")
     per_pose_grid_best: BaselineSeries = Field(
         description="Best grid value of every pose taken on its own; not a bound: plans off the grid may beat it."
@@ -282,16 +289,6 @@ class MotionChecks(Document):
     null_reasons: NullReasons
 
 
-class ClearanceBaselines(Document):
-    """The clearance (m) along the path of the grid baselines."""
-
-    model_config = ConfigDict(**_STRICT, title="pipeline.ClearanceBaselines")
-
-    standard: BaselineSeries = Field(description="The standard fixed redundancy value.")
-    best_constant: BaselineSeries = Field(description="The best constant redundancy value.")
-    grid_optimum: BaselineSeries = Field(description="The optimum over the sampled grid.")
-
-
 class Clearance(Document):
     """With an environment: the clearance of the plan, of its baselines and of the motions between poses."""
 
@@ -302,7 +299,7 @@ class Clearance(Document):
     worst_pose: str = Field(description="Name of the pose at that clearance.")
     worst_pair: str = Field(description="The pair at that distance, e.g. 'link_4 vs clamp'.")
     values_m: list[float | None] = Field(description="Clearance at every pose, in path order (m).")
-    baselines: ClearanceBaselines
+    baselines: GridBaselines = Field(description="The clearance (m) along the path of the grid plans.")
     motion: MotionChecks
     null_reasons: NullReasons
 
