@@ -10,21 +10,10 @@ from pathlib import Path
 
 import pytest
 
+from ..tasks.task_texts import PRESS
+
 ROOT = Path(__file__).resolve().parents[2]
 PLAN = [sys.executable, "-c", "from pipeline.cli.app import app; app()"]
-PRESS = """\
-name: press
-robot: iiwa14
-redundancy: {parameterisation: swivel, step_deg: 10}
-objective: {maximise: lambda_sat}
-limits: {max_parameter_step_deg: 20, max_joint_step_deg: 30}
-poses:
-  - generate: {holes: {first_m: [0.5, 0.0, 0.4], pitch_m: [0, 0.05, 0], count: 3}}
-    name: press
-    approach: [0, 0, -1]
-    kind: drill
-    wrench: {force_n: [0, 0, 40], frame: tcp}
-"""
 
 
 def plan(*args: str, columns: int = 150) -> subprocess.CompletedProcess[str]:

@@ -11,18 +11,9 @@ from pipeline.planning import motion_refusal
 from pipeline.planning.task_plan import PlannedTask, plan_task, raise_if_collision_blocked
 from pipeline.tasks.task import Task, parse_task
 
-TASK = """\
-name: t
-robot: iiwa14
-redundancy: {parameterisation: swivel, step_deg: 30}
-objective: {maximise: lambda_sat}
-limits: {max_parameter_step_deg: 60, max_joint_step_deg: 120}
-poses:
-  - {name: p1, position_m: [0.55, -0.35, 0.45], quaternion_wxyz: [0, 1, 0, 0], kind: mill}
-  - {name: p2, position_m: [0.55, 0.35, 0.45], quaternion_wxyz: [0, 1, 0, 0], kind: mill}
-environment:
-  - {name: ball, sphere: {radius_m: 0.03}, position_m: [BALL]}
-"""
+from ..tasks.task_texts import TWO_POSES
+
+TASK = TWO_POSES + "environment:\n  - {name: ball, sphere: {radius_m: 0.03}, position_m: [BALL]}\n"
 
 
 def _ball_in_the_elbow_motion() -> tuple[Task, PlannedTask]:

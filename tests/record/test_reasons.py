@@ -14,21 +14,10 @@ from pipeline.record.assemble import summary_of, typed_summary
 from pipeline.record.reasons import baseline_reason
 from pipeline.tasks.task import load_task, parse_task
 
+from ..tasks.task_texts import PRESS_POSES, compact_header
+
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
-PRESS = """\
-name: press
-robot: iiwa14
-redundancy: {parameterisation: swivel, step_deg: 10}
-objective: {maximise: lambda_sat}
-limits: {max_parameter_step_deg: 20, max_joint_step_deg: 30}
-fixed_deg: FIXED
-poses:
-  - generate: {holes: {first_m: [0.5, 0.0, 0.4], pitch_m: [0, 0.05, 0], count: 3}}
-    name: press
-    approach: [0, 0, -1]
-    kind: drill
-    wrench: {force_n: [0, 0, 40], frame: tcp}
-"""
+PRESS = compact_header("press", 10, 20, 30) + "fixed_deg: FIXED\n" + PRESS_POSES
 
 
 def planned_press(fixed_deg: float) -> PlannedTask:

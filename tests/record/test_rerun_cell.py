@@ -14,6 +14,7 @@ from pipeline.record.replay import replay_archive
 from pipeline.record.rerun_recording import write_recording
 from pipeline.record.run_record import RunRecord
 
+from ..tasks.task_texts import BALL_CELL, TWO_POSES
 from .conftest import build_record
 from .rrd_content import column, entity_rows
 
@@ -90,18 +91,7 @@ def test_a_cell_run_records_a_clearance_heat_map_beside_its_objective(tmp_path: 
     from pipeline.record.mcap_archive import read_archive
     from pipeline.tasks.task import parse_task
 
-    text = """\
-name: t
-robot: iiwa14
-redundancy: {parameterisation: swivel, step_deg: 30}
-objective: {maximise: lambda_sat}
-limits: {max_parameter_step_deg: 60, max_joint_step_deg: 120}
-poses:
-  - {name: p1, position_m: [0.55, -0.35, 0.45], quaternion_wxyz: [0, 1, 0, 0], kind: mill}
-  - {name: p2, position_m: [0.55, 0.35, 0.45], quaternion_wxyz: [0, 1, 0, 0], kind: mill}
-environment:
-  - {name: ball, sphere: {radius_m: 0.1}, position_m: [0.0, -0.7, 1.0]}
-"""
+    text = TWO_POSES + BALL_CELL
     record = record_of(plan_task(parse_task(text, "t.yaml"), refine=False))
     assert record.heatmap is not None and record.heatmap.index_name == "lambda_sat"
     clearance = record.clearance_heatmap

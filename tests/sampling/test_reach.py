@@ -15,20 +15,20 @@ from pipeline.sampling.reach import Annulus
 from pipeline.sampling.sampler import sample_task
 from pipeline.tasks.task import parse_task
 
+from ..tasks.task_texts import compact_header
+
 IIWA14 = get_robot("iiwa14")
 # Flange z pointing down: the wrist point is d_wf = 0.126 m above the flange.
-TASK = """\
-name: t
-robot: iiwa14
-redundancy: {parameterisation: swivel, step_deg: 30}
-objective: {maximise: lambda_sat}
-limits: {max_parameter_step_deg: 30, max_joint_step_deg: 40}
+TASK = (
+    compact_header("t", 30, 30, 40)
+    + """\
 poses:
   - name: p1
     position_m: [X, 0.0, Z]
     quaternion_wxyz: [0, 1, 0, 0]
     kind: mill
 """
+)
 
 
 def task_with_wrist_at(distance_m: float) -> str:

@@ -12,24 +12,11 @@ from pipeline.sweep.outcome import VariantResult, outcome_of
 from pipeline.sweep.variants import Variant
 from pipeline.tasks.task import parse_task
 
-TASK = """\
-name: t
-robot: iiwa14
-redundancy: {parameterisation: swivel, step_deg: 30}
-objective: {maximise: lambda_sat}
-limits: {max_parameter_step_deg: 60, max_joint_step_deg: 120}
-poses:
-  - {name: p1, position_m: [0.55, -0.35, 0.45], quaternion_wxyz: [0, 1, 0, 0], kind: mill}
-  - {name: p2, position_m: [0.55, 0.35, 0.45], quaternion_wxyz: [0, 1, 0, 0], kind: mill}
-"""
-CELL = """\
-environment:
-  - {name: ball, sphere: {radius_m: 0.1}, position_m: [0.0, -0.7, 1.0]}
-"""
+from ..tasks.task_texts import BALL_CELL, TWO_POSES
 
 
 def test_the_row_carries_the_plans_worst_clearance() -> None:
-    task = parse_task(TASK + CELL, "t.yaml")
+    task = parse_task(TWO_POSES + BALL_CELL, "t.yaml")
     planned = plan_task(task, refine=False)
     assert planned.realised is not None
     row = outcome_of(Variant(0, "k", {}, task), planned, 1.0)
@@ -37,7 +24,7 @@ def test_the_row_carries_the_plans_worst_clearance() -> None:
     again = VariantResult.from_json(row.to_json())
     assert again.plan_worst_clearance_m == row.plan_worst_clearance_m
     VariantMessage.model_validate(row.to_json())
-    bare = parse_task(TASK, "t.yaml")
+    bare = parse_task(TWO_POSES, "t.yaml")
     plain = outcome_of(Variant(0, "k", {}, bare), plan_task(bare, refine=False), 1.0)
     assert math.isnan(plain.plan_worst_clearance_m)
     old = plain.to_json()
