@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from pipeline import plan_task, record_of, task_from_dict, write_run
+from pipeline.record.run_record import RunRecord
 
 ROOT = Path(__file__).resolve().parents[1]
 BLOCK = re.compile(r"^```python\n(.*?)^```", re.MULTILINE | re.DOTALL)
@@ -44,9 +45,9 @@ def test_the_api_page_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caps
     assert namespace["record"].task_name == "press"  # type: ignore[attr-defined]
 
 
-def test_the_mcap_page_runs(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
-) -> None:
+@pytest.fixture(scope="module")
+def drill_plate() -> RunRecord:
+    """The run docs/mcap.md and docs/viewer.md open: two drill holes, β every 30°, not refined."""
     task = task_from_dict({
         "name": "drill_plate", "robot": "iiwa14",
         "redundancy": {"parameterisation": "swivel", "step_deg": 30},
@@ -55,23 +56,21 @@ def test_the_mcap_page_runs(
         "poses": [{"name": f"h{k}", "position_m": [0.5, 0.05 * k, 0.4], "approach": [0, 0, -1], "kind": "drill",
                    "wrench": {"force_n": [0, 0, 40], "frame": "tcp"}} for k in range(2)],
     })  # fmt: skip
-    write_run(record_of(plan_task(task, refine=False)), out=tmp_path / MCAP_RUN)
+    return record_of(plan_task(task, refine=False))
+
+
+def test_the_mcap_page_runs(
+    drill_plate: RunRecord, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    write_run(drill_plate, out=tmp_path / MCAP_RUN)
     run_blocks("mcap.md", tmp_path, monkeypatch)
     assert re.search(r"^0 h0 \d+\.\d+ \[", capsys.readouterr().out, re.MULTILINE)
 
 
 def test_the_viewer_page_runs(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    drill_plate: RunRecord, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    task = task_from_dict({
-        "name": "drill_plate", "robot": "iiwa14",
-        "redundancy": {"parameterisation": "swivel", "step_deg": 30},
-        "objective": {"maximise": "lambda_sat"},
-        "limits": {"max_parameter_step_deg": 60, "max_joint_step_deg": 60},
-        "poses": [{"name": f"h{k}", "position_m": [0.5, 0.05 * k, 0.4], "approach": [0, 0, -1], "kind": "drill",
-                   "wrench": {"force_n": [0, 0, 40], "frame": "tcp"}} for k in range(2)],
-    })  # fmt: skip
-    write_run(record_of(plan_task(task, refine=False)), out=tmp_path / MCAP_RUN)
+    write_run(drill_plate, out=tmp_path / MCAP_RUN)
     run_blocks("viewer.md", tmp_path, monkeypatch)
     out = capsys.readouterr().out
     assert re.search(r"^\[\(0, \d+\.\d+\), \(1, \d+\.\d+\)\]$", out, re.MULTILINE)
