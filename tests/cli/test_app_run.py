@@ -21,6 +21,7 @@ from pipeline.planning.task_infeasible import describe
 from pipeline.planning.task_plan import plan_task
 from pipeline.record import read_archive, read_plan_poses
 from pipeline.record.assemble import summary_of
+from pipeline.record.summary import BASELINE_NAMES
 from pipeline.sampling.sampler import landscapes, sample_task
 from pipeline.tasks.task import load_task
 
@@ -76,17 +77,7 @@ def test_baselines_are_ordered_as_bounds() -> None:
     task = load_task(TASKS / "holes.yaml")
     planned = plan_task(task)
     summary = summary_of(planned)
-    worst = {
-        name: summary["baselines"][name]["worst"]
-        for name in (
-            "standard",
-            "best_constant",
-            "grid_optimum",
-            "refined",
-            "per_pose_grid_best",
-            "per_pose_continuous_best",
-        )
-    }
+    worst = {name: summary["baselines"][name]["worst"] for name in BASELINE_NAMES}
     # Maximised objective: standard ≤ best constant ≤ grid optimum ≤ refined ≤ per-pose continuous best,
     # and the grid optimum ≤ the per-pose grid best, which the refined plan beats on holes.yaml: not a bound.
     assert worst["standard"] <= worst["best_constant"] <= worst["grid_optimum"] <= worst["refined"]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ import pytest
 from pipeline.geometry import quaternions_xyzw
 from pipeline.kinematics.forward import tcp_jacobians, tcp_poses
 from pipeline.kinematics.gravity import gravity_torques
+from pipeline.record.rerun_recording import write_recording
 from pipeline.record.run_record import HeatMap, RunRecord
 from pipeline.record.summary import BASELINE_NAMES
 from pipeline.robots.iiwa import IIWA14
@@ -152,3 +154,12 @@ def make_record() -> Callable[..., RunRecord]:
 def record() -> RunRecord:
     """A six-pose record with a heat map."""
     return build_record()
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory: pytest.TempPathFactory) -> tuple[RunRecord, Path]:
+    """A six-pose record with a heat map and its saved recording (one per test module)."""
+    record = build_record()
+    path = write_recording(record, tmp_path_factory.mktemp("rrd") / "plan.rrd")
+    assert path is not None
+    return record, path

@@ -9,7 +9,6 @@ import pytest
 
 from pipeline.geometry import quaternions_xyzw
 from pipeline.record.rerun_arm import _z_to, hidden_urdf_geometry
-from pipeline.record.rerun_recording import write_recording
 from pipeline.record.run_record import RunRecord
 from pipeline.robots.collision import ARM_COLLISION
 
@@ -17,14 +16,6 @@ from .conftest import build_record
 from .rrd_content import column, view_queries
 
 pytestmark = pytest.mark.filterwarnings("error")  # rerun reports bad data as warnings
-
-
-@pytest.fixture(scope="module")
-def saved(tmp_path_factory: pytest.TempPathFactory) -> tuple[RunRecord, Path]:
-    record = build_record()
-    path = write_recording(record, tmp_path_factory.mktemp("rrd") / "plan.rrd")
-    assert path is not None
-    return record, path
 
 
 @pytest.mark.parametrize("direction", [(0, 0, 1), (0, 0, -1), (1, 0, 0), (0, 1, 0), (0.3, -0.5, 0.81), (0, 0.01, -1)])

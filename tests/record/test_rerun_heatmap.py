@@ -10,21 +10,12 @@ import numpy as np
 import pytest
 
 from pipeline.record.rerun_heatmap import column_width, legend_text
-from pipeline.record.rerun_recording import write_recording
 from pipeline.record.run_record import RunRecord
 
 from .conftest import build_record
 from .rrd_content import column
 
 pytestmark = pytest.mark.filterwarnings("error")  # rerun reports bad data as warnings
-
-
-@pytest.fixture(scope="module")
-def saved(tmp_path_factory: pytest.TempPathFactory) -> tuple[RunRecord, Path]:
-    record = build_record()
-    path = write_recording(record, tmp_path_factory.mktemp("rrd") / "plan.rrd")
-    assert path is not None
-    return record, path
 
 
 def test_the_legend_names_the_axes_ranges_colours_and_unit(saved: tuple[RunRecord, Path]) -> None:

@@ -11,6 +11,7 @@ import rerun as rr
 from pipeline.record.rerun_heatmap import column_width
 from pipeline.record.rerun_recording import LABEL_SPACING_M, branches_shown, spaced_labels, write_recording
 from pipeline.record.run_record import RunRecord
+from pipeline.record.summary import BASELINE_NAMES
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
 
 from .conftest import JOINT_NAMES, build_record
@@ -27,29 +28,12 @@ def expected_entities(record: RunRecord) -> set[str]:
     parts = ("line", "targets", "tcp", "tcp_transform", "wrench/force", "wrench/moment")
     entities |= {f"/path/{part}" for part in parts}
     entities |= {f"/plots/{index}/plan" for index in ("lambda_sat", "stiffness", "condition_number")}
-    baselines = (
-        "standard",
-        "best_constant",
-        "grid_optimum",
-        "refined",
-        "per_pose_grid_best",
-        "per_pose_continuous_best",
-    )
-    entities |= {f"/plots/lambda_sat/{name}" for name in baselines}
+    entities |= {f"/plots/lambda_sat/{name}" for name in BASELINE_NAMES}
     entities |= {f"/plots/torque_usage/A{i}" for i in range(1, 8)} | {"/plots/torque_usage/limit"}
     if record.heatmap is not None:
         for k in range(8):
             entities |= {f"/heatmap/branch_{k}/{part}" for part in ("index", "infeasible", "path", "visits", "current")}
     return entities
-
-
-@pytest.fixture(scope="module")
-def saved(tmp_path_factory: pytest.TempPathFactory) -> tuple[RunRecord, Path]:
-    """A record and its saved recording."""
-    record = build_record()
-    path = write_recording(record, tmp_path_factory.mktemp("rrd") / "plan.rrd")
-    assert path is not None
-    return record, path
 
 
 def test_the_recording_holds_every_expected_entity(saved: tuple[RunRecord, Path]) -> None:
