@@ -19,34 +19,16 @@ from mcap.reader import make_reader
 
 from pipeline.record import read_plan_poses
 
+from ..sweep.conftest import SMALL_TASK
+from ..tasks.task_texts import edit
 from .conftest import PLAN, invoke
 
-TASK = """\
-name: determinism
-robot: iiwa14
-tool:
-  name: drill
-  mass_kg: 2.0
-  com_m: [0.0, 0.02, 0.08]
-  tcp: {offset_m: 0.05, tilt_deg: 20.0, length_m: 0.2}
-redundancy:
-  parameterisation: swivel
-  step_deg: 10
-  tool_rotation: {min_deg: -60, max_deg: 60, step_deg: 30}
-objective:
-  maximise: lambda_sat
-limits:
-  max_parameter_step_deg: 20
-  max_tool_rotation_step_deg: 30
-  max_joint_step_deg: 30
-poses:
-  - generate:
-      holes: {first_m: [0.58, -0.10, 0.74], pitch_m: [0.0, 0.05, 0.0], count: 5}
-    name: hole
-    euler_deg: {convention: XYZ, angles: [0.0, 0.0, -46.7132]}
-    kind: drill
-    wrench: {force_n: [0.0, 0.0, 200.0], frame: tcp}
-"""
+# The sweep tests' three-hole task (6 tool rotations) as five holes 0.05 m apart, β every 10°.
+TASK = edit(
+    "  step_deg: 30\n",
+    "  step_deg: 10\n",
+    edit("pitch_m: [0.0, 0.1, 0.0], count: 3", "pitch_m: [0.0, 0.05, 0.0], count: 5", SMALL_TASK),
+)
 
 
 def pose_messages(archive: Path) -> list[bytes]:
