@@ -15,21 +15,13 @@ from pipeline.kinematics.forward import (
     tcp_jacobians,
     tcp_poses,
 )
-from pipeline.robots import ROBOTS, SerialArm, Tool
-from pipeline.robots.model import tcp_from_offset_tilt
+from pipeline.robots import ROBOTS, SerialArm
 from pipeline.robots.reference import pinocchio_arm
+
+from .tools import TILTED_DRILL as TOOL
 
 N_PINOCCHIO = 2000
 ARMS = [pytest.param(arm, id=name) for name, arm in ROBOTS.items()]
-# A drilling end-effector of seed 001 Fig. 7: 2.5 kg, centre of mass off the flange
-# axis, TCP offset 50 mm along flange y and tilted 25° about flange x, 180 mm long.
-TOOL = Tool(
-    name="tilted-drill",
-    mass_kg=2.5,
-    com_m=(0.012, -0.03, 0.07),
-    tcp=tcp_from_offset_tilt(0.05, math.radians(25.0), 0.18),
-    inertia_kgm2=(0.01, 0.012, 0.004),
-)
 
 
 def _random_q(seed: int, lead: tuple[int, ...]) -> np.ndarray:

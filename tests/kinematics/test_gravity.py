@@ -11,17 +11,11 @@ import pytest
 from pipeline.kinematics.forward import tcp_jacobians
 from pipeline.kinematics.gravity import STANDARD_GRAVITY_M_S2, gravity_torques
 from pipeline.robots import ROBOTS, MassSet, SerialArm, Tool
-from pipeline.robots.model import tcp_from_offset_tilt
 from pipeline.robots.urdf import arm_urdf
 
+from .tools import TILTED_DRILL as TOOL
+
 N_PINOCCHIO = 1000
-TOOL = Tool(
-    name="tilted-drill",
-    mass_kg=2.5,
-    com_m=(0.012, -0.03, 0.07),
-    tcp=tcp_from_offset_tilt(0.05, math.radians(25.0), 0.18),
-    inertia_kgm2=(0.01, 0.012, 0.004),
-)
 CASES = [
     pytest.param(arm, masses, tool, id=f"{name}-{masses.name}-{label}")
     for name, arm in ROBOTS.items()
