@@ -10,7 +10,7 @@ from typing import Any
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-MessageEdit = Callable[[str, int, dict[str, Any]], dict[str, Any]]
+MessageEdit = Callable[[str, int, dict[str, Any]], dict[str, Any] | None]  # None: drop the message
 
 
 def rewrite(
@@ -26,7 +26,8 @@ def rewrite(
 ) -> Path:
     """Copy ``source`` to ``target`` with topics dropped, schemas renamed (by topic),
     channel encodings changed, metadata keys set or removed (``None``), messages
-    edited ``(topic, sequence, message) -> message`` or one sequence of a topic dropped."""
+    edited ``(topic, sequence, message) -> message`` (``None`` drops the message) or one
+    sequence of a topic dropped."""
     with open(source, "rb") as stream:
         reader = make_reader(stream)
         summary = reader.get_summary()
@@ -50,7 +51,10 @@ def rewrite(
                 continue
             data = message.data
             if edit is not None:
-                data = json.dumps(edit(channel.topic, message.sequence, json.loads(data))).encode()
+                edited = edit(channel.topic, message.sequence, json.loads(data))
+                if edited is None:
+                    continue
+                data = json.dumps(edited).encode()
             writer.add_message(ids[channel.id], message.log_time, data, message.publish_time, message.sequence)
         for name, values in plan_metadata.items():
             for key, value in (metadata or {}).items():

@@ -64,6 +64,15 @@ def small_task(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
+@pytest.fixture(scope="module")
+def good(tmp_path_factory: pytest.TempPathFactory, small_task: Path) -> Path:
+    """The plan.mcap of a run of the small task (one per test module)."""
+    folder = tmp_path_factory.mktemp("good") / "run"
+    result = invoke(["run", str(small_task), "--out", str(folder), "--quiet"])
+    assert result.exit_code == 0, result.stderr
+    return folder / "plan.mcap"
+
+
 def invoke(args: list[str]) -> Result:
     """``plan ARGS`` in this process through typer's test runner (stdout and stderr apart)."""
     return CliRunner().invoke(app, args)

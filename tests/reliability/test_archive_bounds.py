@@ -25,14 +25,6 @@ from pipeline.record import json_codec, read_archive
 from .conftest import PLAN, clean_error, invoke
 
 
-@pytest.fixture(scope="module")
-def good(tmp_path_factory: pytest.TempPathFactory, small_task: Path) -> Path:
-    folder = tmp_path_factory.mktemp("bounds") / "run"
-    result = invoke(["run", str(small_task), "--out", str(folder), "--quiet"])
-    assert result.exit_code == 0, result.stderr
-    return folder / "plan.mcap"
-
-
 def _plan(args: list[str], memory_bytes: int = 3 << 30) -> subprocess.CompletedProcess[str]:
     """``plan ARGS`` in a subprocess with an address-space limit and a timeout, so that
     an unbounded read fails the test instead of the machine."""

@@ -7,28 +7,16 @@ few), never reaching a traceback.
 
 from __future__ import annotations
 
-import json
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from mcap.reader import make_reader
-from mcap.writer import CompressionType, Writer
 
+from ..record.archive_edit import MessageEdit, rewrite
 from .conftest import RRD_MAGIC, clean_error, invoke, run_plan
 
 SEED = 31
-
-
-@pytest.fixture(scope="module")
-def good(tmp_path_factory: pytest.TempPathFactory, small_task: Path) -> Path:
-    """The plan.mcap of a run of the small task."""
-    folder = tmp_path_factory.mktemp("replay") / "run"
-    result = invoke(["run", str(small_task), "--out", str(folder), "--quiet"])
-    assert result.exit_code == 0, result.stderr
-    return folder / "plan.mcap"
 
 
 def _replay(archive: Path, out: Path) -> tuple[int, str]:
@@ -44,56 +32,6 @@ def _fails_cleanly(archive: Path, out: Path, pattern: str) -> str:
     assert pattern in stderr, stderr
     assert not out.exists()
     return stderr
-
-
-Edit = Callable[[str, int, dict[str, Any]], dict[str, Any] | None]
-
-
-def rewrite(
-    source: Path,
-    target: Path,
-    *,
-    schema_names: dict[str, str] | None = None,
-    drop_topics: tuple[str, ...] = (),
-    metadata: dict[str, str] | None = None,
-    edit: Edit | None = None,
-) -> Path:
-    """A well-formed copy of the archive ``source`` at ``target``: schemas renamed by
-    topic, topics dropped, metadata values replaced, messages edited
-    ``(topic, sequence, message) -> message`` (``None`` drops the message)."""
-    with open(source, "rb") as stream:
-        reader = make_reader(stream)
-        summary = reader.get_summary()
-        if summary is None:
-            raise ValueError(f"{source} has no summary section")
-        records = [(channel.topic, message) for _, channel, message in reader.iter_messages(log_time_order=False)]
-        documents = [(m.name, dict(m.metadata)) for m in reader.iter_metadata()]
-    with open(target, "wb") as out:
-        writer = Writer(out, compression=CompressionType.ZSTD)
-        writer.start()
-        ids: dict[str, int] = {}
-        for channel in summary.channels.values():
-            if channel.topic in drop_topics:
-                continue
-            schema = summary.schemas[channel.schema_id]
-            name = (schema_names or {}).get(channel.topic, schema.name)
-            ids[channel.topic] = writer.register_channel(
-                channel.topic, channel.message_encoding, writer.register_schema(name, schema.encoding, schema.data)
-            )
-        for topic, message in records:
-            if topic not in ids:
-                continue
-            data = message.data
-            if edit is not None:
-                edited = edit(topic, message.sequence, json.loads(data))
-                if edited is None:
-                    continue
-                data = json.dumps(edited).encode()
-            writer.add_message(ids[topic], message.log_time, data, message.publish_time, message.sequence)
-        for name, values in documents:
-            writer.add_metadata(name, {**values, **(metadata or {})})
-        writer.finish()
-    return target
 
 
 def test_the_good_archive_replays(good: Path, tmp_path: Path) -> None:
@@ -125,7 +63,7 @@ def test_corrupted_archives_exit_2(good: Path, tmp_path: Path) -> None:
         assert stderr.startswith(f"error: {archive}"), stderr
 
 
-def _drop_field(field: str) -> Edit:
+def _drop_field(field: str) -> MessageEdit:
     def edit(topic: str, sequence: int, message: dict[str, Any]) -> dict[str, Any]:
         if topic == "/plan/poses" and sequence == 1:
             message.pop(field)
