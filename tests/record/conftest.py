@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ import pytest
 from pipeline.geometry import quaternions_xyzw
 from pipeline.kinematics.forward import tcp_jacobians, tcp_poses
 from pipeline.kinematics.gravity import gravity_torques
+from pipeline.record.rerun_recording import write_recording
 from pipeline.record.run_record import HeatMap, RunRecord
 from pipeline.record.summary import BASELINE_NAMES
 from pipeline.robots.iiwa import IIWA14
@@ -80,9 +82,29 @@ def build_record(
     summary = {
         "poses": rows,
         "baselines": baselines,
-        "objective": {"kind": "lambda_sat", "lambda_sat_min": None, "condition_number_max": 1e3},
-        "limits": {"max_parameter_step_rad": 0.2, "max_joint_step_rad": 0.3, "allow_branch_change": False},
-        "tool": {"name": TOOL.name, "mass_kg": TOOL.mass_kg, "tcp": [list(row) for row in TOOL.tcp]},
+        "objective": {
+            "kind": "lambda_sat",
+            "index": "lambda_sat",
+            "sense": "maximise",
+            "mode": "varying",
+            "parameterisation": "swivel",
+            "lambda_sat_min": None,
+            "condition_number_max": 1e3,
+            "stiffness_min_n_per_m": None,
+            "refinement": None,
+        },
+        "limits": {
+            "max_parameter_step_rad": 0.2,
+            "max_tool_rotation_step_rad": 0.5,
+            "max_joint_step_rad": 0.3,
+            "allow_branch_change": False,
+        },
+        "tool": {
+            "name": TOOL.name,
+            "mass_kg": TOOL.mass_kg,
+            "com_m": list(TOOL.com_m),
+            "tcp": [list(row) for row in TOOL.tcp],
+        },
         "warnings": [],
     }
     heatmap = clearance_heatmap = None
@@ -132,3 +154,12 @@ def make_record() -> Callable[..., RunRecord]:
 def record() -> RunRecord:
     """A six-pose record with a heat map."""
     return build_record()
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory: pytest.TempPathFactory) -> tuple[RunRecord, Path]:
+    """A six-pose record with a heat map and its saved recording (one per test module)."""
+    record = build_record()
+    path = write_recording(record, tmp_path_factory.mktemp("rrd") / "plan.rrd")
+    assert path is not None
+    return record, path
