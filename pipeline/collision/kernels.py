@@ -390,27 +390,33 @@ def clearance(
             for e in range(2):
                 for a in range(3):
                     placed[row, b, e, a] = ends[b, e, a]
-        # Bounding-sphere gaps body–obstacle, dense (contiguous, vectorised); body–body per pair.
+        # Gaps from every body's bounding sphere to every obstacle's ball, dense and contiguous
+        # (vectorised); to a half-space its exact height. Then one uniform pass over the pairs.
         for o in range(n_obst):
             cx, cy, cz = obst_ball[o, 0], obst_ball[o, 1], obst_ball[o, 2]
-            for b in range(m):
-                dx, dy, dz = mid[0, b] - cx, mid[1, b] - cy, mid[2, b] - cz
-                obst_gap[o, b] = math.sqrt(dx * dx + dy * dy + dz * dz)
-        upper = math.inf
-        for k in range(p):
-            i, j = pairs[k, 0], pairs[k, 1]
-            if k < n_self:
-                dx, dy, dz = mid[0, i] - mid[0, j], mid[1, i] - mid[1, j], mid[2, i] - mid[2, j]
-                gap = math.sqrt(dx * dx + dy * dy + dz * dz)
-            elif obst_kind[j] != HALFSPACE:
-                gap = obst_gap[j, i]
+            if obst_kind[o] == HALFSPACE:
+                nx, ny, nz = obst_size[o, 0], obst_size[o, 1], obst_size[o, 2]
+                for b in range(m):
+                    h0 = nx * ends[b, 0, 0] + ny * ends[b, 0, 1] + nz * ends[b, 0, 2]
+                    h1 = nx * ends[b, 1, 0] + ny * ends[b, 1, 1] + nz * ends[b, 1, 2]
+                    obst_gap[o, b] = min(h0, h1) - obst_ball[o, 3]  # radii (r, r): the exact value
             else:
-                nx, ny, nz = obst_size[j, 0], obst_size[j, 1], obst_size[j, 2]
-                h0 = nx * ends[i, 0, 0] + ny * ends[i, 0, 1] + nz * ends[i, 0, 2]
-                h1 = nx * ends[i, 1, 0] + ny * ends[i, 1, 1] + nz * ends[i, 1, 2]
-                gap = min(h0, h1) - obst_ball[j, 3]  # the exact value: radii (r, r) for a half-space
+                for b in range(m):
+                    dx, dy, dz = mid[0, b] - cx, mid[1, b] - cy, mid[2, b] - cz
+                    obst_gap[o, b] = math.sqrt(dx * dx + dy * dy + dz * dz)
+        upper = math.inf
+        for k in range(n_self):
+            i, j = pairs[k, 0], pairs[k, 1]
+            dx, dy, dz = mid[0, i] - mid[0, j], mid[1, i] - mid[1, j], mid[2, i] - mid[2, j]
+            gap = math.sqrt(dx * dx + dy * dy + dz * dz)
             lower[k] = gap - pair_radii[k, 0]
-            upper = min(upper, gap - pair_radii[k, 1])
+            up = gap - pair_radii[k, 1]
+            upper = up if up < upper else upper
+        for k in range(n_self, p):
+            gap = obst_gap[pairs[k, 1], pairs[k, 0]]
+            lower[k] = gap - pair_radii[k, 0]
+            up = gap - pair_radii[k, 1]
+            upper = up if up < upper else upper
         count = 0
         for k in range(p):
             if every:
