@@ -63,7 +63,7 @@ def column_width(heatmap: HeatMap) -> int:
 
 def parameter_symbol(record: RunRecord) -> str:
     """β, E1 (or θ for a planar arm): the heat map's row parameter."""
-    return PARAMETER_SYMBOLS.get(str(record.summary["objective"].get("parameterisation", "swivel")), "parameter")
+    return PARAMETER_SYMBOLS[record.typed_summary.objective.parameterisation]
 
 
 def colour_range(heatmap: HeatMap) -> tuple[float, float]:

@@ -68,7 +68,7 @@ def plan_of_record(record: RunRecord) -> ExportPlan:
         turn=np.array([row["turn"] for row in rows], dtype=np.int64),
         joint_torques_nm=np.asarray(record.joint_torques_nm, dtype=float),
         rows=rows,
-        objective=str(record.summary["objective"].get("kind", "")),
+        objective=str(record.summary["objective"]["kind"]),
     )
 
 
