@@ -13,7 +13,9 @@ edges pass the joint-step limit and others do not.
   keeps them (flat sources with failing ones at the sentinel, or one bit per edge with
   the sources derived from the window tables) without building an ``(E, M)`` array.
 
-Both are single compiled loops over targets and edges.
+Both are compiled loops over targets and edges, the targets shared out among numba's
+threads (one per core); each target's result depends on that target alone, so the
+results do not depend on the threads.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from pipeline.planning.window_edges import WindowEdges
 from pipeline.types import BoolArray, FloatArray, IntArray
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _check(  # pragma: no cover - compiled
     q: np.ndarray,
     ok: np.ndarray,
@@ -47,7 +49,7 @@ def _check(  # pragma: no cover - compiled
     parameters, branches = shape[1], shape[2]
     states = shape[0] * parameters * branches
     joints = q.shape[1]
-    for m in range(targets.size):
+    for m in numba.prange(targets.size):
         target = targets[m]
         a = target // (parameters * branches)
         b = (target // branches) % parameters
@@ -68,7 +70,7 @@ def _check(  # pragma: no cover - compiled
             passing[e, m] = fits
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _extreme(  # pragma: no cover - compiled
     previous: np.ndarray,
     targets: np.ndarray,
@@ -87,7 +89,7 @@ def _extreme(  # pragma: no cover - compiled
     parameters, branches = shape[1], shape[2]
     sentinel = shape[0] * parameters * branches
     from_kept = kept.shape[0] > 0
-    for m in range(targets.size):
+    for m in numba.prange(targets.size):
         target = targets[m]
         a = target // (parameters * branches)
         b = (target // branches) % parameters
