@@ -24,6 +24,10 @@ The model (all lengths m, base frame unless stated):
   radius, a half-space's outward normal), ``obst_ball (O, 5)``: a centre, an outer radius
   (the ball holds the obstacle) and an inner one (the ball lies in it), and for a
   half-space ``obst_ball[o, 3]`` its offset (inside: ``normal · x ≤ offset``).
+- ``pair_radii (P, 2)``: what a pair's lower and upper bound subtract from its gap — the
+  two bounding-sphere radii and the two radii (self pairs), the body's ``ρ`` plus the
+  obstacle's outer radius and its ``r`` plus the inner one (environment pairs), ``(r, r)``
+  for a half-space, whose gap is the exact height of the nearer segment end.
 
 Pair values never exceed the exact signed distance of separated solids and are
 negative for penetrating ones: capsule–capsule, –sphere and –half-space are closed

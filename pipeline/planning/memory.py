@@ -32,8 +32,9 @@ from pipeline.tasks.task import Task
 
 MIB = 2**20
 GIB = 2**30
-RUNTIME_BYTES = 320 * MIB  # interpreter, numpy, Pinocchio, coal, cvxpy, rerun (a 1-pose run peaks at 284 MiB)
-# Measured (VmHWM of plan run, contact raster, E1 every 2°): 326 MiB at 101 poses, 492 MiB at 1,000 poses:
+RUNTIME_BYTES = 430 * MIB  # interpreter, numpy, numba, Pinocchio, coal, cvxpy, rerun (a 1-pose run peaks at 395 MiB)
+# Measured before numba was loaded (VmHWM of plan run, contact raster, E1 every 2°): 326 MiB at 101 poses,
+# 492 MiB at 1,000 poses:
 # 134 bytes per branch-state held (the grid's indices, the planner's values, masks and least-motion table,
 # the recording's heat maps); 170 leaves room for the 10,000-pose run's refinement and recording.
 HELD_BYTES_PER_STATE = 170
