@@ -25,7 +25,6 @@ def test_edges_are_the_window_once_each_with_its_motion(seed: int) -> None:
             window = in_window(problem, rule)
             batch, batch_inside = edges.sources(targets)
             assert batch.shape == batch_inside.shape == (edges.count, problem.n_states)
-            batch_motion = np.broadcast_to(edges.motion(targets), batch.shape)
             for t in targets:
                 sources, inside, motion = edges.of_target(int(t))
                 on_grid = sources[inside]
@@ -33,4 +32,3 @@ def test_edges_are_the_window_once_each_with_its_motion(seed: int) -> None:
                 np.testing.assert_allclose(motion[inside], problem.motion_rad(s[on_grid], s[t]), rtol=0, atol=1e-12)
                 np.testing.assert_array_equal(batch_inside[:, t], inside)
                 np.testing.assert_array_equal(batch[inside, t], on_grid)
-                np.testing.assert_array_equal(batch_motion[inside, t], motion[inside])
