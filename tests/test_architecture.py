@@ -16,6 +16,8 @@ may import any stage; stages take only ``__version__`` from it.
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -135,3 +137,11 @@ def test_the_check_catches_imports_of_later_stages(tmp_path: Path, source: str, 
     probe = fake / "record" / "probe.py"
     probe.write_text(source)
     assert violations(probe, fake) == expected
+
+
+def test_the_command_line_loads_numba_only_when_a_kernel_runs() -> None:
+    # Loading numba takes about a second and 120 MiB; --version, input errors and listing
+    # commands must not pay it.
+    code = "import sys; from pipeline.cli.app import app; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False", out.stderr

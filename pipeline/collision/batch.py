@@ -9,7 +9,7 @@ distance when the pair is separated and is negative when it penetrates:
 
 - capsule–capsule, capsule–sphere, capsule–half-space and capsule–box values are exact;
 - capsule–cylinder values are exact or, where the nearest point is on a rim, at most
-  :data:`~pipeline.collision.kernels.TANGENT_TOL_M` below the exact one;
+  :data:`~pipeline.collision.codes.TANGENT_TOL_M` below the exact one;
 - a mesh is bounded by the box of its vertices in its own frame (which holds its convex
   hull), understating by at most the box's farthest corner from the hull.
 
@@ -20,22 +20,23 @@ a caller lets coal decide states within that of a threshold.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.collision import kernels
+from pipeline.collision import codes
 from pipeline.collision.bodies import RobotBodies, environment_pairs, robot_bodies
 from pipeline.robots.model import SerialArm, Tool
 from pipeline.tasks.environment import Environment, Obstacle, ObstacleKind
 from pipeline.types import FloatArray, IntArray
 
 _KIND = {
-    ObstacleKind.HALFSPACE: kernels.HALFSPACE,
-    ObstacleKind.SPHERE: kernels.SPHERE,
-    ObstacleKind.BOX: kernels.BOX,
-    ObstacleKind.CYLINDER: kernels.CYLINDER,
-    ObstacleKind.MESH: kernels.MESH,
+    ObstacleKind.HALFSPACE: codes.HALFSPACE,
+    ObstacleKind.SPHERE: codes.SPHERE,
+    ObstacleKind.BOX: codes.BOX,
+    ObstacleKind.CYLINDER: codes.CYLINDER,
+    ObstacleKind.MESH: codes.MESH,
 }
 
 
@@ -107,6 +108,14 @@ def obstacle_arrays(obstacles: tuple[Obstacle, ...]) -> ObstacleArrays:
     return ObstacleArrays(kind, rot, origin, size, ball, excess)
 
 
+def _clearance_kernel() -> Callable[..., None]:
+    """The compiled kernel, imported on first use: loading numba takes about a second, which
+    commands that compute no clearance (and every error exit) do not pay."""
+    from pipeline.collision import kernels
+
+    return kernels.clearance
+
+
 class BatchClearance:
     """Conservative clearance of an arm with its tool in an environment, compiled and batched over configurations."""
 
@@ -122,7 +131,7 @@ class BatchClearance:
         self.pairs = PairTable(tuple(names), n_self, env_body, env_obstacle)
         self.obstacles = obstacle_arrays(obstacles)
         cylinders = any(o.kind is ObstacleKind.CYLINDER for o in obstacles)
-        self.slack_m = (kernels.TANGENT_TOL_M if cylinders else 0.0) + self.obstacles.excess_m + bodies.tool_excess_m
+        self.slack_m = (codes.TANGENT_TOL_M if cylinders else 0.0) + self.obstacles.excess_m + bodies.tool_excess_m
         half_length = np.linalg.norm(bodies.b - bodies.a, axis=-1) / 2
         size = np.stack([bodies.radius, half_length, half_length + bodies.radius], axis=1)
         pairs = np.concatenate([bodies.self_pairs.reshape(-1, 2), np.stack([env_body, env_obstacle], axis=1)])
@@ -131,7 +140,7 @@ class BatchClearance:
         # Radii taken from a pair's bounding-sphere gap for its lower and its upper bound.
         radius, reach = size[:, 0], size[:, 2]
         i, j = bodies.self_pairs.reshape(-1, 2).T
-        half = o.kind[env_obstacle] == kernels.HALFSPACE
+        half = o.kind[env_obstacle] == codes.HALFSPACE
         radii = np.concatenate([
             np.stack([reach[i] + reach[j], radius[i] + radius[j]], axis=1),
             np.stack([np.where(half, radius[env_body], reach[env_body] + o.ball[env_obstacle, 3]),
@@ -163,7 +172,9 @@ class BatchClearance:
             distance[:] = np.where(np.isfinite(flat).all(axis=-1), np.inf, np.nan)
             pair[:] = -1
         else:
-            kernels.clearance(flat, *self._model, distance, pair, np.empty((0, len(self.pairs.names))), self._unplaced)
+            _clearance_kernel()(
+                flat, *self._model, distance, pair, np.empty((0, len(self.pairs.names))), self._unplaced
+            )
         return Clearance(distance.reshape(lead), pair.reshape(lead))
 
     def pair_distances(self, q: FloatArray) -> FloatArray:
@@ -172,7 +183,7 @@ class BatchClearance:
         values = np.empty((flat.shape[0], len(self.pairs.names)))
         if flat.shape[0]:
             unused = np.empty(flat.shape[0])
-            kernels.clearance(
+            _clearance_kernel()(
                 flat, *self._model, unused, np.empty(flat.shape[0], dtype=np.int64), values, self._unplaced
             )
         return values
@@ -183,7 +194,7 @@ class BatchClearance:
         n, m = flat.shape[0], len(self.bodies.names)
         placed = np.empty((n, m, 2, 3))
         if n:
-            kernels.clearance(
+            _clearance_kernel()(
                 flat,
                 *self._model,
                 np.empty(n),

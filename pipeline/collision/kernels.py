@@ -48,10 +48,9 @@ from typing import Any, TypeVar, cast
 import numba
 import numpy as np
 
+from pipeline.collision.codes import CYLINDER, HALFSPACE, MESH, SPHERE, TANGENT_TOL_M
 from pipeline.types import FloatArray, IntArray
 
-HALFSPACE, SPHERE, BOX, CYLINDER, MESH = 0, 1, 2, 3, 4
-TANGENT_TOL_M = 1e-9  # how far the capsule–cylinder bound may be below the exact distance (m)
 _EPS = 1e-18
 _BISECTIONS = 80
 

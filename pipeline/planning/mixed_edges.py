@@ -13,106 +13,20 @@ edges pass the joint-step limit and others do not.
   keeps them (flat sources with failing ones at the sentinel, or one bit per edge with
   the sources derived from the window tables) without building an ``(E, M)`` array.
 
-Both are compiled loops over targets and edges, the targets shared out among numba's
-threads (one per core); each target's result depends on that target alone, so the
-results do not depend on the threads.
+Both run compiled loops over targets and edges (:mod:`pipeline.planning.mixed_kernels`),
+the targets shared out among numba's threads (one per core); each target's result
+depends on that target alone, so the results do not depend on the threads.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from pipeline.planning.window_edges import WindowEdges
 from pipeline.types import BoolArray, FloatArray, IntArray
-
-
-@numba.njit(cache=True, nogil=True, parallel=True)
-def _check(  # pragma: no cover - compiled
-    q: np.ndarray,
-    ok: np.ndarray,
-    layer_of: np.ndarray,
-    targets: np.ndarray,
-    source_a: np.ndarray,
-    inside: np.ndarray,
-    source_b: np.ndarray,
-    source_k: np.ndarray,
-    per_branch: bool,
-    shape: np.ndarray,
-    limit: float,
-    passing: np.ndarray,
-    sources: np.ndarray,
-) -> None:
-    parameters, branches = shape[1], shape[2]
-    states = shape[0] * parameters * branches
-    joints = q.shape[1]
-    for m in numba.prange(targets.size):
-        target = targets[m]
-        a = target // (parameters * branches)
-        b = (target // branches) % parameters
-        k = target % branches
-        target_row = (layer_of[m] + 1) * states + target
-        source_base = layer_of[m] * states
-        for e in range(source_b.shape[0]):
-            source = source_a[e, a] + source_b[e, b] + (source_k[e] if per_branch else k)
-            sources[e, m] = source
-            if not inside[e, a] or not ok[source_base + source]:
-                continue
-            row = source_base + source
-            fits = True
-            for j in range(joints):
-                if not abs(q[target_row, j] - q[row, j]) <= limit:
-                    fits = False
-                    break
-            passing[e, m] = fits
-
-
-@numba.njit(cache=True, nogil=True, parallel=True)
-def _extreme(  # pragma: no cover - compiled
-    previous: np.ndarray,
-    targets: np.ndarray,
-    kept: np.ndarray,
-    packed: np.ndarray,
-    source_a: np.ndarray,
-    source_b: np.ndarray,
-    source_k: np.ndarray,
-    per_branch: bool,
-    shape: np.ndarray,
-    motion: np.ndarray,
-    branch_change_rad: float,
-    minimise: bool,
-    out: np.ndarray,
-) -> None:
-    parameters, branches = shape[1], shape[2]
-    sentinel = shape[0] * parameters * branches
-    from_kept = kept.shape[0] > 0
-    for m in numba.prange(targets.size):
-        target = targets[m]
-        a = target // (parameters * branches)
-        b = (target // branches) % parameters
-        k = target % branches
-        best = np.inf if minimise else -np.inf
-        for e in range(source_b.shape[0]):
-            if from_kept:
-                source = kept[e, m]
-                if source == sentinel:
-                    continue
-            else:
-                if not (packed[e >> 3, m] >> (7 - (e & 7))) & 1:
-                    continue
-                source = source_a[e, a] + source_b[e, b] + (source_k[e] if per_branch else k)
-            if minimise:
-                # The offset's motion, plus the cost of a branch change (the planner's motion).
-                step = motion[e] + (branch_change_rad if source_k[e] != k else 0.0) if per_branch else motion[e]
-                value = previous[source] + step
-                if value < best:
-                    best = value
-            elif previous[source] > best:
-                best = previous[source]
-        out[m] = best
 
 
 def mixed_extreme(
@@ -134,7 +48,9 @@ def mixed_extreme(
     out = np.empty(targets.size)
     no_sources = np.zeros((0, 0), dtype=np.int64)
     no_bits = np.zeros((0, 0), dtype=np.uint8)
-    _extreme(
+    from pipeline.planning import mixed_kernels  # loads numba on first use
+
+    mixed_kernels.extreme(
         np.ascontiguousarray(previous_ext, dtype=float),
         np.ascontiguousarray(targets, dtype=np.int64),
         no_sources if kept is None else np.ascontiguousarray(kept, dtype=np.int64),
@@ -168,7 +84,9 @@ def mixed_passing(
     passing = np.zeros((count, targets.size), dtype=np.bool_)
     sources = np.zeros((count, targets.size), dtype=np.int64)
     per_branch = edges.rule.branch_any
-    _check(
+    from pipeline.planning import mixed_kernels  # loads numba on first use
+
+    mixed_kernels.check(
         q,
         flags,
         np.ascontiguousarray(layer_of, dtype=np.int64),

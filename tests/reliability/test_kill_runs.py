@@ -32,6 +32,22 @@ def _states(kills: list[Kill]) -> list[str]:
     return [k.state for k in kills]
 
 
+def test_a_replacement_killed_at_its_first_and_last_step_keeps_the_old_run_or_completes_the_new(
+    tmp_path: Path, small_task: Path, earlier_run: Callable[[Path], Path]
+) -> None:
+    # The default run's case of the one below (every step, under -m slow).
+    outputs = _outputs(tmp_path, "outputs", earlier_run)
+    template = tmp_path / "template"
+    shutil.copytree(outputs / "earlier", template)
+    probe = tmp_path / "probe"
+    shutil.copytree(template, probe)
+    steps = count_steps(small_task, probe, force=True)
+    kills = kill_at_steps(small_task, outputs, [1, steps], template)
+    assert _states(kills) == ["kept", "replaced"]
+    assert cleanup_problems(small_task, outputs, tuple(k.name for k in kills)) == []
+
+
+@pytest.mark.slow
 def test_a_replacement_killed_at_every_step_keeps_the_old_run_or_completes_the_new(
     tmp_path: Path, small_task: Path, earlier_run: Callable[[Path], Path]
 ) -> None:
