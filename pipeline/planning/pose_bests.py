@@ -14,6 +14,7 @@ called one:
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -29,6 +30,10 @@ def better_of(first: FloatArray, second: FloatArray, maximise: bool) -> FloatArr
     """The better of two values at every pose (the larger when ``maximise``); NaN only where both are NaN."""
     out: FloatArray = np.fmax(first, second) if maximise else np.fmin(first, second)
     return out
+
+
+# The per-start arrays of States (its limits_ok is not per start).
+_PER_STATE = ("tool", "beta", "terms", "q", "values", "signed", "ok")
 
 
 def per_pose_grid_best(problem: PathProblem) -> FloatArray:
@@ -51,21 +56,6 @@ def _starts(problem: PathProblem, starts: int) -> tuple[IntArray, IntArray, IntA
     pose, branch = pose[keep], branch[keep]
     a, b = np.divmod(cell[pose, branch], parameters)
     return pose, a.astype(np.int64), b.astype(np.int64), branch.astype(np.int64)
-
-
-def _merge(current: States, candidate: States, take: BoolArray) -> States:
-    """``current`` with the states where ``take`` replaced by ``candidate``'s."""
-    column = take[:, None]
-    return replace(
-        current,
-        tool=np.where(take, candidate.tool, current.tool),
-        beta=np.where(take, candidate.beta, current.beta),
-        terms=np.where(column, candidate.terms, current.terms),
-        q=np.where(column, candidate.q, current.q),
-        values=np.where(take, candidate.values, current.values),
-        signed=np.where(take, candidate.signed, current.signed),
-        ok=np.where(take, candidate.ok, current.ok),
-    )
 
 
 def per_pose_continuous_best(
@@ -162,20 +152,16 @@ def per_pose_continuous_best(
         moving = np.flatnonzero(active & ~converged)
         if moving.size == 0:
             continue
-        candidate = _at(
-            evaluator.on(moving).states(
-                np.clip(current.tool[moving] + outcome.d_tool[moving], low, high),
-                current.beta[moving] + outcome.d_beta[moving],
-            ),
-            moving,
-            current,
+        candidate = evaluator.on(moving).states(
+            np.clip(current.tool[moving] + outcome.d_tool[moving], low, high),
+            current.beta[moving] + outcome.d_beta[moving],
         )
-        better = active & ~converged & candidate.ok & (candidate.signed > current.signed)
+        improved = candidate.ok & (candidate.signed > current.signed[moving])
         with np.errstate(invalid="ignore", divide="ignore"):
-            ratio = (candidate.signed - current.signed) / gain
-        rho = np.where(better, np.where(ratio >= 0.5, np.minimum(1.0, 2.0 * rho), rho), rho)
-        rho = np.where(active & ~converged & ~better, rho / 2.0, rho)
-        current = _merge(current, candidate, better)
+            ratio = (candidate.signed - current.signed[moving]) / gain[moving]
+        rho[moving] = np.where(improved, np.where(ratio >= 0.5, np.minimum(1.0, 2.0 * rho[moving]), rho[moving]),
+                               rho[moving] / 2.0)  # fmt: skip
+        current = _put(current, moving[improved], _take(candidate, np.flatnonzero(improved)))
     best = np.full(problem.n_poses, -np.inf)
     np.maximum.at(best, pose, np.where(current.ok, current.signed, -np.inf))
     found = sign * best
@@ -183,24 +169,7 @@ def per_pose_continuous_best(
     return out
 
 
-def _at(some: States, index: IntArray, current: States) -> States:
-    """``current`` with the states ``index`` replaced by ``some`` (the states of those starts, in order)."""
-    take = np.zeros(current.tool.size, dtype=bool)
-    take[index] = True
-    spread = replace(
-        current,
-        tool=_put(current.tool, index, some.tool),
-        beta=_put(current.beta, index, some.beta),
-        terms=_put(current.terms, index, some.terms),
-        q=_put(current.q, index, some.q),
-        values=_put(current.values, index, some.values),
-        signed=_put(current.signed, index, some.signed),
-        ok=_put(current.ok, index, some.ok) & take,
-    )
-    return spread
-
-
-def _put(full: np.ndarray, index: IntArray, values: np.ndarray) -> np.ndarray:
+def _put_rows(full: np.ndarray, index: IntArray, values: np.ndarray) -> np.ndarray:
     out = full.copy()
     out[index] = values
     return out
@@ -211,7 +180,7 @@ def _slopes_of(evaluator: StateEvaluator, current: States, index: IntArray) -> S
     some = evaluator.on(index).slopes(_take(current, index))
     return Slopes(
         *(
-            _put(np.zeros_like(whole), index, part)
+            _put_rows(np.zeros_like(whole), index, part)
             for whole, part in zip(
                 (current.terms, current.q, current.terms, current.q),
                 (some.terms_tool, some.q_tool, some.terms_beta, some.q_beta),
@@ -223,16 +192,14 @@ def _slopes_of(evaluator: StateEvaluator, current: States, index: IntArray) -> S
 
 def _take(current: States, index: IntArray) -> States:
     """The states ``index`` of ``current``."""
-    return replace(
-        current,
-        tool=current.tool[index],
-        beta=current.beta[index],
-        terms=current.terms[index],
-        q=current.q[index],
-        values=current.values[index],
-        signed=current.signed[index],
-        ok=current.ok[index],
-    )
+    rows: dict[str, Any] = {name: getattr(current, name)[index] for name in _PER_STATE}
+    return replace(current, **rows)
+
+
+def _put(current: States, index: IntArray, some: States) -> States:
+    """``current`` with the states ``index`` replaced by ``some``'s (in order)."""
+    rows: dict[str, Any] = {name: _put_rows(getattr(current, name), index, getattr(some, name)) for name in _PER_STATE}
+    return replace(current, **rows)
 
 
 def _rows(current: States, sign: float) -> BoolArray:
