@@ -206,7 +206,7 @@ def run(
             console.print(front_table(front, planned.task.objective.kind, pareto))
             console.print(front_line(front))
         names = ", ".join(["plan.rrd", "plan.mcap", "summary.json", *(path.name for path in files.exports)])
-        console.print(f"wrote {escape(str(files.folder))}/ ({escape(names)})")
+        console.print(f"wrote {escape(str(files.folder))}/ ({escape(names)})", highlight=False, soft_wrap=True)
 
 
 @app.command()
@@ -227,7 +227,7 @@ def replay(
         viewer = ViewerSink(spawn=spawn, connect_url=connect) if spawn or connect else None
         written = replay_archive(archive, out, viewer)
     if written is not None:
-        console.print(f"wrote {escape(str(written))}")
+        console.print(f"wrote {escape(str(written))}", highlight=False, soft_wrap=True)
 
 
 @app.command(name="export")

@@ -95,7 +95,7 @@ def test_markup_in_user_text_is_printed_verbatim(tmp_path: Path, small_task: Pat
     result = invoke(["run", str(task), "--quiet"])
     assert clean_error(result.exit_code, result.stderr) == []
     assert "unknown key '[bold]x[/] [/]'" in result.stderr
-    target = tmp_path / "odd[/]name"
+    target = tmp_path / ("odd[/]name-" + "x" * 90)  # longer than the 80-column terminal: printed on one line
     result = invoke(["run", str(small_task), "--out", str(target), "--quiet"])
     assert result.exit_code == 0, result.exception
     assert f"wrote {target}/" in result.stdout and complete_run_problems(target) == []
