@@ -61,6 +61,9 @@ class _Transitions:
     def __post_init__(self) -> None:
         self.edges = {rule: WindowEdges(self.problem, rule) for rule in set(self.rules)}
         self.layers: list[JointStepLayer | None] = [None] * self.problem.n_poses
+        # The joint angles of the last pose classified, the first source pose of the next chunk:
+        # solved once instead of once per chunk it belongs to.
+        self.last: tuple[int, FloatArray] | None = None
 
     def layer(self, pose: int) -> JointStepLayer:
         """The structure of the transition into ``pose``, classifying a chunk when needed."""
@@ -74,7 +77,14 @@ class _Transitions:
         limit = min(problem.n_poses, pose + max(1, _CLASSIFY_ELEMENTS // (problem.n_states * lanes) - 1))
         while end < limit and self.rules[end - 1] == rule:
             end += 1
-        chunk = classify(problem, pose, self.valid[pose - 1 : end], rule, self.edges[rule])
+        q = None
+        if rule.checks_joints:
+            if self.last is not None and self.last[0] == pose - 1:
+                q = np.concatenate([self.last[1], problem.q_block(pose, end)])
+            else:
+                q = problem.q_block(pose - 1, end)
+            self.last = (end - 1, q[-1:].copy())
+        chunk = classify(problem, pose, self.valid[pose - 1 : end], rule, self.edges[rule], q)
         self.layers[pose:end] = chunk
         return chunk[0]
 

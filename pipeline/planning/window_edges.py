@@ -32,7 +32,11 @@ class WindowEdges:
         else:
             db = np.arange(-rule.parameter_radius, rule.parameter_radius + 1)
         dk = np.arange(branches) if rule.branch_any else np.zeros(1, dtype=np.int64)
-        grid = np.meshgrid(da.astype(np.int64), db.astype(np.int64), dk.astype(np.int64), indexing="ij")
+        # The offsets of each axis, in the order the edges run through them (tool, parameter, branch).
+        self.tool_offsets, self.parameter_offsets, self.branch_offsets = (
+            np.ascontiguousarray(d, dtype=np.int64) for d in (da, db, dk)
+        )
+        grid = np.meshgrid(self.tool_offsets, self.parameter_offsets, self.branch_offsets, indexing="ij")
         self.da, self.db, self.dk = (g.ravel() for g in grid)
         zero = np.zeros_like(self.da)
         self.offset_motion = problem.motion_rad(np.stack([self.da, self.db, zero], axis=-1), np.zeros(3, np.int64))
@@ -70,19 +74,6 @@ class WindowEdges:
             return sources, np.broadcast_to(self._inside[:, :1], sources.shape)
         sources += self._source_a.take(a, axis=1)
         return sources, self._inside.take(a, axis=1)
-
-    def lookup_tables(self) -> tuple[IntArray, BoolArray, IntArray, IntArray]:
-        """The tables :meth:`sources` reads, as contiguous arrays: flat offset of the source tool
-        rotation ``(E, A)``, whether it is on the grid ``(E, A)``, flat offset of the source
-        parameter ``(E, B)`` and the source branch of each edge ``(E,)`` (0 for same-branch
-        rules, whose source branch is the target's)."""
-        branch = self.dk if self._source_k is not None else np.zeros(self.count, dtype=np.int64)
-        return (
-            np.ascontiguousarray(self._source_a, dtype=np.int64),
-            np.ascontiguousarray(self._inside, dtype=np.bool_),
-            np.ascontiguousarray(self._source_b, dtype=np.int64),
-            np.ascontiguousarray(branch, dtype=np.int64),
-        )
 
     def of_target(self, target: int) -> tuple[IntArray, BoolArray, FloatArray]:
         """Sources (E,), on-grid flags and motion of the edges into one flat ``target``."""

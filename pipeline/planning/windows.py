@@ -4,8 +4,7 @@ All functions extend the array by the radius ``r`` on each side (wrapped on a pe
 axis, padded with the neutral value otherwise) and work on slices of it, so each
 costs ``O(log r)`` whole-array operations.
 
-* :func:`window_max` and :func:`window_extrema` (maximum and minimum, NaN entries —
-  absent states — ignored): ``max_{|d| ≤ r} x[i + d]`` by a sparse table — maxima over
+* :func:`window_max`: ``max_{|d| ≤ r} x[i + d]`` by a sparse table — maxima over
   widths 1, 2, 4, … by halving overlaps, then the window of width ``2r + 1`` as the
   larger of two overlapping power-of-two widths. Exact (maxima select elements).
 * :func:`window_min_linear`: ``min_{|d| ≤ r} x[i + d] + |d|·h``, by doubling the radius:
@@ -21,15 +20,9 @@ non-periodic one to ``n − 1``.
 
 from __future__ import annotations
 
-from typing import TypeVar
-
 import numpy as np
-from numpy.typing import NDArray
 
 from pipeline.types import FloatArray
-
-# window_extrema keeps the floating dtype it is given (float32 screening, float64 values).
-_Float = TypeVar("_Float", np.float32, np.float64)
 
 
 def _clamp(radius: int, size: int, periodic: bool) -> int:
@@ -69,28 +62,6 @@ def window_max(x: FloatArray, radius: int, axis: int, periodic: bool) -> FloatAr
     front = x.swapaxes(axis, 0)
     out = _sparse(_extend(front, radius, periodic, -np.inf), size, 2 * radius + 1, np.maximum)
     return out.swapaxes(0, axis)
-
-
-def window_extrema(
-    x: NDArray[_Float], radius: int, axis: int, periodic: bool
-) -> tuple[NDArray[_Float], NDArray[_Float]]:
-    """Maximum and minimum over ``|d| ≤ radius`` along ``axis``, NaN entries ignored.
-
-    Windows holding only NaN give NaN. The results may be ``x`` itself or read-only
-    broadcast views.
-    """
-    size = x.shape[axis]
-    radius = _clamp(radius, size, periodic)
-    if radius == 0:
-        return x, x
-    if radius == (size // 2 if periodic else size - 1):
-        high = np.fmax.reduce(x, axis=axis, keepdims=True)
-        low = np.fmin.reduce(x, axis=axis, keepdims=True)
-        return np.broadcast_to(high, x.shape), np.broadcast_to(low, x.shape)
-    table = _extend(x.swapaxes(axis, 0), radius, periodic, np.nan)
-    span = 2 * radius + 1
-    high, low = _sparse(table, size, span, np.fmax), _sparse(table, size, span, np.fmin)
-    return high.swapaxes(0, axis), low.swapaxes(0, axis)
 
 
 def window_min_linear(x: FloatArray, radius: int, axis: int, periodic: bool, step_cost: float) -> FloatArray:

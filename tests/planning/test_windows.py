@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.planning.windows import window_extrema, window_max, window_min_linear
+from pipeline.planning.windows import window_max, window_min_linear
 
 
 def _offsets(size: int, radius: int, periodic: bool) -> range:
@@ -32,7 +32,7 @@ def _direct(x: np.ndarray, radius: int, axis: int, periodic: bool, cost: float, 
 
 
 @pytest.mark.parametrize("seed", range(30))
-def test_window_max_and_extrema(seed: int) -> None:
+def test_window_max(seed: int) -> None:
     rng = np.random.default_rng(seed)
     shape = tuple(int(s) for s in rng.integers(1, 9, size=3))
     axis = int(rng.integers(3))
@@ -41,13 +41,6 @@ def test_window_max_and_extrema(seed: int) -> None:
     x = rng.integers(-3, 4, size=shape).astype(float)  # ties on purpose
     expected_max, _ = _direct(x, radius, axis, periodic, 0.0, np.greater)
     assert np.array_equal(window_max(x, radius, axis, periodic), expected_max)  # exact: selects elements
-    holes = x.copy()
-    holes[rng.random(shape) < 0.3] = np.nan
-    high, low = window_extrema(holes, radius, axis, periodic)
-    expected_high, _ = _direct(holes, radius, axis, periodic, 0.0, np.greater)
-    expected_low, _ = _direct(holes, radius, axis, periodic, 0.0, np.less)
-    assert np.array_equal(high, expected_high, equal_nan=True)
-    assert np.array_equal(low, expected_low, equal_nan=True)
 
 
 @pytest.mark.parametrize("seed", range(30))

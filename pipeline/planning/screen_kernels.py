@@ -1,0 +1,236 @@
+"""The compiled joint-step screening of :mod:`pipeline.planning.transitions` (numba), in a module
+of its own so that loading numba waits until a DP first checks a joint-step limit.
+
+Arrays are flat views documented by :mod:`pipeline.planning.transitions`; angles in rad.
+Absent sources (not taking part) enter the extrema as −inf (maxima) and +inf (minima),
+so a window without any source has maximum −inf. Loops run in parallel (numba's
+threads, one per core) over independent rows or targets; every result depends on its
+own row or target alone, so results do not depend on the threads.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+# Mixed targets per parallel task (each task allocates its row scratch once).
+_TARGETS_PER_CHUNK = 256
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _slide(high: np.ndarray, low: np.ndarray, width: int, size: int, out_high: np.ndarray, out_low: np.ndarray) -> None:
+    """Extrema over every ``width`` consecutive rows of the extended ``high``/``low`` ``(size + width − 1, lanes)``
+    into ``out_*`` ``(size, lanes)`` (van Herk–Gil-Werman: block prefix and suffix extrema, both in place)."""
+    rows, lanes = high.shape
+    prefix_high, prefix_low = high.copy(), low.copy()
+    for i in range(1, rows):
+        if i % width:
+            for c in range(lanes):
+                prefix_high[i, c] = max(prefix_high[i, c], prefix_high[i - 1, c])
+                prefix_low[i, c] = min(prefix_low[i, c], prefix_low[i - 1, c])
+    for i in range(rows - 2, -1, -1):
+        if (i + 1) % width:
+            for c in range(lanes):
+                high[i, c] = max(high[i, c], high[i + 1, c])
+                low[i, c] = min(low[i, c], low[i + 1, c])
+    for i in range(size):
+        for c in range(lanes):
+            out_high[i, c] = max(high[i, c], prefix_high[i + width - 1, c])
+            out_low[i, c] = min(low[i, c], prefix_low[i + width - 1, c])
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def parameter_extrema(  # pragma: no cover - compiled
+    q: np.ndarray, ok: np.ndarray, joints: int, radius: int, out_high: np.ndarray, out_low: np.ndarray
+) -> None:
+    """Per row of ``q`` ``(R, B, K·n)`` (``ok`` ``(R, B, K)``): extrema ``out_*`` ``(R, B, K·n)`` over the
+    periodic parameter window ``|Δb| ≤ radius`` (the whole circle when ``2·radius + 1 ≥ B``) of the
+    sources taking part."""
+    rows, parameters, lanes = q.shape
+    whole = 2 * radius + 1 >= parameters
+    width = parameters if whole else 2 * radius + 1
+    extended = parameters if whole else parameters + 2 * radius
+    for r in numba.prange(rows):
+        high = np.empty((extended, lanes))
+        low = np.empty((extended, lanes))
+        b = 0 if whole else parameters - radius  # the source of extended row i (no division per row)
+        for i in range(extended):
+            if b >= parameters:
+                b -= parameters
+            for k in range(lanes // joints):
+                present = ok[r, b, k]
+                for j in range(k * joints, (k + 1) * joints):
+                    high[i, j] = q[r, b, j] if present else -np.inf
+                    low[i, j] = q[r, b, j] if present else np.inf
+            b += 1
+        if whole:
+            for c in range(lanes):
+                largest, least = -np.inf, np.inf
+                for i in range(parameters):
+                    largest = max(largest, high[i, c])
+                    least = min(least, low[i, c])
+                for i in range(parameters):
+                    out_high[r, i, c] = largest
+                    out_low[r, i, c] = least
+        else:
+            _slide(high, low, width, parameters, out_high[r], out_low[r])
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def classify_targets(  # pragma: no cover - compiled
+    target_q: np.ndarray,
+    target_ok: np.ndarray,
+    row_high: np.ndarray,
+    row_low: np.ndarray,
+    tool_radius: int,
+    per_branch: bool,
+    sure_pass: np.float32,
+    sure_fail: np.float32,
+    lanes_pass: bool,
+    mixed: np.ndarray,
+    all_ok: np.ndarray,
+) -> None:
+    """The float32 screening's verdict per target ``target_q`` ``(m, A, B, K, n)``: ``mixed``
+    ``(m, A, B, K)``, and with ``per_branch`` ``all_ok`` ``(m, A, B, K, K')``.
+
+    The window extrema are the parameter-window extrema ``row_*`` ``(m, A, B, K, n)``
+    over the tool window ``|Δa| ≤ tool_radius`` (at most ``A − 1``), one column ``b`` at a
+    time. ``lanes_pass``: the zero padding lanes of the float32 layout pass (``0 ≤ sure_pass``).
+    """
+    layers, rotations, parameters, branches, joints = target_q.shape
+    lanes = branches * joints
+    width = 2 * tool_radius + 1
+    for task in numba.prange(layers * parameters):
+        layer, b = task // parameters, task % parameters
+        extended_high = np.full((rotations + 2 * tool_radius, lanes), -np.inf)
+        extended_low = np.full((rotations + 2 * tool_radius, lanes), np.inf)
+        for a in range(rotations):
+            extended_high[a + tool_radius] = row_high[layer, a, b].reshape(lanes)
+            extended_low[a + tool_radius] = row_low[layer, a, b].reshape(lanes)
+        high = np.empty((rotations, lanes))
+        low = np.empty((rotations, lanes))
+        _slide(extended_high, extended_low, width, rotations, high, low)
+        for a in range(rotations):
+            for k in range(branches):
+                if not target_ok[layer, a, b, k]:
+                    continue
+                any_mixed = False
+                for source in range(branches if per_branch else 1):
+                    column = (source if per_branch else k) * joints
+                    every, nothing = lanes_pass, False
+                    if high[a, column] == -np.inf:  # no source in the window: NaN in float32
+                        every = False
+                    else:
+                        for j in range(joints):
+                            value = np.float32(target_q[layer, a, b, k, j])
+                            up = np.float32(high[a, column + j]) - value
+                            down = value - np.float32(low[a, column + j])
+                            if not max(up, down) <= sure_pass:
+                                every = False
+                            if min(up, down) < sure_fail:
+                                nothing = True
+                    if per_branch:
+                        all_ok[layer, a, b, k, source] = every
+                        any_mixed = any_mixed or (not every and not nothing)
+                    else:
+                        any_mixed = not every
+                mixed[layer, a, b, k] = any_mixed
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _target_bits(  # pragma: no cover - compiled
+    q: np.ndarray,
+    ok: np.ndarray,
+    row_high: np.ndarray,
+    row_low: np.ndarray,
+    layer: int,
+    target: int,
+    tool_offsets: np.ndarray,
+    parameter_offsets: np.ndarray,
+    branch_offsets: np.ndarray,
+    per_branch: bool,
+    limit: float,
+    packed: np.ndarray,
+    code: np.ndarray,
+    failing: np.ndarray,
+    counts: np.ndarray,
+) -> None:
+    """The bits of one mixed target (see :func:`mixed_bits`), with the row scratch arrays given."""
+    _, rotations, parameters, branches, joints = q.shape
+    row_edges = parameter_offsets.size * branch_offsets.size
+    sources = branch_offsets.size
+    a = target // (parameters * branches)
+    b = (target // branches) % parameters
+    k = target % branches
+    for i in range(tool_offsets.size):
+        source_a = a + tool_offsets[i]
+        if source_a < 0 or source_a >= rotations:
+            continue
+        for s in range(sources):
+            source_k = branch_offsets[s] if per_branch else k
+            code[s], counts[s] = 1, 0
+            for j in range(joints):
+                value = q[layer + 1, a, b, k, j]
+                high, low = row_high[layer, source_a, b, source_k, j], row_low[layer, source_a, b, source_k, j]
+                if value - high > limit or low - value > limit or high == -np.inf:
+                    code[s] = 0  # every edge of the row fails this joint (or the row has no source)
+                    break
+                if not (high - value <= limit and value - low <= limit):
+                    failing[s, counts[s]] = j
+                    counts[s] += 1
+                    code[s] = 2
+        source_b = (b + parameter_offsets[0]) % parameters
+        for d in range(parameter_offsets.size):  # the offsets ascend by one: no division per edge
+            for s in range(sources):
+                if code[s] == 0:
+                    continue
+                source_k = branch_offsets[s] if per_branch else k
+                if not ok[layer, source_a, source_b, source_k]:
+                    continue
+                fits = True
+                for c in range(counts[s]):
+                    j = failing[s, c]
+                    if not abs(q[layer + 1, a, b, k, j] - q[layer, source_a, source_b, source_k, j]) <= limit:
+                        fits = False
+                        break
+                if fits:
+                    e = i * row_edges + d * sources + s
+                    packed[e >> 3] |= np.uint8(1 << (7 - (e & 7)))
+            source_b += 1
+            if source_b == parameters:
+                source_b = 0
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def mixed_bits(  # pragma: no cover - compiled
+    q: np.ndarray,
+    ok: np.ndarray,
+    row_high: np.ndarray,
+    row_low: np.ndarray,
+    layer_of: np.ndarray,
+    targets: np.ndarray,
+    tool_offsets: np.ndarray,
+    parameter_offsets: np.ndarray,
+    branch_offsets: np.ndarray,
+    per_branch: bool,
+    limit: float,
+    packed: np.ndarray,
+) -> None:
+    """The passing bits ``packed`` ``(M, ⌈E/8⌉)`` of the window edges of mixed ``targets``.
+
+    ``q`` ``(m + 1, A, B, K, n)``, ``ok`` ``(m + 1, A, B, K)``, the parameter-window extrema
+    ``row_*`` ``(m, A, B, K, n)`` of the sources. One tool offset and source branch (a row)
+    at a time: in float64 its extrema prove that every edge passes, or none does, or name
+    the joints that can fail, the only ones then checked edge by edge.
+    """
+    sources, joints = branch_offsets.size, q.shape[4]
+    chunks = -(-targets.size // _TARGETS_PER_CHUNK)
+    for chunk in numba.prange(chunks):
+        code = np.zeros(sources, dtype=np.int64)  # per row: 0 every edge fails, 1 all pass, 2 check `failing`
+        failing = np.zeros((sources, joints), dtype=np.int64)
+        counts = np.zeros(sources, dtype=np.int64)
+        for m in range(chunk * _TARGETS_PER_CHUNK, min(targets.size, (chunk + 1) * _TARGETS_PER_CHUNK)):
+            _target_bits(
+                q, ok, row_high, row_low, layer_of[m], targets[m], tool_offsets, parameter_offsets, branch_offsets,
+                per_branch, limit, packed[m], code, failing, counts,
+            )
