@@ -23,6 +23,7 @@ from pipeline.planning.problem import PathProblem
 from pipeline.planning.refine import RELEVANT_RATIO
 from pipeline.planning.refine_program import Data, Layout, LinearProgram
 from pipeline.planning.refine_states import Evaluate, Slopes, StateEvaluator, States
+from pipeline.planning.trust_region import next_radius, step_in_spacings
 from pipeline.types import BoolArray, FloatArray, IntArray
 
 
@@ -70,8 +71,8 @@ def per_pose_continuous_best(
 ) -> FloatArray:
     """Each pose's best value refined alone, ``(P,)`` (NaN where a pose has no valid state).
 
-    Every start keeps its own trust region (grid spacings; halved on a rejected step,
-    doubled up to 1 after a step reaching half its predicted gain) and stops where its
+    Every start keeps its own trust region (grid spacings; updated by
+    :func:`~pipeline.planning.trust_region.next_radius`, at most 1) and stops where its
     program predicts no gain above ``tolerance``·max(1, |value|) or its region falls
     below ``min_trust_region``; all starts share one linear program per iteration.
     """
@@ -157,10 +158,9 @@ def per_pose_continuous_best(
             current.beta[moving] + outcome.d_beta[moving],
         )
         improved = candidate.ok & (candidate.signed > current.signed[moving])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ratio = (candidate.signed - current.signed[moving]) / gain[moving]
-        rho[moving] = np.where(improved, np.where(ratio >= 0.5, np.minimum(1.0, 2.0 * rho[moving]), rho[moving]),
-                               rho[moving] / 2.0)  # fmt: skip
+        achieved = np.where(candidate.ok, candidate.signed - current.signed[moving], np.nan)
+        step = step_in_spacings(problem, outcome.d_tool[moving], outcome.d_beta[moving])
+        rho[moving] = next_radius(rho[moving], step, gain[moving], achieved, improved, 1.0)
         current = _put(current, moving[improved], _take(candidate, np.flatnonzero(improved)))
     best = np.full(problem.n_poses, -np.inf)
     np.maximum.at(best, pose, np.where(current.ok, current.signed, -np.inf))

@@ -11,11 +11,12 @@ of :mod:`pipeline.planning.refine_program` (built once, re-solved). A step is ac
 only if the re-evaluated path is valid, meets every limit exactly and its true worst
 value improves; otherwise — and whenever the program does not return a solution
 (unbounded, infeasible, iteration limit, numerical error: each counted with its
-reason) — the trust region ``ρ`` halves. The loop stops where the program predicts no
-gain above the tolerance and no exact trial move of the worst poses' own coordinates
-improves (:mod:`pipeline.planning.refine_escape`; :attr:`RefinedPlan.predicted_gain`
-reports the prediction), when ``ρ`` falls below its minimum (the prediction at the
-smallest region is reported), or after ``max_iterations``. The result is never worse
+reason) — the trust region ``ρ`` shrinks (:mod:`pipeline.planning.trust_region`).
+The loop stops where the program predicts no gain above the tolerance and no exact
+trial move of the worst poses' own coordinates improves
+(:mod:`pipeline.planning.refine_escape`; :attr:`RefinedPlan.predicted_gain` reports
+the prediction), when ``ρ`` falls below its minimum (the prediction at the smallest
+region is reported), or after ``max_iterations``. The result is never worse
 than the grid plan.
 
 Terms enter the program when finite and within :data:`RELEVANT_RATIO` of the worst
@@ -46,6 +47,7 @@ from pipeline.planning.refine_escape import MAX_ESCAPES, escape
 from pipeline.planning.refine_program import Data, Layout, LinearProgram, Outcome
 from pipeline.planning.refine_states import Evaluate, Slopes, StateEvaluator, States, rejection, worst_of
 from pipeline.planning.result import GridPlan
+from pipeline.planning.trust_region import next_radius, step_in_spacings
 from pipeline.types import BoolArray, FloatArray, IntArray
 
 __all__ = ["Evaluate", "Program", "RefineStatus", "RefinedPlan", "refine"]
@@ -251,8 +253,10 @@ def refine(
     """Refine ``plan`` (a feasible grid plan of ``problem``) with successive linear programs.
 
     ``trust_region`` is the initial step bound in grid spacings (δβ for β, δa for the
-    tool rotation); it halves after a rejected step and doubles (up to its initial
-    value) after a step that achieves at least half the predicted gain. The loop stops
+    tool rotation), and its largest; after each step it is updated by
+    :func:`~pipeline.planning.trust_region.next_radius` from the gain predicted and
+    achieved (at most halved after a rejected step, doubled after a step achieving at
+    least half the predicted gain); it halves when the program is not solved. The loop stops
     after ``max_iterations`` linear programs, when the trust region falls below
     ``min_trust_region``, or when the predicted gain is at most ``tolerance``·max(1, |worst|).
     ``solver_options`` are passed on to Clarabel; ``program`` builds the linear program
@@ -313,14 +317,16 @@ def refine(
             continue
         candidate = evaluator.states(np.clip(current.tool + outcome.d_tool, low, high), current.beta + outcome.d_beta)
         reason = rejection(candidate, worst)
+        step = float(np.max(step_in_spacings(problem, outcome.d_tool, outcome.d_beta), initial=0.0))
+        # the achieved gain is known where the candidate is valid and meets every limit
+        achieved = worst_of(candidate) - worst if candidate.ok.all() and candidate.limits_ok else math.nan
+        rho = float(next_radius(np.array(rho), np.array(step), np.array(predicted - worst), np.array(achieved),
+                                np.array(not reason), trust_region))  # fmt: skip
         if reason:
             run.rejected[reason] += 1
-            rho /= 2.0
             continue
-        gain_ratio = (worst_of(candidate) - worst) / (predicted - worst)
         current = candidate
         run.accepted += 1
-        rho = min(trust_region, 2.0 * rho) if gain_ratio >= 0.5 else rho
     return _finish(problem, plan, evaluator, current, run, start)
 
 
