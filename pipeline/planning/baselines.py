@@ -33,7 +33,7 @@ import numpy as np
 
 from pipeline.indices.registry import gain_percent, worst
 from pipeline.planning.dp import solve
-from pipeline.planning.held import solve_held
+from pipeline.planning.held import explain_held, solve_held
 from pipeline.planning.modes import Mode
 from pipeline.planning.pose_bests import better_of, per_pose_continuous_best, per_pose_grid_best
 from pipeline.planning.problem import PathProblem
@@ -65,11 +65,11 @@ class Baselines:
 
 
 def plan_mode(problem: PathProblem, mode: Mode, progress: Stages | None = None) -> GridPlan:
-    """The grid plan of ``problem`` under ``mode``: a held mode as a restriction when feasible."""
+    """The grid plan of ``problem`` under ``mode``: a held mode as a restriction of the grid (and
+    explained on it when infeasible)."""
     if mode.holds_parameter:
         plan = solve_held(problem, mode, progress)
-        if plan is not None:
-            return plan
+        return plan if plan is not None else explain_held(problem, mode)
     return solve(problem, mode, progress=progress)
 
 

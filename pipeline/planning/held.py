@@ -14,6 +14,12 @@ some allowed tool rotation) can carry a plan:
   ``(P, A, 1, C)`` (the columns as branches, the branch held), solved by
   :func:`pipeline.planning.dp.solve` under ``constant``.
 
+:func:`explain_held` explains an infeasible held mode on the same kind of restriction —
+every column the mode allows, at its allowed tool rotations: the first pose that no
+plan reaches and the states reached before it are the whole grid's, so
+:func:`~pipeline.planning.infeasible.explain` gives the whole grid's explanation
+without a dynamic programme over the states the mode excludes.
+
 Both give exactly the plan :func:`~pipeline.planning.dp.solve` finds on the whole grid,
 ties included: the restriction keeps the order of flat state indices, the transition
 rules (held modes allow no parameter step and no branch change) and the motions
@@ -31,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.planning.infeasible import explain
 from pipeline.planning.modes import Mode
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress, Stages, stage
@@ -142,11 +149,19 @@ def _column_angles(
 
 
 class _ColumnAngles:
-    """The joint angles of the columns ``(b, k)`` of a problem as a ``(P, A, 1, C, n)`` source."""
+    """The joint angles of the columns ``(b, k)`` of a problem as a ``(P, A, 1, C, n)`` source
+    (``A = 1`` when held at one tool ``rotation``)."""
 
-    def __init__(self, problem: PathProblem, columns_b: IntArray, columns_k: IntArray, poses: int | None = None):
-        self.problem, self.columns_b, self.columns_k = problem, columns_b, columns_k
-        rotations = problem.state_shape[0]
+    def __init__(
+        self,
+        problem: PathProblem,
+        columns_b: IntArray,
+        columns_k: IntArray,
+        poses: int | None = None,
+        rotation: int | None = None,
+    ):
+        self.problem, self.columns_b, self.columns_k, self.rotation = problem, columns_b, columns_k, rotation
+        rotations = problem.state_shape[0] if rotation is None else 1
         count = problem.n_poses if poses is None else poses
         self.shape = (count, rotations, 1, int(columns_b.size), problem.n_joints)
         self.bound_rad = problem.joint_bound_rad
@@ -156,19 +171,30 @@ class _ColumnAngles:
         return int(np.prod(self.shape)) * 8
 
     def block(self, start: int, stop: int) -> FloatArray:
-        q = self.problem.q_block(start, min(stop, self.shape[0]))[:, :, self.columns_b, self.columns_k]
-        return np.ascontiguousarray(q).reshape((q.shape[0], self.shape[1], 1) + self.shape[3:])
+        stop = min(stop, self.shape[0])
+        rotations, count = self.shape[1], self.columns_b.size
+        if count >= self.problem.state_shape[1]:
+            q = self.problem.q_block(start, stop, self.rotation)[:, :, self.columns_b, self.columns_k]
+            return np.ascontiguousarray(q).reshape((q.shape[0], rotations, 1) + self.shape[3:])
+        # fewer columns than parameter values (one held β): solved state by state, as _column_angles does
+        poses = np.repeat(np.arange(start, stop, dtype=np.int64), rotations * count)
+        a = np.tile(np.repeat(np.arange(rotations), count), stop - start)
+        column = np.tile(np.arange(count), (stop - start) * rotations)
+        q = self.states(poses, a, np.zeros_like(a), column)
+        return q.reshape((stop - start, rotations, 1) + self.shape[3:])
 
     def rotation_block(self, start: int, stop: int, rotation: int) -> FloatArray:
-        q = self.problem.q_block(start, min(stop, self.shape[0]), rotation)[:, :, self.columns_b, self.columns_k]
+        whole = rotation if self.rotation is None else self.rotation  # held: its one rotation is 0 here
+        q = self.problem.q_block(start, min(stop, self.shape[0]), whole)[:, :, self.columns_b, self.columns_k]
         return np.ascontiguousarray(q).reshape((q.shape[0], 1, 1) + self.shape[3:])
 
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
         del b  # the single parameter column
-        return self.problem.q_states(poses, a, self.columns_b[k], self.columns_k[k])
+        rotation = a if self.rotation is None else np.full_like(a, self.rotation)
+        return self.problem.q_states(poses, rotation, self.columns_b[k], self.columns_k[k])
 
     def head(self, poses: int) -> _ColumnAngles:
-        return _ColumnAngles(self.problem, self.columns_b, self.columns_k, poses)
+        return _ColumnAngles(self.problem, self.columns_b, self.columns_k, poses, self.rotation)
 
     def __array__(self, dtype: Any = None, copy: Any = None) -> FloatArray:
         q = self.block(0, self.shape[0])
@@ -178,24 +204,52 @@ class _ColumnAngles:
         return np.asarray(self)[key]
 
 
+def _columns(problem: PathProblem, columns_b: IntArray, columns_k: IntArray, rotation: int | None) -> PathProblem:
+    """The columns ``(b, k)`` of ``problem`` (at one tool ``rotation``, or all) as a ``(P, A, 1, C)`` problem
+    whose branches are the columns, held."""
+    rotations = slice(None) if rotation is None else slice(rotation, rotation + 1)
+    values = problem.values[:, rotations][:, :, columns_b, columns_k]
+    return dataclasses.replace(
+        problem,
+        values=values[:, :, None],
+        valid=problem.valid[:, rotations][:, :, columns_b, columns_k][:, :, None],
+        q=_ColumnAngles(problem, columns_b, columns_k, rotation=rotation),
+        parameter_rad=np.zeros(1),
+        tool_rotation_rad=problem.tool_rotation_rad[rotations],
+        allow_branch_change=False,
+    )
+
+
 def _column_problem_path(
     problem: PathProblem, columns_b: IntArray, columns_k: IntArray, progress: Stages | None
 ) -> IntArray | None:
     """The constant-mode plan over the candidate columns, solved as a ``(P, A, 1, C)`` problem."""
     from pipeline.planning.dp import solve  # dp imports this module
 
-    poses, rotations = problem.n_poses, problem.state_shape[0]
-    shape = (poses, rotations, 1, columns_b.size)
-    sub = dataclasses.replace(
-        problem,
-        values=problem.values[:, :, columns_b, columns_k].reshape(shape),
-        valid=problem.valid[:, :, columns_b, columns_k].reshape(shape),
-        q=_ColumnAngles(problem, columns_b, columns_k),
-        parameter_rad=np.zeros(1),
-        allow_branch_change=False,
-    )
-    plan = solve(sub, Mode.constant(), progress=progress)
+    plan = solve(_columns(problem, columns_b, columns_k, None), Mode.constant(), progress=progress)
     if not plan.feasible:
         return None
     column = plan.path[:, 2]
     return np.stack([plan.path[:, 0], columns_b[column], columns_k[column]], axis=-1).astype(np.int64)
+
+
+def explain_held(problem: PathProblem, mode: Mode) -> GridPlan:
+    """The infeasible plan of ``problem`` under the held ``mode`` (one for which :func:`solve_held` returns
+    ``None``), with the explanation :func:`~pipeline.planning.dp.solve` gives on the whole grid."""
+    from pipeline.planning.dp import first_unreached, plan_valid  # dp imports this module
+
+    if not mode.holds_parameter:
+        raise ValueError("explain_held explains the constant and fixed modes only")
+    start = time.perf_counter()
+    parameters, branches = problem.state_shape[1:]
+    held = np.arange(parameters) if mode.parameter_index is None else np.array([mode.parameter_index])
+    columns_b, columns_k = np.repeat(held, branches), np.tile(np.arange(branches), held.size)
+    pose, reached = first_unreached(_columns(problem, columns_b, columns_k, mode.tool_rotation_index), Mode.constant())
+    reachable = None
+    if reached is not None:
+        reachable = np.zeros(problem.state_shape, dtype=bool)
+        rotations = _allowed_rotations(problem, mode)
+        reachable[rotations[:, None], columns_b[None, :], columns_k[None, :]] = reached[:, 0, :]
+    explanation = explain(problem, mode, plan_valid(problem, mode), problem.valid, pose, reachable)
+    elapsed = time.perf_counter() - start
+    return GridPlan.infeasible(problem, mode, explanation, Timings(elapsed, 0.0, elapsed))

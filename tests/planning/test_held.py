@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.planning import Mode, solve
-from pipeline.planning.held import _column_angles, solve_held
+from pipeline.planning.held import _column_angles, explain_held, solve_held
 
 from .planning_instances import modes_for, random_problem
 
@@ -21,6 +21,8 @@ def test_held_modes_equal_the_whole_grid_plan(seed: int) -> None:
         held = solve_held(problem, mode)
         if held is None:
             assert not whole.feasible
+            # explained on the restriction as on the whole grid: the same pose, limit and relaxations
+            assert explain_held(problem, mode).explanation == whole.explanation
             continue
         assert whole.feasible
         assert np.array_equal(held.path, whole.path)  # ties broken the same way
@@ -31,6 +33,8 @@ def test_held_modes_equal_the_whole_grid_plan(seed: int) -> None:
 def test_varying_mode_is_refused() -> None:
     with pytest.raises(ValueError, match="constant and fixed modes only"):
         solve_held(random_problem(0), Mode.varying())
+    with pytest.raises(ValueError, match="constant and fixed modes only"):
+        explain_held(random_problem(0), Mode.varying())
 
 
 def test_progress_reports_every_pose() -> None:
