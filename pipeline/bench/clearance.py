@@ -4,9 +4,11 @@
 ``clearance``: the iiwa 14 with the holes tool in a 10-primitive cell (a table, three
 boxes, three cylinders, two spheres, one mesh hull), random seeded configurations within
 the joint limits; the baseline is ``pin.computeDistances`` over the same pairs, one
-configuration at a time. The batched model runs compiled (numba) on one thread; its first
-call, which compiles the kernels or loads them from numba's cache, is not timed but
-reported as ``compile_seconds``.
+configuration at a time. The batched model runs compiled (numba), spread over numba's
+threads (as many as cores unless ``NUMBA_NUM_THREADS`` says otherwise; the count is in
+the description and ``threads``), and again on one thread (``one_thread_per_second``,
+``one_thread_ratio``); its first call, which compiles the kernels or loads them from
+numba's cache, is not timed but reported as ``compile_seconds``.
 """
 
 from __future__ import annotations
@@ -69,10 +71,19 @@ def bench_clearance(quick: bool) -> BenchResult:
     rng = np.random.default_rng(0)
     q = rng.uniform(-1.0, 1.0, (20_000 if quick else 200_000, 7)) * np.asarray(arm.q_max_rad)
     loop = q[: 50 if quick else 1000]
+    import numba  # loaded here, not when the benchmarks are listed
+
+    threads = numba.get_num_threads()
     with single_blas_thread():
         batch.evaluate(q[:100])
         with measure(trace_memory=False) as ours:
             batch.evaluate(q)
+        numba.set_num_threads(1)
+        try:
+            with measure(trace_memory=False) as one:
+                batch.evaluate(q)
+        finally:
+            numba.set_num_threads(threads)
         with measure() as traced:
             batch.evaluate(q[: q.shape[0] // 10])
         with measure(trace_memory=False) as base:
@@ -84,12 +95,15 @@ def bench_clearance(quick: bool) -> BenchResult:
         baseline_per_second=loop.shape[0] / base.seconds,
         peak_mib=traced.peak_mib,
         description="iiwa 14 + tool in a 10-primitive cell: smallest signed distance over "
-        f"{len(batch.pairs.names)} pairs, compiled bound batched on one thread against pin.computeDistances one at a "
-        "time",
+        f"{len(batch.pairs.names)} pairs, compiled bound batched on {threads} numba thread{'s' if threads > 1 else ''} "
+        "against pin.computeDistances one at a time on one thread (one_thread_per_second: the bound on one thread)",
         extra={
             "pairs": len(batch.pairs.names),
             "configurations": int(q.shape[0]),
+            "threads": threads,
             "seconds": ours.seconds,
+            "one_thread_per_second": q.shape[0] / one.seconds,
+            "one_thread_ratio": (q.shape[0] / one.seconds) / (loop.shape[0] / base.seconds),
             "compile_seconds": compile_seconds,
         },
     )

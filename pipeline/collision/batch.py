@@ -79,7 +79,7 @@ def obstacle_arrays(obstacles: tuple[Obstacle, ...]) -> ObstacleArrays:
     count = len(obstacles)
     kind = np.array([_KIND[o.kind] for o in obstacles], dtype=np.int64)
     rot, origin = np.zeros((count, 3, 3)), np.zeros((count, 3))
-    size, ball = np.zeros((count, 3)), np.zeros((count, 5))
+    size, ball = np.zeros((count, 3)), np.zeros((count, 4))
     excess = 0.0
     for k, obstacle in enumerate(obstacles):
         r, p = obstacle.pose[:3, :3], obstacle.pose[:3, 3]
@@ -88,13 +88,13 @@ def obstacle_arrays(obstacles: tuple[Obstacle, ...]) -> ObstacleArrays:
         if obstacle.kind is ObstacleKind.HALFSPACE:
             size[k], ball[k, 3] = r[:, 2], float(r[:, 2] @ p)  # normal z of its frame; offset
         elif obstacle.kind is ObstacleKind.SPHERE:
-            size[k, 0] = ball[k, 3] = ball[k, 4] = dims[0]
+            size[k, 0] = ball[k, 3] = dims[0]
         elif obstacle.kind is ObstacleKind.BOX:
             size[k] = dims / 2
-            ball[k, 3], ball[k, 4] = np.linalg.norm(dims / 2), dims.min() / 2
+            ball[k, 3] = np.linalg.norm(dims / 2)
         elif obstacle.kind is ObstacleKind.CYLINDER:
             size[k, :2] = dims[0], dims[1] / 2
-            ball[k, 3], ball[k, 4] = np.hypot(dims[0], dims[1] / 2), min(dims[0], dims[1] / 2)
+            ball[k, 3] = np.hypot(dims[0], dims[1] / 2)
         else:  # a mesh: its vertices' box, and the ball about their mean (in the hull) through the farthest
             vertices = np.asarray(obstacle.vertices_m, dtype=float)
             lo, hi = vertices.min(axis=0), vertices.max(axis=0)
@@ -108,12 +108,51 @@ def obstacle_arrays(obstacles: tuple[Obstacle, ...]) -> ObstacleArrays:
     return ObstacleArrays(kind, rot, origin, size, ball, excess)
 
 
-def _clearance_kernel() -> Callable[..., None]:
-    """The compiled kernel, imported on first use: loading numba takes about a second, which
-    commands that compute no clearance (and every error exit) do not pay."""
+def _kernels() -> tuple[Callable[..., None], Callable[..., None], Callable[..., None]]:
+    """The compiled kernels (clearance on numba's threads, clearance on this one, pair values), imported on
+    first use: loading numba takes about a second, which commands that compute no clearance (and every
+    error exit) do not pay."""
     from pipeline.collision import kernels
 
-    return kernels.clearance
+    return kernels.clearance, kernels.clearance_rows, kernels.pair_values
+
+
+PARALLEL_FROM = 2048  # configurations from which a batch is spread over numba's threads (smaller: one thread)
+
+
+def body_groups(bodies: RobotBodies, origins: tuple[FloatArray, FloatArray]) -> tuple[IntArray, IntArray, FloatArray]:
+    """Bodies grouped two frames at a time (frames 2g and 2g + 1), each group with a ball that holds its
+    capsules at every configuration: centred on the z axis of frame 2g + 1 (the joint axis that turns the
+    second frame against the first, so the distance of a point of either frame to the centre does not
+    change with that joint), at the height that makes the radius least.
+
+    Returns ``group_body (G, K)`` (body indices, −1 padded), ``group_frame (G,)`` and ``group_sphere (G, 2)``:
+    the centre's height on that axis and the radius (m).
+    """
+    joint_rot, joint_pos = origins
+    n = joint_rot.shape[0]
+    members = [group for group in (np.flatnonzero(bodies.frame // 2 == g) for g in range(n // 2 + 1)) if group.size]
+    group_body = np.full((len(members), max(group.size for group in members)), -1, dtype=np.int64)
+    group_frame = np.empty(len(members), dtype=np.int64)
+    group_sphere = np.empty((len(members), 2))
+    for g, group in enumerate(members):
+        frame = min(2 * (int(bodies.frame[group[0]]) // 2) + 1, n)
+        points, radii = [], []
+        for b in group:
+            ends = np.stack([bodies.a[b], bodies.b[b]])
+            if bodies.frame[b] != frame:  # the frame before: into this frame's coordinates at q = 0
+                ends = (ends - joint_pos[frame - 1]) @ joint_rot[frame - 1]
+            points.append(ends)
+            radii.append(np.full(2, bodies.radius[b]))
+        p, r = np.concatenate(points), np.concatenate(radii)
+        heights = np.linspace(p[:, 2].min(), p[:, 2].max(), 2001)
+        reach = (np.hypot(np.hypot(p[:, 0], p[:, 1]), p[:, 2] - heights[:, None]) + r).max(axis=1)
+        best = int(np.argmin(reach))
+        group_body[g, : group.size] = group
+        group_frame[g] = frame
+        # The radius gets room for rounding: the kernel compares it with float64 gaps.
+        group_sphere[g] = heights[best], reach[best] * (1 + 1e-12) + 1e-12
+    return group_body, group_frame, group_sphere
 
 
 class BatchClearance:
@@ -132,31 +171,35 @@ class BatchClearance:
         self.obstacles = obstacle_arrays(obstacles)
         cylinders = any(o.kind is ObstacleKind.CYLINDER for o in obstacles)
         self.slack_m = (codes.TANGENT_TOL_M if cylinders else 0.0) + self.obstacles.excess_m + bodies.tool_excess_m
+        if (np.diff(bodies.frame) < 0).any():
+            raise ValueError(f"the bodies must be in increasing order of frame (got frames {bodies.frame.tolist()})")
         half_length = np.linalg.norm(bodies.b - bodies.a, axis=-1) / 2
         size = np.stack([bodies.radius, half_length, half_length + bodies.radius], axis=1)
         pairs = np.concatenate([bodies.self_pairs.reshape(-1, 2), np.stack([env_body, env_obstacle], axis=1)])
         self._chain = (np.array(arm.origin_rotations(), dtype=float), np.array(arm.origin_translations(), dtype=float))
         o = self.obstacles
-        # Radii taken from a pair's bounding-sphere gap for its lower and its upper bound.
-        radius, reach = size[:, 0], size[:, 2]
+        n_bodies = len(bodies.names)
+        pair_index = np.full((len(obstacles), n_bodies), -1, dtype=np.int64)
+        pair_index[env_obstacle, env_body] = n_self + np.arange(len(env_body))
+        # Self pairs nearest in the chain first: they are the ones most often close.
         i, j = bodies.self_pairs.reshape(-1, 2).T
-        half = o.kind[env_obstacle] == codes.HALFSPACE
-        radii = np.concatenate([
-            np.stack([reach[i] + reach[j], radius[i] + radius[j]], axis=1),
-            np.stack([np.where(half, radius[env_body], reach[env_body] + o.ball[env_obstacle, 3]),
-                      radius[env_body] + np.where(half, 0.0, o.ball[env_obstacle, 4])], axis=1),
-        ])  # fmt: skip
-        self._unplaced = np.empty((0, len(bodies.names), 2, 3))
-        self._model = (
+        self_order = np.argsort(bodies.frame[j] - bodies.frame[i], kind="stable").astype(np.int64)
+        chain = (
             *self._chain,
             np.ascontiguousarray(bodies.frame, dtype=np.int64),
             np.ascontiguousarray(np.stack([bodies.a, bodies.b], axis=1), dtype=float),
             np.ascontiguousarray(size, dtype=float),
             np.ascontiguousarray(pairs, dtype=np.int64),
             n_self,
-            o.kind, o.rot, o.origin, o.size, o.ball,
-            np.ascontiguousarray(radii, dtype=float),
-        )  # fmt: skip
+        )
+        obstacle = (o.kind, o.rot, o.origin, o.size, o.ball)
+        # Half-spaces and spheres first: their values are closed forms, which lower the threshold cheaply.
+        obst_order = np.argsort(o.kind, kind="stable").astype(np.int64)
+        groups = body_groups(bodies, self._chain)
+        self._clearance_model = (*chain, self_order, pair_index, obst_order, *groups, *obstacle)
+        self._values_model = (*chain, *obstacle)
+        self._no_values = np.empty((0, len(names)))
+        self._unplaced = np.empty((0, n_bodies, 2, 3))
 
     def _configurations(self, q: FloatArray) -> FloatArray:
         return np.ascontiguousarray(np.asarray(q, dtype=float).reshape(-1, self.arm.n_joints))
@@ -172,9 +215,11 @@ class BatchClearance:
             distance[:] = np.where(np.isfinite(flat).all(axis=-1), np.inf, np.nan)
             pair[:] = -1
         else:
-            _clearance_kernel()(
-                flat, *self._model, distance, pair, np.empty((0, len(self.pairs.names))), self._unplaced
-            )
+            n = flat.shape[0]
+            if n >= PARALLEL_FROM:
+                _kernels()[0](flat, *self._clearance_model, distance, pair)
+            else:
+                _kernels()[1](0, n, flat, *self._clearance_model, distance, pair)
         return Clearance(distance.reshape(lead), pair.reshape(lead))
 
     def pair_distances(self, q: FloatArray) -> FloatArray:
@@ -182,10 +227,7 @@ class BatchClearance:
         flat = self._configurations(q)
         values = np.empty((flat.shape[0], len(self.pairs.names)))
         if flat.shape[0]:
-            unused = np.empty(flat.shape[0])
-            _clearance_kernel()(
-                flat, *self._model, unused, np.empty(flat.shape[0], dtype=np.int64), values, self._unplaced
-            )
+            _kernels()[2](flat, *self._values_model, values, self._unplaced)
         return values
 
     def segments(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -194,12 +236,5 @@ class BatchClearance:
         n, m = flat.shape[0], len(self.bodies.names)
         placed = np.empty((n, m, 2, 3))
         if n:
-            _clearance_kernel()(
-                flat,
-                *self._model,
-                np.empty(n),
-                np.empty(n, dtype=np.int64),
-                np.empty((0, len(self.pairs.names))),
-                placed,
-            )
+            _kernels()[2](flat, *self._values_model, self._no_values, placed)
         return placed[:, :, 0], placed[:, :, 1]

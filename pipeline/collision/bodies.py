@@ -56,7 +56,7 @@ def bounding_capsule(vertices: FloatArray, candidates: int = 21) -> tuple[FloatA
     the hull is convex along the segment, so at most that of an end (itself at most its
     distance to the nearest point) plus the radius.
     """
-    from pipeline.collision.kernels import segment_segment_distance  # loads numba: only when needed
+    from pipeline.collision.primitives import segment_segment_distance  # loads numba: only when needed
 
     mean = vertices.mean(axis=0)
     centred = vertices - mean
@@ -115,7 +115,7 @@ def robot_bodies(arm: SerialArm, tool: Tool) -> RobotBodies:
             candidates.append((i, j))
     pairs = np.asarray(candidates, dtype=np.int64).reshape(-1, 2)
     # Drop pairs touching at q = 0.
-    from pipeline.collision.kernels import segment_segment_distance  # loads numba: only when needed
+    from pipeline.collision.primitives import segment_segment_distance  # loads numba: only when needed
     from pipeline.kinematics.forward import chain_frames
 
     frames = chain_frames(arm, np.zeros(arm.n_joints))

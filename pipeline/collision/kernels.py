@@ -1,501 +1,399 @@
-"""Compiled kernels of the batched clearance model: link frames, capsule placement, bounds and pair values.
+"""Compiled kernels of the batched clearance model: link frames, capsule placement, pruning and pair values.
 
 Every kernel is compiled by numba (``cache=True``: compiled once, then loaded from
 ``__pycache__``) and loops over the configurations itself, so one call evaluates a
 whole batch ``q (N, n)`` (rad) without Python in the loop. Every array is float64 or
-int64 and C-contiguous, so each entry point has one compiled signature.
-
-One module on purpose, longer than most for it: numba's cache notices a change only in
-the file of the compiled entry point, so every function the entry points call lives here.
+int64 and C-contiguous, so each entry point has one compiled signature. The distance
+building blocks are in :mod:`pipeline.collision.primitives`.
 
 The model (all lengths m, base frame unless stated):
 
 - ``joint_rot (n, 3, 3)``, ``joint_pos (n, 3)``: the joint origins (parent frame);
   frame ``i`` of link ``i`` is ``R_i = R_{i−1} · joint_rot[i−1] · Rz(q_{i−1})``,
   ``p_i = p_{i−1} + R_{i−1} · joint_pos[i−1]``; frame 0 is the base.
-- ``body_frame (M,)``, ``body_ends (M, 2, 3)`` (segment ends in that frame) and
-  ``body_size (M, 3)``: radius ``r``, half segment length ``ℓ`` and bounding-sphere
-  radius ``ρ = ℓ + r`` about the segment midpoint ``c``.
+- ``body_frame (M,)`` (non-decreasing), ``body_ends (M, 2, 3)`` (segment ends in that
+  frame) and ``body_size (M, 3)``: radius ``r``, half segment length ``ℓ`` and
+  bounding-sphere radius ``ρ = ℓ + r`` about the segment midpoint.
 - ``pairs (P, 2)``: rows ``< n_self`` hold two bodies, the others a body and an obstacle.
-- obstacles: ``obst_kind (O,)`` (:data:`HALFSPACE` … :data:`MESH`), ``obst_rot (O, 3, 3)``
-  and ``obst_origin (O, 3)`` (its own frame: ``x = R · local + origin``), ``obst_size
-  (O, 3)`` (a box's half sides — for a mesh the half sides of its vertices' box, which
-  holds the hull —, a cylinder's radius and half length about its z axis, a sphere's
-  radius, a half-space's outward normal), ``obst_ball (O, 5)``: a centre, an outer radius
-  (the ball holds the obstacle) and an inner one (the ball lies in it), and for a
-  half-space ``obst_ball[o, 3]`` its offset (inside: ``normal · x ≤ offset``).
-- ``pair_radii (P, 2)``: what a pair's lower and upper bound subtract from its gap — the
-  two bounding-sphere radii and the two radii (self pairs), the body's ``ρ`` plus the
-  obstacle's outer radius and its ``r`` plus the inner one (environment pairs), ``(r, r)``
-  for a half-space, whose gap is the exact height of the nearer segment end.
+- obstacles: ``obst_kind (O,)`` (:data:`~pipeline.collision.codes.HALFSPACE` …
+  :data:`~pipeline.collision.codes.MESH`), ``obst_rot (O, 3, 3)`` and ``obst_origin
+  (O, 3)`` (its own frame: ``x = R · local + origin``), ``obst_size (O, 3)`` (a box's
+  half sides — for a mesh the half sides of its vertices' box, which holds the hull —,
+  a cylinder's radius and half length about its z axis, a sphere's radius, a
+  half-space's outward normal), ``obst_ball (O, 4)``: a centre and a radius of a ball
+  holding the obstacle; for a half-space ``obst_ball[o, 3]`` is its offset (inside:
+  ``normal · x ≤ offset``).
 
 Pair values never exceed the exact signed distance of separated solids and are
 negative for penetrating ones: capsule–capsule, –sphere and –half-space are closed
-forms; capsule–box (and a mesh's box) the exact segment–box distance less ``r`` (the
-squared distance is a quadratic in the segment parameter between the points where the
-segment crosses a face plane); capsule–cylinder the same between the crossings of the
-side and the end planes, except where both the side and an end are active: there a
-certified lower bound of the convex distance function (tangent lines, bisected until
-within :data:`TANGENT_TOL_M`).
+forms; capsule–box (and a mesh's box) the exact segment–box distance less ``r``;
+capsule–cylinder exact or, on a rim, a certified lower bound within
+:data:`~pipeline.collision.codes.TANGENT_TOL_M` (see the primitives).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import Any, TypeVar, cast
+from pathlib import Path
+from typing import TypeVar, cast
 
 import numba
 import numpy as np
 
-from pipeline.collision.codes import CYLINDER, HALFSPACE, MESH, SPHERE, TANGENT_TOL_M
+from pipeline.collision import codes, primitives
+from pipeline.collision.codes import CYLINDER, HALFSPACE, MESH, SPHERE
+from pipeline.collision.primitives import (
+    box_sdf,
+    compiled,
+    cylinder_sdf,
+    inlined,
+    local_point,
+    point_segment,
+    segment_box,
+    segment_cylinder,
+    segment_segment,
+)
 from pipeline.types import FloatArray, IntArray
 
-_EPS = 1e-18
-_BISECTIONS = 80
+primitives.drop_stale_cache(Path(__file__), Path(primitives.__file__), Path(codes.__file__))
 
-_F = TypeVar("_F", bound=Callable[..., Any])
-
-
-def _compiled(function: _F) -> _F:
-    return cast(_F, numba.njit(cache=True, nogil=True, fastmath=False)(function))
+_F = TypeVar("_F")
 
 
-def _inlined(function: _F) -> _F:
-    """Compiled into each caller (numba's own inlining): a call passing arrays costs more than a small body."""
-    return cast(_F, numba.njit(cache=True, nogil=True, fastmath=False, inline="always")(function))
+def _parallel(function: _F) -> _F:
+    """Compiled with its ``numba.prange`` loop spread over numba's threads."""
+    return cast(_F, numba.njit(cache=True, nogil=True, fastmath=False, parallel=True)(function))
 
 
-# The per-pair work is written out in the kernels' loops, and the building blocks they call
-# per pair take scalars: a call passing arrays costs many times the arithmetic here.
+def _half_pi_parts() -> tuple[float, float]:
+    """π/2 as a high part with 33 significant bits (``k · high`` is exact for ``|k| < 2^20``) and the rest;
+    the rest adds π/2 − float(π/2), which is float(cos(float(π/2)))."""
+    bits = int(np.array([math.pi / 2]).view(np.int64)[0]) & ~((1 << 20) - 1)
+    high = float(np.array([bits], dtype=np.int64).view(np.float64)[0])
+    return high, (math.pi / 2 - high) + math.cos(math.pi / 2)
 
 
-@_inlined
-def _frames(
-    q: FloatArray, row: int, joint_rot: FloatArray, joint_pos: FloatArray, rot: FloatArray, pos: FloatArray
-) -> None:
-    """World frames ``rot (n + 1, 3, 3)``, ``pos (n + 1, 3)`` of the base and the links at ``q[row] (n,)``."""
-    for r in range(3):
-        for c in range(3):
-            rot[0, r, c] = 1.0 if r == c else 0.0
-        pos[0, r] = 0.0
-    for i in range(joint_rot.shape[0]):
-        cq, sq = math.cos(q[row, i]), math.sin(q[row, i])
-        for r in range(3):
-            p, f0, f1, f2 = 0.0, 0.0, 0.0, 0.0
-            for k in range(3):
-                w = rot[i, r, k]
-                p += w * joint_pos[i, k]
-                f0 += w * joint_rot[i, k, 0]
-                f1 += w * joint_rot[i, k, 1]
-                f2 += w * joint_rot[i, k, 2]
-            pos[i + 1, r] = pos[i, r] + p
-            rot[i + 1, r, 0] = f0 * cq + f1 * sq
-            rot[i + 1, r, 1] = f1 * cq - f0 * sq
-            rot[i + 1, r, 2] = f2
+_HALF_PI_HIGH, _HALF_PI_LOW = _half_pi_parts()
+# Taylor coefficients on |r| ≤ π/4, highest first: the first omitted terms are below 1e-17.
+_SIN = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(8, -1, -1))
+_COS = tuple((-1.0) ** k / math.factorial(2 * k) for k in range(8, -1, -1))
 
 
-@_inlined
+@inlined
+def _sin_cos(x: float) -> tuple[float, float]:
+    """``(sin x, cos x)`` to about an ulp for ``|x| < 1e5``: x − k π/2 reduced to |r| ≤ π/4, two polynomials,
+    and the quadrant chosen without branches (so that a loop of these vectorises)."""
+    k = math.floor(x * (2.0 / math.pi) + 0.5)
+    r = (x - k * _HALF_PI_HIGH) - k * _HALF_PI_LOW
+    r2 = r * r
+    s, c = 0.0, 0.0
+    for a in _SIN:
+        s = s * r2 + a
+    for a in _COS:
+        c = c * r2 + a
+    s *= r
+    quadrant = k - 4.0 * math.floor(0.25 * k)
+    odd = (quadrant == 1.0) | (quadrant == 3.0)
+    sine, cosine = (c, s) if odd else (s, c)
+    sine = -sine if quadrant >= 2.0 else sine
+    cosine = -cosine if (quadrant == 1.0) | (quadrant == 2.0) else cosine
+    return sine, cosine
+
+
+@inlined
+def _trig(q: FloatArray, start: int, stop: int, sines: FloatArray, cosines: FloatArray) -> None:
+    """Sines and cosines of ``q[start:stop]`` into ``sines``, ``cosines`` (flat, row-major), the library's
+    where ``|q| ≥ 1e5`` (the reduction would lose digits there)."""
+    flat, offset = q.reshape(q.size), start * q.shape[1]
+    for t in range(offset, stop * q.shape[1]):
+        sines[t - offset], cosines[t - offset] = _sin_cos(flat[t])
+    for t in range(offset, stop * q.shape[1]):
+        if not abs(flat[t]) < 1e5:
+            sines[t - offset], cosines[t - offset] = math.sin(flat[t]), math.cos(flat[t])
+
+
+@inlined
 def _configuration(
-    q: FloatArray, row: int, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray,
-    body_ends: FloatArray, rot: FloatArray, pos: FloatArray, ends: FloatArray, mid: FloatArray,
+    q: FloatArray, row: int, sines: FloatArray, cosines: FloatArray, first: int, joint_rot: FloatArray,
+    joint_pos: FloatArray, body_frame: IntArray, body_ends: FloatArray, group_frame: IntArray,
+    group_sphere: FloatArray, ends: FloatArray, mid: FloatArray, centre: FloatArray,
 ) -> bool:  # fmt: skip
-    """Place the bodies at ``q[row]``: ends ``(M, 2, 3)``, midpoints ``(3, M)``; ``False`` for a non-finite ``q``."""
-    for i in range(q.shape[1]):
+    """Place the bodies at ``q[row] (n,)``: segment ends ``(M, 2, 3)``, midpoints ``(3, M)`` and the group
+    balls' centres ``(G, 3)`` (base frame, m); ``False`` for a non-finite ``q``. ``sines``, ``cosines``
+    hold the joint angles' from index ``first``; bodies and groups are in increasing order of frame.
+
+    Frame ``i`` is ``R_i = R_{i−1} · joint_rot[i−1] · Rz(q_{i−1})``, ``p_i = p_{i−1} + R_{i−1} ·
+    joint_pos[i−1]`` (frame 0: the base), carried in scalars from one joint to the next."""
+    n = joint_rot.shape[0]
+    for i in range(n):
         if not math.isfinite(q[row, i]):
             return False
-    _frames(q, row, joint_rot, joint_pos, rot, pos)
-    for m in range(body_frame.shape[0]):
-        f = body_frame[m]
-        for e in range(2):
-            x, y, z = body_ends[m, e, 0], body_ends[m, e, 1], body_ends[m, e, 2]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    px, py, pz = 0.0, 0.0, 0.0
+    b, g = 0, 0
+    for f in range(n + 1):
+        if f > 0:
+            i, a, o = f - 1, joint_rot, joint_pos
+            sq, cq = sines[first + f - 1], cosines[first + f - 1]
+            px += r00 * o[i, 0] + r01 * o[i, 1] + r02 * o[i, 2]
+            py += r10 * o[i, 0] + r11 * o[i, 1] + r12 * o[i, 2]
+            pz += r20 * o[i, 0] + r21 * o[i, 1] + r22 * o[i, 2]
+            m00 = r00 * a[i, 0, 0] + r01 * a[i, 1, 0] + r02 * a[i, 2, 0]
+            m01 = r00 * a[i, 0, 1] + r01 * a[i, 1, 1] + r02 * a[i, 2, 1]
+            m02 = r00 * a[i, 0, 2] + r01 * a[i, 1, 2] + r02 * a[i, 2, 2]
+            m10 = r10 * a[i, 0, 0] + r11 * a[i, 1, 0] + r12 * a[i, 2, 0]
+            m11 = r10 * a[i, 0, 1] + r11 * a[i, 1, 1] + r12 * a[i, 2, 1]
+            m12 = r10 * a[i, 0, 2] + r11 * a[i, 1, 2] + r12 * a[i, 2, 2]
+            m20 = r20 * a[i, 0, 0] + r21 * a[i, 1, 0] + r22 * a[i, 2, 0]
+            m21 = r20 * a[i, 0, 1] + r21 * a[i, 1, 1] + r22 * a[i, 2, 1]
+            m22 = r20 * a[i, 0, 2] + r21 * a[i, 1, 2] + r22 * a[i, 2, 2]
+            r00, r01, r02 = m00 * cq + m01 * sq, m01 * cq - m00 * sq, m02
+            r10, r11, r12 = m10 * cq + m11 * sq, m11 * cq - m10 * sq, m12
+            r20, r21, r22 = m20 * cq + m21 * sq, m21 * cq - m20 * sq, m22
+        while b < body_frame.shape[0] and body_frame[b] == f:
+            for e in range(2):
+                x, y, z = body_ends[b, e, 0], body_ends[b, e, 1], body_ends[b, e, 2]
+                ends[b, e, 0] = px + r00 * x + r01 * y + r02 * z
+                ends[b, e, 1] = py + r10 * x + r11 * y + r12 * z
+                ends[b, e, 2] = pz + r20 * x + r21 * y + r22 * z
             for r in range(3):
-                ends[m, e, r] = pos[f, r] + rot[f, r, 0] * x + rot[f, r, 1] * y + rot[f, r, 2] * z
-        for r in range(3):
-            mid[r, m] = 0.5 * (ends[m, 0, r] + ends[m, 1, r])
+                mid[r, b] = 0.5 * (ends[b, 0, r] + ends[b, 1, r])
+            b += 1
+        while g < group_frame.shape[0] and group_frame[g] == f:
+            s = group_sphere[g, 0]
+            centre[g, 0], centre[g, 1], centre[g, 2] = px + s * r02, py + s * r12, pz + s * r22
+            g += 1
     return True
 
 
-@_compiled
-def _clip01(x: float) -> float:
-    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
-
-
-@_compiled
-def _segment_segment(
-    px: float, py: float, pz: float, d1x: float, d1y: float, d1z: float,
-    qx: float, qy: float, qz: float, d2x: float, d2y: float, d2z: float,
+@inlined
+def _near_value(
+    k: int, pairs: IntArray, n_self: int, body_size: FloatArray, obst_kind: IntArray, obst_size: FloatArray,
+    obst_ball: FloatArray, ends: FloatArray,
 ) -> float:  # fmt: skip
-    """Distance between segments ``p + s d1`` and ``q + t d2`` (s, t in [0, 1]; either may be a point)."""
-    rx, ry, rz = px - qx, py - qy, pz - qz
-    a = d1x * d1x + d1y * d1y + d1z * d1z
-    e = d2x * d2x + d2y * d2y + d2z * d2z
-    f = d2x * rx + d2y * ry + d2z * rz
-    s, t = 0.0, 0.0
-    if a <= _EPS:
-        t = _clip01(f / e) if e > _EPS else 0.0
+    """The value of a self, half-space or sphere pair ``k`` (closed forms)."""
+    i, j = pairs[k, 0], pairs[k, 1]
+    r = body_size[i, 0]
+    ax, ay, az = ends[i, 0, 0], ends[i, 0, 1], ends[i, 0, 2]
+    dx, dy, dz = ends[i, 1, 0] - ax, ends[i, 1, 1] - ay, ends[i, 1, 2] - az
+    if k < n_self:
+        bx, by, bz = ends[j, 0, 0], ends[j, 0, 1], ends[j, 0, 2]
+        value: float = segment_segment(ax, ay, az, dx, dy, dz, bx, by, bz, ends[j, 1, 0] - bx, ends[j, 1, 1] - by,
+                                       ends[j, 1, 2] - bz) - r - body_size[j, 0]  # fmt: skip
+    elif obst_kind[j] == HALFSPACE:
+        nx, ny, nz = obst_size[j, 0], obst_size[j, 1], obst_size[j, 2]
+        h0 = nx * ax + ny * ay + nz * az
+        value = min(h0, h0 + nx * dx + ny * dy + nz * dz) - obst_ball[j, 3] - r
     else:
-        c = d1x * rx + d1y * ry + d1z * rz
-        if e <= _EPS:
-            s = _clip01(-c / a)
-        else:
-            b = d1x * d2x + d1y * d2y + d1z * d2z
-            denom = a * e - b * b
-            s = _clip01((b * f - c * e) / denom) if denom > 1e-12 * a * e else 0.0
-            t = (b * s + f) / e
-            if t < 0.0:
-                t, s = 0.0, _clip01(-c / a)
-            elif t > 1.0:
-                t, s = 1.0, _clip01((b - c) / a)
-    gx, gy, gz = rx + s * d1x - t * d2x, ry + s * d1y - t * d2y, rz + s * d1z - t * d2z
-    return math.sqrt(gx * gx + gy * gy + gz * gz)
+        value = point_segment(obst_ball[j, 0], obst_ball[j, 1], obst_ball[j, 2], ax, ay, az, dx, dy, dz) - (
+            obst_ball[j, 3] + r
+        )
+    return value
 
 
-@_compiled
-def _box_sdf(x: float, y: float, z: float, hx: float, hy: float, hz: float) -> float:
-    """Signed distance of point ``(x, y, z)`` (box frame) to the box ``|x| ≤ hx, |y| ≤ hy, |z| ≤ hz``."""
-    gx, gy, gz = abs(x) - hx, abs(y) - hy, abs(z) - hz
-    inside = max(gx, gy, gz)
-    if inside <= 0.0:
-        return inside
-    ox, oy, oz = max(gx, 0.0), max(gy, 0.0), max(gz, 0.0)
-    return math.sqrt(ox * ox + oy * oy + oz * oz)
-
-
-@_compiled
-def _cylinder_sdf(x: float, y: float, z: float, radius: float, half_length: float) -> float:
-    """Signed distance of point ``(x, y, z)`` (cylinder frame) to ``x² + y² ≤ radius², |z| ≤ half_length``."""
-    radial, axial = math.sqrt(x * x + y * y) - radius, abs(z) - half_length
-    if radial <= 0.0 and axial <= 0.0:
-        return max(radial, axial)
-    radial, axial = max(radial, 0.0), max(axial, 0.0)
-    return math.sqrt(radial * radial + axial * axial)
-
-
-@_inlined
-def _add_breaks(a: float, d: float, level: float, ts: FloatArray, count: int) -> int:
-    """Append to ``ts`` the parameters in (0, 1) where ``a + t d = ±level``; the new count."""
-    if d != 0.0:
-        for target in (level, -level):
-            t = (target - a) / d
-            if 0.0 < t < 1.0:
-                ts[count] = t
-                count += 1
-    return count
-
-
-@_inlined
-def _sort(ts: FloatArray, count: int) -> None:
-    """Sort ``ts[:count]`` in place (a handful of values: insertion)."""
-    for i in range(1, count):
-        v, j = ts[i], i - 1
-        while j >= 0 and ts[j] > v:
-            ts[j + 1] = ts[j]
-            j -= 1
-        ts[j + 1] = v
-
-
-@_compiled
-def _segment_box(
-    ax: float, ay: float, az: float, bx: float, by: float, bz: float, hx: float, hy: float, hz: float, ts: FloatArray
-) -> float:
-    """Distance from segment ``a``–``b`` (box frame) to the box ``|x| ≤ h``; negative where it enters the box."""
-    axes = ((ax, bx - ax, hx), (ay, by - ay, hy), (az, bz - az, hz))
-    ts[0], ts[1] = 0.0, 1.0
-    count = 2
-    for a, d, h in axes:
-        count = _add_breaks(a, d, h, ts, count)
-    _sort(ts, count)
-    best = math.inf
-    for j in range(count - 1):
-        t0, t1 = ts[j], ts[j + 1]
-        if t1 <= t0:
-            continue
-        tm = 0.5 * (t0 + t1)
-        # On (t0, t1) each coordinate stays above, below or within its slab: the squared
-        # distance is the sum over the ones outside of (x_k(t) ∓ h_k)², a quadratic in t.
-        quad, lin, inside = 0.0, 0.0, -math.inf
-        for a, d, h in axes:
-            x = a + tm * d
-            inside = max(inside, abs(x) - h)
-            if abs(x) > h:
-                quad += d * d
-                lin += (a - math.copysign(h, x)) * d
-        if inside <= 0.0:
-            return inside  # the segment is in the box on this interval
-        t = -lin / quad if quad > 0.0 else t0
-        t = t0 if t < t0 else (t1 if t > t1 else t)
-        total = 0.0
-        for a, d, h in axes:
-            x = a + tm * d
-            if abs(x) > h:
-                g = a + t * d - math.copysign(h, x)
-                total += g * g
-        best = min(best, total)
-    return math.sqrt(best)
-
-
-@_compiled
-def _rim_distance(
-    ax: float, ay: float, az: float, dx: float, dy: float, dz: float, t: float, radius: float, half_length: float,
-    side: float,
-) -> tuple[float, float]:  # fmt: skip
-    """Distance to a cylinder's rim at ``a + t d`` (beyond its side and its end ``side`` = ±1), and its slope."""
-    x, y, z = ax + t * dx, ay + t * dy, az + t * dz
-    rho = math.sqrt(x * x + y * y)
-    radial, axial = rho - radius, side * z - half_length
-    value = math.sqrt(radial * radial + axial * axial)
-    if value <= 0.0 or rho <= 0.0:
-        return 0.0, 0.0  # on the rim: touching
-    return value, (radial * (x * dx + y * dy) / rho + axial * side * dz) / value
-
-
-@_compiled
-def _rim_lower_bound(
-    ax: float, ay: float, az: float, dx: float, dy: float, dz: float, t0: float, t1: float, radius: float,
-    half_length: float, side: float,
+@inlined
+def _centre_value(
+    i: int, j: int, obst_kind: IntArray, obst_rot: FloatArray, obst_origin: FloatArray, obst_size: FloatArray,
+    mid: FloatArray,
 ) -> float:  # fmt: skip
-    """A lower bound within :data:`TANGENT_TOL_M` of the convex rim distance's minimum on ``[t0, t1]``.
-
-    A convex function lies above its tangents: where the slope changes sign between
-    ``t0`` and ``t1`` the minimum is at least the two tangents' crossing; bisect until that
-    is within the tolerance of the least value seen.
-    """
-    f0, g0 = _rim_distance(ax, ay, az, dx, dy, dz, t0, radius, half_length, side)
-    if g0 >= 0.0:
-        return f0
-    f1, g1 = _rim_distance(ax, ay, az, dx, dy, dz, t1, radius, half_length, side)
-    if g1 <= 0.0:
-        return f1
-    bound = f0
-    for _ in range(_BISECTIONS):
-        bound = f0 + g0 * ((f1 - f0 + g0 * t0 - g1 * t1) / (g0 - g1) - t0)
-        if min(f0, f1) - bound <= TANGENT_TOL_M:
-            break
-        tm = 0.5 * (t0 + t1)
-        fm, gm = _rim_distance(ax, ay, az, dx, dy, dz, tm, radius, half_length, side)
-        if gm == 0.0:
-            return fm
-        if gm < 0.0:
-            t0, f0, g0 = tm, fm, gm
-        else:
-            t1, f1, g1 = tm, fm, gm
-    return bound
+    """Signed distance of body ``i``'s midpoint to box, cylinder or mesh box ``j`` (1-Lipschitz: the
+    segment lies within ``ℓ`` of it)."""
+    lx, ly, lz = local_point(mid[0, i], mid[1, i], mid[2, i], obst_rot, obst_origin, j)
+    if obst_kind[j] == CYLINDER:
+        return cylinder_sdf(lx, ly, lz, obst_size[j, 0], obst_size[j, 1])
+    return box_sdf(lx, ly, lz, obst_size[j, 0], obst_size[j, 1], obst_size[j, 2])
 
 
-@_compiled
-def _segment_cylinder(
-    ax: float, ay: float, az: float, bx: float, by: float, bz: float, radius: float, half_length: float,
-    ts: FloatArray,
+@inlined
+def _solid_value(
+    i: int, j: int, up: float, body_size: FloatArray, obst_kind: IntArray, obst_rot: FloatArray,
+    obst_origin: FloatArray, obst_size: FloatArray, ends: FloatArray, ts: FloatArray,
 ) -> float:  # fmt: skip
-    """Distance (a lower bound, see the module) from segment ``a``–``b`` (cylinder frame, axis z) to the
-    cylinder ``x² + y² ≤ radius², |z| ≤ half_length``; negative where it enters it."""
-    dx, dy, dz = bx - ax, by - ay, bz - az
-    ts[0], ts[1] = 0.0, 1.0
-    count = _add_breaks(az, dz, half_length, ts, 2)
-    qa, qb = dx * dx + dy * dy, ax * dx + ay * dy
-    disc = qb * qb - qa * (ax * ax + ay * ay - radius * radius)
-    if qa > 0.0 and disc > 0.0:
-        root = math.sqrt(disc)
-        for t in ((-qb - root) / qa, (-qb + root) / qa):
-            if 0.0 < t < 1.0:
-                ts[count] = t
-                count += 1
-    _sort(ts, count)
-    best = math.inf
-    for j in range(count - 1):
-        t0, t1 = ts[j], ts[j + 1]
-        if t1 <= t0:
-            continue
-        tm = 0.5 * (t0 + t1)
-        xm, ym, zm = ax + tm * dx, ay + tm * dy, az + tm * dz
-        radial = math.sqrt(xm * xm + ym * ym) - radius
-        axial = abs(zm) - half_length
-        side = 1.0 if zm >= 0.0 else -1.0
-        if radial <= 0.0 and axial <= 0.0:
-            return float(max(radial, axial))  # the segment is in the cylinder on this interval
-        if radial <= 0.0:  # beyond an end, within the radius: the height above it, linear in t
-            value = min(side * (az + t0 * dz), side * (az + t1 * dz)) - half_length
-        elif axial <= 0.0:  # beside the side: ρ(t) − radius, ρ² a quadratic in t
-            t = -qb / qa if qa > 0.0 else t0
-            t = t0 if t < t0 else (t1 if t > t1 else t)
-            x, y = ax + t * dx, ay + t * dy
-            value = math.sqrt(x * x + y * y) - radius
-        else:
-            value = _rim_lower_bound(ax, ay, az, dx, dy, dz, t0, t1, radius, half_length, side)
-        best = min(best, value)
-    return best
+    """The value of body ``i`` against box, cylinder or mesh box ``j``, given its upper bound ``up``."""
+    la = local_point(ends[i, 0, 0], ends[i, 0, 1], ends[i, 0, 2], obst_rot, obst_origin, j)
+    lb = local_point(ends[i, 1, 0], ends[i, 1, 1], ends[i, 1, 2], obst_rot, obst_origin, j)
+    if obst_kind[j] == CYLINDER:
+        segment = segment_cylinder(*la, *lb, obst_size[j, 0], obst_size[j, 1], ts)
+    else:
+        segment = segment_box(*la, *lb, obst_size[j, 0], obst_size[j, 1], obst_size[j, 2], ts)
+    value: float = min(segment - body_size[i, 0], up)
+    return value
 
 
-@_inlined
-def _local_point(
-    x: float, y: float, z: float, rot: FloatArray, origin: FloatArray, o: int
-) -> tuple[float, float, float]:
-    """``rot[o]ᵀ (x − origin[o])``: a base-frame point in obstacle ``o``'s frame."""
-    dx, dy, dz = x - origin[o, 0], y - origin[o, 1], z - origin[o, 2]
-    return (
-        rot[o, 0, 0] * dx + rot[o, 1, 0] * dy + rot[o, 2, 0] * dz,
-        rot[o, 0, 1] * dx + rot[o, 1, 1] * dy + rot[o, 2, 1] * dz,
-        rot[o, 0, 2] * dx + rot[o, 1, 2] * dy + rot[o, 2, 2] * dz,
-    )
+@inlined
+def _solid_upper(kind: int, centre: float, radius: float) -> float:
+    """A box or cylinder pair's upper bound from its midpoint's signed distance; none (inf) for a mesh,
+    whose box holds its hull."""
+    return math.inf if kind == MESH else centre - radius
 
 
-@_compiled
-def _point_segment(px: float, py: float, pz: float, ax: float, ay: float, az: float, dx: float, dy: float,
-                   dz: float) -> float:  # fmt: skip
-    """Distance from point ``p`` to segment ``a + t d`` (t in [0, 1])."""
-    wx, wy, wz = px - ax, py - ay, pz - az
-    dd = dx * dx + dy * dy + dz * dz
-    t = _clip01((wx * dx + wy * dy + wz * dz) / dd) if dd > _EPS else 0.0
-    gx, gy, gz = wx - t * dx, wy - t * dy, wz - t * dz
-    return math.sqrt(gx * gx + gy * gy + gz * gz)
+@inlined
+def _beyond(gap2: float, limit: float) -> bool:
+    """Whether a gap whose square is ``gap2`` exceeds ``limit`` (m), with room for rounding: only then may
+    a pair be skipped."""
+    return limit < 0.0 or gap2 > limit * limit * (1.0 + 1e-9) + 1e-18
 
 
-@_compiled
-def clearance(
-    q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray, body_ends: FloatArray,
-    body_size: FloatArray, pairs: IntArray, n_self: int, obst_kind: IntArray, obst_rot: FloatArray,
-    obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray, pair_radii: FloatArray,
-    distance: FloatArray, pair: IntArray, values: FloatArray, placed: FloatArray,
+CHUNK = 256  # configurations per task of :func:`clearance`; fixed, so results do not depend on the threads
+
+
+@compiled
+def clearance_rows(
+    start: int, stop: int, q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray,
+    body_ends: FloatArray, body_size: FloatArray, pairs: IntArray, n_self: int, self_order: IntArray,
+    pair_index: IntArray,
+    obst_order: IntArray, group_body: IntArray, group_frame: IntArray, group_sphere: FloatArray, obst_kind: IntArray,
+    obst_rot: FloatArray, obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray, distance: FloatArray,
+    pair: IntArray,
 ) -> None:  # fmt: skip
-    """The smallest pair value ``distance (N,)`` and its pair ``pair (N,)`` of configurations ``q (N, n)``.
+    """The smallest pair value ``distance`` and its pair ``pair`` of configurations ``q[start:stop]``.
 
-    Every pair first gets bounding-sphere bounds (a half-space its exact value); ``U``, the
-    least upper bound, bounds the minimum. The pairs whose lower bound is at most ``U`` are
-    refined in increasing order of it, against a threshold that falls to the least value
-    or upper bound found so far. A box or cylinder pair is first bounded by its midpoint's
-    signed distance (the field is 1-Lipschitz; the segment lies within ``ℓ`` of its
-    midpoint), then valued exactly. A pair whose lower bound exceeds the threshold is
-    skipped: the threshold ends at or above the result, so it cannot be the minimum.
-    NaN / −1 for a non-finite ``q``.
-
-    ``values (N, P)``, when it has rows, gets the value of every pair, all refined (no
-    pruning); ``placed (N, M, 2, 3)``, when it has rows, the bodies' segment ends (base
-    frame, m). Pass ``(0, P)`` and ``(0, M, 2, 3)`` otherwise.
+    A threshold ``T``, the least value or upper bound found so far, prunes: a pair is looked
+    at only if its lower bound is at most ``T``. ``T`` starts at an upper bound of the pair
+    that attained the previous configuration's minimum. Self pairs (in ``self_order``) are
+    bounded by their bounding spheres; the environment, obstacle by obstacle (in
+    ``obst_order``), first by a body group's ball (``group_body (G, K)``, −1 padded: a ball
+    about ``group_sphere[g, 0]`` on the z axis of frame ``group_frame[g]``, of radius
+    ``group_sphere[g, 1]``, holding the group's capsules at every q), then by each body's.
+    ``pair_index (O, M)`` numbers the environment pairs (−1: not checked). Self, half-space
+    and sphere pairs are then valued at once (closed forms); box, cylinder and mesh pairs
+    get their midpoint's bounds, and those whose lower bound is at most ``T`` are valued in
+    increasing order of it until it exceeds ``T``. A pair skipped has a value above ``T``,
+    which ends at or above the result: it cannot be the minimum. NaN / −1 for a
+    non-finite ``q``.
     """
-    n, m, p, n_obst = joint_rot.shape[0], body_frame.shape[0], pairs.shape[0], obst_kind.shape[0]
-    every, place = values.shape[0] > 0, placed.shape[0] > 0
-    rot, pos = np.empty((n + 1, 3, 3)), np.empty((n + 1, 3))
-    ends, mid = np.empty((m, 2, 3)), np.empty((3, m))
-    obst_gap = np.empty((n_obst, m))
-    lower, order, ts = np.empty(p), np.empty(p, dtype=np.int64), np.empty(8)
-    for row in range(q.shape[0]):
+    n, m, p, n_group = joint_rot.shape[0], body_frame.shape[0], pairs.shape[0], group_frame.shape[0]
+    ends, mid, centre = np.empty((m, 2, 3)), np.empty((3, m)), np.empty((n_group, 3))
+    ts, lower, upper, order = np.empty(8), np.empty(p), np.empty(p), np.empty(p, dtype=np.int64)
+    sines, cosines = np.empty((stop - start) * n), np.empty((stop - start) * n)
+    _trig(q, start, stop, sines, cosines)
+    previous = -1
+    for row in range(start, stop):
+        if row % CHUNK == 0:
+            previous = -1  # every chunk starts afresh: the result does not depend on how a batch is split
         distance[row], pair[row] = math.nan, -1
-        if not _configuration(q, row, joint_rot, joint_pos, body_frame, body_ends, rot, pos, ends, mid):
-            for k in range(values.shape[1] if every else 0):
-                values[row, k] = math.nan
-            for b in range(m if place else 0):  # element by element: a slice assignment compiles slowly
-                for e in range(2):
-                    for a in range(3):
-                        placed[row, b, e, a] = math.nan
+        if not _configuration(q, row, sines, cosines, (row - start) * n, joint_rot, joint_pos, body_frame,
+                              body_ends, group_frame, group_sphere, ends, mid, centre):  # fmt: skip
             continue
-        for b in range(m if place else 0):
-            for e in range(2):
-                for a in range(3):
-                    placed[row, b, e, a] = ends[b, e, a]
-        # Gaps from every body's bounding sphere to every obstacle's ball, dense and contiguous
-        # (vectorised); to a half-space its exact height. Then one uniform pass over the pairs.
-        for o in range(n_obst):
-            cx, cy, cz = obst_ball[o, 0], obst_ball[o, 1], obst_ball[o, 2]
-            if obst_kind[o] == HALFSPACE:
-                nx, ny, nz = obst_size[o, 0], obst_size[o, 1], obst_size[o, 2]
-                for b in range(m):
-                    h0 = nx * ends[b, 0, 0] + ny * ends[b, 0, 1] + nz * ends[b, 0, 2]
-                    h1 = nx * ends[b, 1, 0] + ny * ends[b, 1, 1] + nz * ends[b, 1, 2]
-                    obst_gap[o, b] = min(h0, h1) - obst_ball[o, 3]  # radii (r, r): the exact value
-            else:
-                for b in range(m):
-                    dx, dy, dz = mid[0, b] - cx, mid[1, b] - cy, mid[2, b] - cz
-                    obst_gap[o, b] = math.sqrt(dx * dx + dy * dy + dz * dz)
-        upper = math.inf
-        for k in range(n_self):
+        best, arg, threshold = math.inf, -1, math.inf
+        if previous >= n_self and obst_kind[pairs[previous, 1]] > SPHERE:
+            i, j = pairs[previous, 0], pairs[previous, 1]
+            c = _centre_value(i, j, obst_kind, obst_rot, obst_origin, obst_size, mid)
+            threshold = _solid_upper(obst_kind[j], c, body_size[i, 0])
+        elif previous >= 0:
+            best = threshold = _near_value(previous, pairs, n_self, body_size, obst_kind, obst_size, obst_ball, ends)
+            arg = previous
+        for s in range(self_order.shape[0]):
+            k = self_order[s]
             i, j = pairs[k, 0], pairs[k, 1]
             dx, dy, dz = mid[0, i] - mid[0, j], mid[1, i] - mid[1, j], mid[2, i] - mid[2, j]
-            gap = math.sqrt(dx * dx + dy * dy + dz * dz)
-            lower[k] = gap - pair_radii[k, 0]
-            up = gap - pair_radii[k, 1]
-            upper = up if up < upper else upper
-        for k in range(n_self, p):
-            gap = obst_gap[pairs[k, 1], pairs[k, 0]]
-            lower[k] = gap - pair_radii[k, 0]
-            up = gap - pair_radii[k, 1]
-            upper = up if up < upper else upper
-        count = 0
-        for k in range(p):
-            if every:
-                order[count] = k
-                count += 1
-            elif lower[k] <= upper:  # a candidate, inserted in order of its lower bound (they are few)
-                c = count
-                while c > 0 and lower[order[c - 1]] > lower[k]:
-                    order[c] = order[c - 1]
-                    c -= 1
-                order[c] = k
-                count += 1
-        best, arg, threshold = math.inf, -1, math.inf if every else upper
-        for c in range(count):
-            k = order[c]
-            if lower[k] > threshold:
-                break
-            i, j = pairs[k, 0], pairs[k, 1]
-            r = body_size[i, 0]
-            ax, ay, az = ends[i, 0, 0], ends[i, 0, 1], ends[i, 0, 2]
-            dx, dy, dz = ends[i, 1, 0] - ax, ends[i, 1, 1] - ay, ends[i, 1, 2] - az
-            value, up = math.inf, math.inf
-            kind = obst_kind[j] if k >= n_self else -1
-            if kind < 0:
-                bx, by, bz = ends[j, 0, 0], ends[j, 0, 1], ends[j, 0, 2]
-                value = _segment_segment(ax, ay, az, dx, dy, dz, bx, by, bz, ends[j, 1, 0] - bx, ends[j, 1, 1] - by,
-                                         ends[j, 1, 2] - bz) - r - body_size[j, 0]  # fmt: skip
-                up = value
-            elif kind == HALFSPACE:
-                value = up = lower[k]
-            elif kind == SPHERE:
-                value = _point_segment(obst_ball[j, 0], obst_ball[j, 1], obst_ball[j, 2], ax, ay, az, dx, dy, dz)
-                value = up = value - obst_ball[j, 3] - r
-            else:
-                lx, ly, lz = _local_point(mid[0, i], mid[1, i], mid[2, i], obst_rot, obst_origin, j)
-                if kind == CYLINDER:
-                    centre = _cylinder_sdf(lx, ly, lz, obst_size[j, 0], obst_size[j, 1])
-                else:
-                    centre = _box_sdf(lx, ly, lz, obst_size[j, 0], obst_size[j, 1], obst_size[j, 2])
-                if centre - body_size[i, 1] - r <= threshold:
-                    if kind != MESH:  # a mesh's box holds its hull: no upper bound from it
-                        up = centre - r
-                    la = _local_point(ends[i, 0, 0], ends[i, 0, 1], ends[i, 0, 2], obst_rot, obst_origin, j)
-                    lb = _local_point(ends[i, 1, 0], ends[i, 1, 1], ends[i, 1, 2], obst_rot, obst_origin, j)
-                    if kind == CYLINDER:
-                        segment = _segment_cylinder(*la, *lb, obst_size[j, 0], obst_size[j, 1], ts)
-                    else:
-                        segment = _segment_box(*la, *lb, obst_size[j, 0], obst_size[j, 1], obst_size[j, 2], ts)
-                    value = min(segment - r, up)
-            if every:
-                values[row, k] = value
-            else:
-                threshold = min(threshold, up, value)
+            if _beyond(dx * dx + dy * dy + dz * dz, threshold + body_size[i, 2] + body_size[j, 2]):
+                continue
+            value = _near_value(k, pairs, n_self, body_size, obst_kind, obst_size, obst_ball, ends)
             if value < best:
                 best, arg = value, k
-        if arg < 0 and count > 0:  # only by rounding (a bound an ulp above the threshold): take the least bound
-            arg = order[0]
-            best = lower[arg]
+            threshold = min(threshold, value)
+        count = 0
+        for t in range(obst_order.shape[0]):
+            o = obst_order[t]
+            kind = obst_kind[o]
+            cx, cy, cz, outer = obst_ball[o, 0], obst_ball[o, 1], obst_ball[o, 2], obst_ball[o, 3]
+            nx, ny, nz = obst_size[o, 0], obst_size[o, 1], obst_size[o, 2]
+            for g in range(n_group):
+                gx, gy, gz = centre[g, 0], centre[g, 1], centre[g, 2]
+                if kind == HALFSPACE:
+                    if nx * gx + ny * gy + nz * gz - outer - group_sphere[g, 1] > threshold:
+                        continue
+                else:
+                    dx, dy, dz = gx - cx, gy - cy, gz - cz
+                    if _beyond(dx * dx + dy * dy + dz * dz, threshold + group_sphere[g, 1] + outer):
+                        continue
+                for c in range(group_body.shape[1]):
+                    b = group_body[g, c]
+                    if b < 0:
+                        break
+                    k = pair_index[o, b]
+                    if k < 0:
+                        continue
+                    if kind != HALFSPACE:
+                        dx, dy, dz = mid[0, b] - cx, mid[1, b] - cy, mid[2, b] - cz
+                        if _beyond(dx * dx + dy * dy + dz * dz, threshold + body_size[b, 2] + outer):
+                            continue
+                    if kind <= SPHERE:
+                        value = _near_value(k, pairs, n_self, body_size, obst_kind, obst_size, obst_ball, ends)
+                        if value < best:
+                            best, arg = value, k
+                        threshold = min(threshold, value)
+                        continue
+                    mid_value = _centre_value(b, o, obst_kind, obst_rot, obst_origin, obst_size, mid)
+                    low = mid_value - body_size[b, 1] - body_size[b, 0]
+                    if low > threshold:
+                        continue
+                    up = _solid_upper(kind, mid_value, body_size[b, 0])
+                    threshold = min(threshold, up)
+                    slot = count  # inserted in order of the lower bound (they are few)
+                    while slot > 0 and lower[slot - 1] > low:
+                        lower[slot], upper[slot], order[slot] = lower[slot - 1], upper[slot - 1], order[slot - 1]
+                        slot -= 1
+                    lower[slot], upper[slot], order[slot] = low, up, k
+                    count += 1
+        for c in range(count):
+            if lower[c] > threshold:
+                break
+            k = order[c]
+            value = _solid_value(pairs[k, 0], pairs[k, 1], upper[c], body_size, obst_kind, obst_rot, obst_origin,
+                                 obst_size, ends, ts)  # fmt: skip
+            threshold = min(threshold, value)
+            if value < best:
+                best, arg = value, k
         distance[row], pair[row] = best, arg
+        previous = arg
 
 
-@_compiled
-def segment_distances(p1: FloatArray, q1: FloatArray, p2: FloatArray, q2: FloatArray, out: FloatArray) -> None:
-    """Distances ``out (K,)`` between segments ``p1[k]``–``q1[k]`` and ``p2[k]``–``q2[k]`` (``(K, 3)`` each)."""
-    for k in range(out.shape[0]):
-        out[k] = _segment_segment(
-            p1[k, 0], p1[k, 1], p1[k, 2], q1[k, 0] - p1[k, 0], q1[k, 1] - p1[k, 1], q1[k, 2] - p1[k, 2],
-            p2[k, 0], p2[k, 1], p2[k, 2], q2[k, 0] - p2[k, 0], q2[k, 1] - p2[k, 1], q2[k, 2] - p2[k, 2],
-        )  # fmt: skip
+@_parallel
+def clearance(
+    q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray, body_ends: FloatArray,
+    body_size: FloatArray, pairs: IntArray, n_self: int, self_order: IntArray, pair_index: IntArray,
+    obst_order: IntArray, group_body: IntArray, group_frame: IntArray, group_sphere: FloatArray, obst_kind: IntArray,
+    obst_rot: FloatArray, obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray, distance: FloatArray,
+    pair: IntArray,
+) -> None:  # fmt: skip
+    """The smallest pair value ``distance (N,)`` and its pair ``pair (N,)`` of configurations ``q (N, n)``,
+    :data:`CHUNK` configurations at a time on numba's threads (``numba.set_num_threads``); see
+    :func:`clearance_rows`."""
+    for c in numba.prange((q.shape[0] + CHUNK - 1) // CHUNK):
+        end = min(q.shape[0], (c + 1) * CHUNK)
+        clearance_rows(c * CHUNK, end, q, joint_rot, joint_pos, body_frame, body_ends, body_size, pairs, n_self,
+                       self_order, pair_index, obst_order, group_body, group_frame, group_sphere, obst_kind, obst_rot,
+                       obst_origin, obst_size, obst_ball, distance, pair)  # fmt: skip
 
 
-def segment_segment_distance(p1: FloatArray, q1: FloatArray, p2: FloatArray, q2: FloatArray) -> FloatArray:
-    """Distance between segments ``p1``–``q1`` and ``p2``–``q2`` (``(..., 3)`` each, broadcast; m)."""
-    arrays = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (p1, q1, p2, q2)))
-    lead = arrays[0].shape[:-1]
-    p1f, q1f, p2f, q2f = (np.ascontiguousarray(x.reshape(-1, 3)) for x in arrays)
-    out = np.empty(p1f.shape[0])
-    segment_distances(p1f, q1f, p2f, q2f, out)
-    return out.reshape(lead)
+@compiled
+def pair_values(
+    q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray, body_ends: FloatArray,
+    body_size: FloatArray, pairs: IntArray, n_self: int, obst_kind: IntArray, obst_rot: FloatArray,
+    obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray, values: FloatArray, placed: FloatArray,
+) -> None:  # fmt: skip
+    """Every pair's value ``values (N, P)`` (when it has rows) and the bodies' segment ends ``placed (N, M, 2,
+    3)`` (base frame, m; when it has rows) of configurations ``q (N, n)``; NaN for a non-finite ``q``."""
+    n, m = joint_rot.shape[0], body_frame.shape[0]
+    ends, mid, ts = np.empty((m, 2, 3)), np.empty((3, m)), np.empty(8)
+    sines, cosines, no_group, no_ball = np.empty(n), np.empty(n), np.empty(0, dtype=np.int64), np.empty((0, 2))
+    for row in range(q.shape[0]):
+        _trig(q, row, row + 1, sines, cosines)
+        finite = _configuration(q, row, sines, cosines, 0, joint_rot, joint_pos, body_frame, body_ends, no_group,
+                                no_ball, ends, mid, no_ball)  # fmt: skip
+        for k in range(values.shape[1] if values.shape[0] > 0 else 0):
+            value = math.nan
+            if finite and (k < n_self or obst_kind[pairs[k, 1]] <= SPHERE):
+                value = _near_value(k, pairs, n_self, body_size, obst_kind, obst_size, obst_ball, ends)
+            elif finite:
+                i, j = pairs[k, 0], pairs[k, 1]
+                c = _centre_value(i, j, obst_kind, obst_rot, obst_origin, obst_size, mid)
+                up = _solid_upper(obst_kind[j], c, body_size[i, 0])
+                value = _solid_value(i, j, up, body_size, obst_kind, obst_rot, obst_origin, obst_size, ends, ts)
+            values[row, k] = value
+        for b in range(m if placed.shape[0] > 0 else 0):  # element by element: a slice assignment compiles slowly
+            for e in range(2):
+                for a in range(3):
+                    placed[row, b, e, a] = ends[b, e, a] if finite else math.nan

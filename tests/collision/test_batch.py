@@ -7,7 +7,7 @@ import pytest
 
 from pipeline.collision.batch import BatchClearance
 from pipeline.collision.exact import ExactClearance
-from pipeline.collision.kernels import segment_segment_distance
+from pipeline.collision.primitives import segment_segment_distance
 from pipeline.robots import ROBOTS
 from pipeline.robots.model import Tool, tcp_from_offset_tilt
 from pipeline.tasks.environment import Environment, Obstacle, ObstacleKind

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.collision import kernels
+from pipeline.collision import kernels, primitives
 from pipeline.collision.batch import BatchClearance
+from pipeline.collision.codes import TANGENT_TOL_M
 from pipeline.kinematics.forward import chain_frames
 from pipeline.robots import ROBOTS
 from pipeline.tasks.environment import Environment
@@ -37,10 +38,10 @@ def test_kernel_forward_kinematics_equals_chain_frames_to_1e12(robot: str) -> No
     placed = np.empty((257, 16, 2, 3))
     q[5, 3] = 0.0
     no_pairs = np.empty((0, 2), dtype=np.int64)
-    kernels.clearance(
+    kernels.pair_values(
         q, np.array(arm.origin_rotations()), np.array(arm.origin_translations()), frames, ends, np.zeros((16, 3)),
         no_pairs, 0, np.empty(0, dtype=np.int64), np.empty((0, 3, 3)), np.empty((0, 3)), np.empty((0, 3)),
-        np.empty((0, 5)), np.empty((0, 2)), np.empty(257), np.empty(257, dtype=np.int64), np.empty((0, 0)), placed,
+        np.empty((0, 4)), np.empty((0, 0)), placed,
     )  # fmt: skip
     ref = chain_frames(arm, q)
     rot = np.concatenate([np.broadcast_to(np.eye(3), (257, 1, 3, 3)), ref.rotations], axis=1)[:, frames]
@@ -78,9 +79,9 @@ def test_segment_primitive_distance_is_a_tight_lower_bound(shape: str) -> None:
     size = np.array([[0.15, 0.25, 0.1]]) if shape == "box" else np.array([[0.12, 0.3, 0.0]])
     ts = np.empty(8)
     if shape == "box":
-        closed = np.array([kernels._segment_box(*row, *size[0], ts) for row in local])
+        closed = np.array([primitives.segment_box(*row, *size[0], ts) for row in local])
     else:
-        closed = np.array([kernels._segment_cylinder(*row, *size[0, :2], ts) for row in local])
+        closed = np.array([primitives.segment_cylinder(*row, *size[0, :2], ts) for row in local])
     if shape == "box":
         brute = _brute(lambda p: _box_sdf(p, size[0]), local)
     else:
@@ -89,7 +90,7 @@ def test_segment_primitive_distance_is_a_tight_lower_bound(shape: str) -> None:
     assert outside.sum() > 250 and (~outside).sum() > 20
     assert (closed[outside] <= brute[outside] + 1e-12).all()
     # 20,001 samples of a segment at most 2.1 m long: the brute minimum is within 1e-4 m.
-    assert (brute[outside] - closed[outside] <= 1e-4 + kernels.TANGENT_TOL_M).all()
+    assert (brute[outside] - closed[outside] <= 1e-4 + TANGENT_TOL_M).all()
     assert (closed[~outside] <= 1e-12).all()
 
 
@@ -106,3 +107,23 @@ def test_pruned_minimum_equals_the_minimum_of_every_pair_and_nan_stays_nan() -> 
     np.testing.assert_array_equal(c.distance_m[finite], every[finite].min(axis=1))
     np.testing.assert_array_equal(every[finite][np.arange(finite.sum()), c.pair[finite]], c.distance_m[finite])
     assert batch.evaluate(q.reshape(20, 25, 7)).distance_m.shape == (20, 25)
+
+
+def test_threads_and_chunks_do_not_change_the_result() -> None:
+    """Spread over numba's threads or on one, in one call or split at a chunk's start: the same values and
+    pairs, each the minimum of every pair's value."""
+    arm = ROBOTS["iiwa14"]
+    batch = BatchClearance(arm, TOOL, random_cell(2))
+    count = 3 * kernels.CHUNK + 5
+    q = np.ascontiguousarray(np.random.default_rng(21).uniform(-1.0, 1.0, (count, 7)) * np.asarray(arm.q_max_rad))
+    model = batch._clearance_model
+    spread = np.empty(count), np.empty(count, dtype=np.int64)
+    kernels.clearance(q, *model, *spread)
+    one = np.empty(count), np.empty(count, dtype=np.int64)
+    kernels.clearance_rows(0, kernels.CHUNK, q, *model, *one)
+    kernels.clearance_rows(kernels.CHUNK, count, q, *model, *one)
+    np.testing.assert_array_equal(spread[0], one[0])
+    np.testing.assert_array_equal(spread[1], one[1])
+    every = batch.pair_distances(q)
+    np.testing.assert_array_equal(spread[0], every.min(axis=1))
+    np.testing.assert_array_equal(every[np.arange(count), spread[1]], spread[0])

@@ -13,7 +13,7 @@ from pipeline.cli.app import app
 from pipeline.collision.batch import BatchClearance
 from pipeline.collision.bodies import bounding_capsule
 from pipeline.collision.exact import ExactClearance
-from pipeline.collision.kernels import segment_segment_distance
+from pipeline.collision.primitives import segment_segment_distance
 from pipeline.exceptions import InputError
 from pipeline.robots import ROBOTS
 from pipeline.robots.model import Tool, ToolMesh, tcp_from_offset_tilt
