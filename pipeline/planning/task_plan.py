@@ -34,7 +34,7 @@ from pipeline.planning.pose_bests import better_of
 from pipeline.planning.progress import Stages, stage
 from pipeline.planning.refine import Evaluate, RefineStatus
 from pipeline.robots.model import SerialArm
-from pipeline.sampling.branch_states import branch_states
+from pipeline.sampling.branch_states import OPTIONAL_FIELDS, branch_states
 from pipeline.sampling.grid import SampledGrid
 from pipeline.sampling.realise import Realised, realise
 from pipeline.sampling.sampler import (
@@ -85,6 +85,20 @@ def require_serial_arm(task: Task) -> None:
         )
 
 
+def evaluated_fields(task: Task) -> frozenset[str]:
+    """The optional indices (:data:`~pipeline.sampling.branch_states.OPTIONAL_FIELDS`) that the objective
+    or a constraint of ``task`` reads: the only ones :func:`state_evaluator` evaluates."""
+    objective = task.objective
+    fields = {index_spec(objective.kind).field}
+    if objective.condition_number_max is not None:
+        fields.add("condition_number")
+    if objective.stiffness_min_n_per_m is not None:
+        fields.add("stiffness_n_per_m")
+    if task.limits.min_clearance_m is not None:
+        fields.add("clearance_m")
+    return frozenset(fields & OPTIONAL_FIELDS)
+
+
 def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
     """The planner's view of off-grid states: the objective's terms, q and validity.
 
@@ -94,11 +108,12 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
     Validity includes the task's constraints, as on the grid.
     """
     kind = task.objective.kind
+    needed = evaluated_fields(task)
 
     def evaluate(
         pose: np.ndarray, tool: np.ndarray, parameter: np.ndarray, branch: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        ev = branch_states(task, arrays, pose, tool, parameter, np.asarray(branch, dtype=np.int64))
+        ev = branch_states(task, arrays, pose, tool, parameter, np.asarray(branch, dtype=np.int64), needed)
         allowed = states_allowed(
             task, ev.valid, ev.gravity_infeasible, ev.lambda_sat, ev.condition_number, ev.stiffness_n_per_m,
             ev.clearance_m,

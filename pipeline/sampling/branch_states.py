@@ -53,6 +53,10 @@ class BranchStates:
         return np.asarray(getattr(self, name), dtype=float)
 
 
+# Indices that only some callers need; λ_sat and the gravity check are always evaluated (they share τ_g).
+OPTIONAL_FIELDS = frozenset({"stiffness_n_per_m", "condition_number", "clearance_m"})
+
+
 def branch_states(
     task: Task,
     arrays: TaskArrays,
@@ -60,9 +64,13 @@ def branch_states(
     tool_rotation: FloatArray,
     parameter: FloatArray,
     branch: np.ndarray,
+    needed: frozenset[str] = OPTIONAL_FIELDS,
 ) -> BranchStates:
     """The indices at N states ``(pose, tool rotation, β or E1)`` on ``branch``, all ``(N,)`` arrays
-    (angles in rad; the tool rotation of a non-drill pose is taken as 0, as in the sampler)."""
+    (angles in rad; the tool rotation of a non-drill pose is taken as 0, as in the sampler).
+
+    Of :data:`OPTIONAL_FIELDS`, only those in ``needed`` are evaluated; the others hold NaN.
+    """
     robot, tool = serial_arm(task.robot), task.tool
     pose_index = np.asarray(pose_index, dtype=np.int64)
     sol, tcp = solve_states(task, arrays, pose_index, tool_rotation, parameter)
@@ -86,10 +94,11 @@ def branch_states(
         return out
 
     stiffness = np.full(inside.size, np.nan)
-    if robot.joint_stiffness_nm_per_rad is not None:
+    if robot.joint_stiffness_nm_per_rad is not None and "stiffness_n_per_m" in needed:
         compliance = cartesian_compliance(jac, np.asarray(robot.joint_stiffness_nm_per_rad))
         stiffness = directional_stiffness(compliance, eta)
-    clearance, _ = state_clearance(task, q, valid)
+    condition = condition_number(jac) if "condition_number" in needed else np.full(inside.size, np.nan)
+    clearance = state_clearance(task, q, valid)[0] if "clearance_m" in needed else np.full(q.shape[0], np.nan)
     return BranchStates(
         q=q,
         valid=valid,
@@ -97,6 +106,6 @@ def branch_states(
         lambda_sat=spread(cap.lambda_sat, np.nan),
         lambda_joint=spread(cap.lambda_joint, np.nan),
         stiffness_n_per_m=spread(stiffness, np.nan),
-        condition_number=spread(condition_number(jac), np.nan),
+        condition_number=spread(condition, np.nan),
         clearance_m=np.where(valid, clearance, np.nan),
     )

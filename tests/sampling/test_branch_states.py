@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.sampling.branch_states import branch_states
+from pipeline.sampling.branch_states import OPTIONAL_FIELDS, branch_states
 from pipeline.sampling.sampler import evaluate_states, grid_rotations, task_arrays
 from pipeline.tasks.task import load_task
 
@@ -38,3 +38,21 @@ def test_every_field_equals_the_eight_branch_evaluation(name: str) -> None:
         # 1e-9: for the swivel angle the sampler evaluates branch 0 and flips its signs, so the round-off
         # differs, most where a joint carries little wrench torque and λ_i = (τ_max − τ_g) / τ_w is large
         np.testing.assert_allclose(getattr(ours, field), expected, rtol=1e-9, atol=0, equal_nan=True, err_msg=field)
+
+
+@pytest.mark.parametrize("needed", [frozenset(), frozenset({"condition_number"}), frozenset({"clearance_m"})])
+def test_only_the_needed_optional_fields_are_evaluated_and_they_are_unchanged(needed: frozenset[str]) -> None:
+    task = load_task(TASKS / "holes_fixture.yaml")
+    arrays = task_arrays(task)
+    rng = np.random.default_rng(3)
+    n = 200
+    pose, branch = rng.integers(len(task.poses), size=n), rng.integers(8, size=n)
+    tool, parameter = np.zeros(n), rng.uniform(-np.pi, np.pi, n)
+    every = branch_states(task, arrays, pose, tool, parameter, branch)
+    some = branch_states(task, arrays, pose, tool, parameter, branch, needed)
+    assert every.valid.sum() > n // 10, "too few valid states to compare"
+    for field in ("q", "valid", "gravity_infeasible", "lambda_sat", "lambda_joint", *needed):
+        np.testing.assert_array_equal(getattr(some, field), getattr(every, field), err_msg=field)
+    for field in OPTIONAL_FIELDS - needed:
+        assert np.isnan(getattr(some, field)).all(), field
+        assert not np.isnan(getattr(every, field)[every.valid]).any(), field
