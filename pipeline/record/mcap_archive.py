@@ -51,7 +51,7 @@ from pipeline.record.channels import (
     ChannelSpec,
     schema_bytes,
 )
-from pipeline.record.messages import archive_messages
+from pipeline.record.messages import archive_topics, encoded_messages
 from pipeline.record.output_dir import atomic_path
 from pipeline.record.run_record import HeatMap, RunRecord
 from pipeline.tasks.files import open_regular
@@ -103,43 +103,30 @@ def write_archive(path: Path, record: RunRecord) -> Path:
 
     Raises :class:`~pipeline.exceptions.OutputError` when ``path`` cannot be written.
     """
-    messages = archive_messages(record)
+    messages = encoded_messages(record)
+    topics = archive_topics(record)
     with atomic_path(Path(path)) as temporary, open(temporary, "wb") as stream:
         writer = Writer(stream, compression=CompressionType.ZSTD, enable_data_crcs=True)
         writer.start(profile="", library=f"plan {record.software_version}")
         schema_ids: dict[str, int] = {}
         channel_ids: dict[str, int] = {}
-        for spec in CHANNELS:
-            if spec.topic not in messages:
-                continue
+        for topic in topics:
+            spec = CHANNELS_BY_TOPIC[topic]
             if spec.schema_name not in schema_ids:
                 schema_ids[spec.schema_name] = writer.register_schema(
                     name=spec.schema_name, encoding="jsonschema", data=schema_bytes(spec.model)
                 )
-            channel_ids[spec.topic] = writer.register_channel(
-                topic=spec.topic, message_encoding="json", schema_id=schema_ids[spec.schema_name]
+            channel_ids[topic] = writer.register_channel(
+                topic=topic, message_encoding="json", schema_id=schema_ids[spec.schema_name]
             )
-        for spec in CHANNELS:  # singles at t = 0 first, then pose by pose
-            if spec.topic in messages and not spec.per_pose:
-                _add(writer, channel_ids[spec.topic], 0, messages[spec.topic][0])
-        for p in range(record.pose_count):
-            for spec in CHANNELS:
-                if spec.topic in messages and spec.per_pose:
-                    _add(writer, channel_ids[spec.topic], p, messages[spec.topic][p])
+        for topic, index, data in messages:  # singles at t = 0 first, then pose by pose
+            time_ns = index * POSE_PERIOD_NS
+            writer.add_message(
+                channel_id=channel_ids[topic], log_time=time_ns, publish_time=time_ns, sequence=index, data=data
+            )
         writer.add_metadata(METADATA_NAME, archive_metadata(record))
         writer.finish()
     return Path(path)
-
-
-def _add(writer: Writer, channel_id: int, index: int, message: dict[str, Any]) -> None:
-    time_ns = index * POSE_PERIOD_NS
-    writer.add_message(
-        channel_id=channel_id,
-        log_time=time_ns,
-        publish_time=time_ns,
-        sequence=index,
-        data=json_codec.canonical_bytes(message),
-    )
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,8 @@ from pipeline.exceptions import InfeasiblePlanError, InputError, UnreachablePose
 from pipeline.planning.task_infeasible import raise_if_infeasible
 from pipeline.planning.task_plan import plan_task, raise_if_collision_blocked, require_serial_arm
 from pipeline.record.assemble import record_of
-from pipeline.record.messages import archive_messages
+from pipeline.record.channels import CHANNELS_BY_TOPIC
+from pipeline.record.messages import encoded_messages
 from pipeline.record.run_record import RunRecord
 from pipeline.record.summary import normalised_summary
 from pipeline.robots import get_robot
@@ -176,7 +177,8 @@ def record_problems(record: RunRecord) -> list[str]:
     """
     try:
         summary = normalised_summary(record.summary)
-        archive_messages(record)
+        for topic, _, data in encoded_messages(record):
+            CHANNELS_BY_TOPIC[topic].model.model_validate_json(data)
     except ValueError as error:
         return [f"outputs do not fit their models: {error}"]
     problems: list[str] = []
