@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from itertools import chain
+from json.encoder import encode_basestring
 from typing import Any
 
 import numpy as np
@@ -154,14 +155,72 @@ class Nulled:
         return [self.number(f"{key}/{index}", value) for index, value in enumerate(values)]
 
 
+def _float_text(value: float) -> str:
+    if not math.isfinite(value):
+        raise ValueError(f"Out of range float values are not JSON compliant: {value!r}")
+    return float.__repr__(value)
+
+
+_SCALAR_TEXT: dict[type, Callable[[Any], str]] = {
+    float: _float_text,
+    int: int.__repr__,
+    bool: lambda value: "true" if value else "false",
+    str: encode_basestring,
+    type(None): lambda value: "null",
+}
+
+
+def _scalar_text(value: JsonValue) -> str:
+    """A number, string, boolean or ``None`` as :func:`json.dumps` writes it (``TypeError`` for anything else)."""
+    text = _SCALAR_TEXT.get(type(value))
+    if text is None:
+        raise TypeError(f"Object of type {type(value).__name__} is not JSON serializable")
+    return text(value)
+
+
+def _indented(value: JsonValue, step: str, here: str, out: list[str]) -> None:
+    """Append the indented JSON text of ``value`` at indentation ``here`` to ``out``, as
+    ``json.dumps(sort_keys=True, ensure_ascii=False, indent=len(step))`` writes it; a list of
+    scalars (a series of 10⁴ values) is joined at once."""
+    kind = type(value)
+    inner = here + step
+    if (kind is list or kind is tuple) and value:
+        if all(type(item) in _SCALAR_TEXT for item in value):
+            out.append("[\n" + inner + (",\n" + inner).join(map(_scalar_text, value)) + "\n" + here + "]")
+            return
+        out.append("[\n" + inner)
+        for index, item in enumerate(value):
+            if index:
+                out.append(",\n" + inner)
+            _indented(item, step, inner, out)
+        out.append("\n" + here + "]")
+    elif kind is dict and value:
+        out.append("{\n" + inner)
+        for index, key in enumerate(sorted(value)):
+            if type(key) is not str:
+                raise TypeError(f"JSON object keys must be strings, got {key!r}")
+            out.append(("," + "\n" + inner if index else "") + encode_basestring(key) + ": ")
+            _indented(value[key], step, inner, out)
+        out.append("\n" + here + "}")
+    elif kind is list or kind is tuple:
+        out.append("[]")
+    elif kind is dict:
+        out.append("{}")
+    else:
+        out.append(_scalar_text(value))
+
+
 def canonical_bytes(value: JsonValue, *, indent: int | None = None) -> bytes:
     """UTF-8 JSON of an already JSON-ready value: sorted keys, no NaN, newline-terminated
-    when indented (a file), compact otherwise (a message)."""
+    when indented (a file), compact otherwise (a message). Both are the bytes of
+    :func:`json.dumps` (``sort_keys=True, allow_nan=False, ensure_ascii=False``); the
+    indented text is built here, since the standard library writes it in pure Python."""
     if indent is None:
         text = json.dumps(value, sort_keys=True, allow_nan=False, ensure_ascii=False, separators=(",", ":"))
         return text.encode("utf-8")
-    text = json.dumps(value, sort_keys=True, allow_nan=False, ensure_ascii=False, indent=indent)
-    return (text + "\n").encode("utf-8")
+    out: list[str] = []
+    _indented(value, " " * indent, "", out)
+    return ("".join(out) + "\n").encode("utf-8")
 
 
 def _reject_constant(name: str) -> float:

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pipeline.record.json_codec import canonical_bytes, decode, json_ready
 
@@ -79,3 +82,33 @@ def test_finite_floats_whose_sum_overflows_are_kept() -> None:
     out = json_ready({"big": [1e308, 1e308, None], "rows": [[1e308], [1e308]]})
     assert out == {"big": [1e308, 1e308, None], "rows": [[1e308], [1e308]]}
     assert type(json_ready({"f": [np.float64(1.5)]})["f"][0]) is float
+
+
+_JSON_VALUES = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers()
+    | st.floats(allow_nan=False, allow_infinity=False)
+    | st.text(alphabet=st.characters(codec="utf-8")),
+    lambda children: (
+        st.lists(children, max_size=4)
+        | st.dictionaries(st.text(alphabet=st.characters(codec="utf-8"), max_size=5), children, max_size=4)
+    ),
+    max_leaves=30,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(_JSON_VALUES, st.sampled_from([1, 2, 4]))
+def test_indented_bytes_are_those_of_the_standard_library(value: object, indent: int) -> None:
+    expected = json.dumps(value, sort_keys=True, allow_nan=False, ensure_ascii=False, indent=indent) + "\n"
+    assert canonical_bytes(value, indent=indent) == expected.encode("utf-8")
+
+
+def test_indented_bytes_refuse_what_json_cannot_hold() -> None:
+    with pytest.raises(ValueError, match="Out of range float values are not JSON compliant"):
+        canonical_bytes({"a": [1.0, math.inf]}, indent=2)
+    with pytest.raises(TypeError, match="keys must be strings"):
+        canonical_bytes({"a": {1: 2.0}}, indent=2)
+    with pytest.raises(TypeError, match="ndarray is not JSON serializable"):
+        canonical_bytes([np.zeros(2)], indent=2)
