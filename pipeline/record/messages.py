@@ -129,7 +129,7 @@ def _transforms(record: RunRecord) -> PoseMessage:
 
 def _pose_messages(record: RunRecord) -> dict[str, PoseMessage]:
     """The message of every per-pose channel for pose ``p``, by topic."""
-    rows = json_codec.json_ready(record.summary["poses"])
+    rows = record.json_summary["poses"]
     q = _finite("summary poses q_rad", record.q_rad)
     torques = _finite("joint_torques_nm", record.joint_torques_nm)
     matrices = _finite("tcp_poses", record.tcp_poses)
@@ -179,7 +179,7 @@ def _tcp_path(record: RunRecord) -> dict[str, Any]:
 
 def _single_messages(record: RunRecord) -> dict[str, dict[str, Any]]:
     """The JSON objects of the channels with one message at time 0, by topic."""
-    summary = record.typed_summary
+    summary = record.typed_summary  # checks the pose rows the per-pose messages are built from, too
     task = TaskMessage(
         name=record.task_name, file_sha256=record.task_file_sha256, document=json_codec.json_ready(record.task_document)
     )

@@ -53,7 +53,7 @@ from pipeline.record.rerun_heatmap import (
     log_heatmap,
 )
 from pipeline.record.run_record import RunRecord
-from pipeline.record.summary import BASELINE_NAMES, normalised_summary
+from pipeline.record.summary import BASELINE_NAMES
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
 from pipeline.types import FloatArray
 
@@ -251,7 +251,7 @@ def _log_scalars(
 
 
 def _log_plots(rec: rr.RecordingStream, record: RunRecord) -> None:
-    summary = normalised_summary(record.summary)  # non-finite values become gaps (NaN)
+    summary = record.json_summary  # non-finite values become gaps (NaN)
     rows = summary["poses"]
     kind = _objective_kind(record)
     for index, field in INDEX_FIELDS.items():

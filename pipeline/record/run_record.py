@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.record.json_codec import json_ready
+from pipeline.record.json_codec import JsonValue, json_ready
 from pipeline.record.summary import Summary
 from pipeline.types import FloatArray, IntArray
 
@@ -110,9 +110,16 @@ class RunRecord:
         object.__setattr__(self, "joint_names", tuple(self.joint_names))
 
     @cached_property
+    def json_summary(self) -> dict[str, JsonValue]:
+        """:attr:`summary` as plain JSON, non-finite floats null with their reasons (converted once;
+        see :attr:`typed_summary` for the check against the models)."""
+        ready: dict[str, JsonValue] = json_ready(self.summary)
+        return ready
+
+    @cached_property
     def typed_summary(self) -> Summary:
-        """:attr:`summary` as its typed models, non-finite floats null with their reasons (checked once)."""
-        return Summary.model_validate(json_ready(self.summary))
+        """:attr:`json_summary` as its typed models (checked once)."""
+        return Summary.model_validate(self.json_summary)
 
     @property
     def pose_count(self) -> int:

@@ -64,7 +64,7 @@ def write_run(
     report = progress if progress is not None else (lambda done, total: None)
     with run_directory(final, force=force, on_publish=on_publish) as staging:
         report(0, 4)
-        write_summary(staging / SUMMARY_NAME, record.summary)
+        write_summary(staging / SUMMARY_NAME, record.json_summary)
         report(1, 4)
         write_archive(staging / MCAP_NAME, record)
         report(2, 4)

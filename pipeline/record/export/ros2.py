@@ -1,7 +1,8 @@
 """``ros2``: an MCAP file of ROS 2 messages (``ros2msg`` schemas, ``cdr`` encoding).
 
-Written with ``mcap-ros2-support`` (no ROS installation needed); it plays back with
-``ros2 bag play`` (rosbag2's MCAP storage) and opens in Foxglove. Channels:
+Serialised by :mod:`pipeline.record.export.cdr` in the file layout of ``mcap-ros2-support``
+(no ROS installation needed); it plays back with ``ros2 bag play`` (rosbag2's MCAP storage)
+and opens in Foxglove. Channels:
 
 - ``/plan/joint_trajectory`` — one ``trajectory_msgs/msg/JointTrajectory`` at log time
   0: the whole path timed by :func:`~pipeline.record.export.timing.time_path`
@@ -20,14 +21,19 @@ from __future__ import annotations
 import io
 import json
 
+import mcap_ros2
 import numpy as np
-from mcap_ros2.writer import Writer
+from mcap.well_known import MessageEncoding, SchemaEncoding
+from mcap.writer import LIBRARY_IDENTIFIER, CompressionType
+from mcap.writer import Writer as McapWriter
 
 from pipeline import __version__
 from pipeline.exceptions import InputError
 from pipeline.record.channels import BASE_FRAME
+from pipeline.record.export import cdr
 from pipeline.record.export.plan_data import ExportPlan
 from pipeline.record.export.timing import TimedPath, time_path
+from pipeline.types import FloatArray
 
 TRAJECTORY_TOPIC = "/plan/joint_trajectory"
 JOINT_STATES_TOPIC = "/joint_states"
@@ -57,11 +63,8 @@ JOINT_STATE_MSGDEF = "\n".join(
     ]
 )
 NS_PER_S = 1_000_000_000
-
-
-def _stamp(seconds: float) -> dict[str, int]:
-    sec, nanosec = divmod(round(seconds * NS_PER_S), NS_PER_S)
-    return {"sec": sec, "nanosec": nanosec}
+# The file's writer as rosbag2 and Foxglove see it: the messages are laid out as mcap-ros2-support lays them.
+LIBRARY = f"{LIBRARY_IDENTIFIER} mcap-ros2-support/{mcap_ros2.__version__}"
 
 
 def _limits(plan: ExportPlan) -> tuple[np.ndarray, np.ndarray]:
@@ -77,41 +80,44 @@ def timed_plan(plan: ExportPlan, speed: float) -> TimedPath:
     return time_path(plan.q_rad, v_max, a_max, speed)
 
 
+def _stamps(seconds: FloatArray) -> list[tuple[int, int]]:
+    """``(sec, nanosec)`` of each time (s), rounded to the nanosecond."""
+    return [
+        divmod(ns, NS_PER_S) for ns in np.round(np.asarray(seconds, dtype=float) * NS_PER_S).astype(np.int64).tolist()
+    ]
+
+
 def write_ros2(plan: ExportPlan, speed: float) -> bytes:
     """The ``ros2`` export's bytes (see the module docstring)."""
     timed = timed_plan(plan, speed)
     v_max, a_max = _limits(plan)
     stream = io.BytesIO()
-    writer = Writer(stream)
-    trajectory_schema = writer.register_msgdef("trajectory_msgs/msg/JointTrajectory", JOINT_TRAJECTORY_MSGDEF)
-    state_schema = writer.register_msgdef("sensor_msgs/msg/JointState", JOINT_STATE_MSGDEF)
+    writer = McapWriter(stream, chunk_size=1024 * 1024, compression=CompressionType.ZSTD, enable_crcs=True)
+    writer.start(profile="ros2", library=LIBRARY)
+    trajectory_schema = writer.register_schema(
+        "trajectory_msgs/msg/JointTrajectory", SchemaEncoding.ROS2, JOINT_TRAJECTORY_MSGDEF.encode()
+    )
+    state_schema = writer.register_schema(
+        "sensor_msgs/msg/JointState", SchemaEncoding.ROS2, JOINT_STATE_MSGDEF.encode()
+    )
     names = list(plan.joint_names)
-    points = [
-        {
-            "positions": timed.position_rad[i].tolist(),
-            "velocities": timed.velocity_rad_s[i].tolist(),
-            "accelerations": timed.acceleration_rad_s2[i].tolist(),
-            "effort": [],
-            "time_from_start": _stamp(float(timed.time_s[i])),
-        }
-        for i in range(len(timed.time_s))
-    ]
-    trajectory = {"header": {"stamp": _stamp(0.0), "frame_id": BASE_FRAME}, "joint_names": names, "points": points}
-    writer.write_message(TRAJECTORY_TOPIC, trajectory_schema, trajectory, log_time=0, publish_time=0, sequence=0)
-    for p in range(len(plan.pose_names)):
-        at = float(timed.time_s[timed.pose_point[p]])
-        stamp = _stamp(at)
-        state = {
-            "header": {"stamp": stamp, "frame_id": BASE_FRAME},
-            "name": names,
-            "position": plan.q_rad[p].tolist(),
-            "velocity": [0.0] * len(names),
-            "effort": plan.joint_torques_nm[p].tolist(),
-        }
-        time_ns = stamp["sec"] * NS_PER_S + stamp["nanosec"]
-        writer.write_message(
-            JOINT_STATES_TOPIC, state_schema, state, log_time=time_ns, publish_time=time_ns, sequence=p
-        )
+    trajectory = cdr.joint_trajectory(
+        (0, 0),
+        BASE_FRAME,
+        names,
+        timed.position_rad,
+        timed.velocity_rad_s,
+        timed.acceleration_rad_s2,
+        _stamps(timed.time_s),
+    )
+    channel = writer.register_channel(TRAJECTORY_TOPIC, MessageEncoding.CDR, trajectory_schema)
+    writer.add_message(channel, log_time=0, data=trajectory, publish_time=0, sequence=0)
+    stamps = _stamps(timed.time_s[timed.pose_point])
+    states = cdr.joint_states(stamps, BASE_FRAME, names, plan.q_rad, np.zeros_like(plan.q_rad), plan.joint_torques_nm)
+    channel = writer.register_channel(JOINT_STATES_TOPIC, MessageEncoding.CDR, state_schema)
+    for p, ((sec, nanosec), state) in enumerate(zip(stamps, states, strict=True)):
+        time_ns = sec * NS_PER_S + nanosec
+        writer.add_message(channel, log_time=time_ns, data=state, publish_time=time_ns, sequence=p)
     writer.add_metadata(
         "plan_export",
         {
@@ -125,5 +131,5 @@ def write_ros2(plan: ExportPlan, speed: float) -> bytes:
             "duration_s": repr(float(timed.time_s[-1])),
         },
     )
-    writer.finish()  # type: ignore[no-untyped-call]
+    writer.finish()
     return stream.getvalue()
