@@ -101,6 +101,7 @@ def child(argv: list[str]) -> None:
     start = time.perf_counter()
     task = load_task(argv[0])
     planned = plan_task(task)
+    planned_at = time.perf_counter()
     write_run(record_of(planned), Path(argv[1]))
     seconds = time.perf_counter() - start
     per_state = _loop_seconds_per_state(task, int(argv[2]))
@@ -108,6 +109,7 @@ def child(argv: list[str]) -> None:
     figures = {
         "seconds": seconds,
         **{f"{k}_seconds": v for k, v in planned.seconds.items()},
+        "writing_seconds": seconds - (planned_at - start),  # record_of and write_run
         "baseline_seconds": seconds - planned.seconds["sampling"] + states * per_state,
         "grid_shape": list(planned.grid.shape),
         "status": str(planned.plan.status),

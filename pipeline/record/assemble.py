@@ -60,47 +60,53 @@ def _number(value: float) -> float | None:
 
 
 def pose_rows(task: Task, plan: Realised) -> list[PoseRow]:
-    """The ``summary.json`` pose rows of ``plan`` (SI units, deflection in µm)."""
+    """The ``summary.json`` pose rows of ``plan`` (SI units, deflection in µm).
+
+    Built from whole-path columns without per-row validation: the rows are checked against
+    :class:`~pipeline.record.summary.PoseRow` with the whole summary
+    (:attr:`~pipeline.record.run_record.RunRecord.typed_summary`)."""
     robot = serial_arm(task.robot)
     reference = SwivelReference(task.redundancy.swivel_reference)
-    beta = swivel_angles(robot, plan.q, reference)
-    clearance = configuration_clearance_rad(robot, plan.q, reference)
-    status = kuka_status(robot, plan.q)
-    turn = kuka_turn(plan.q)
-    quat = quaternions_wxyz(plan.tcp[:, :3, :3])
+    q = np.asarray(plan.q, dtype=float)
+    columns = {
+        "position_m": plan.tcp[:, :3, 3].tolist(),
+        "quaternion_wxyz": quaternions_wxyz(plan.tcp[:, :3, :3]).tolist(),
+        "q_rad": q.tolist(),
+        "beta_rad": swivel_angles(robot, q, reference).tolist(),
+        "swivel_reference_clearance_rad": configuration_clearance_rad(robot, q, reference).tolist(),
+        "tool_rotation_rad": np.asarray(plan.tool_rotation_rad, dtype=float).tolist(),
+        "branch": np.asarray(plan.branch).astype(int).tolist(),
+        "e1_rad": q[:, 2].tolist(),
+        "status": np.asarray(kuka_status(robot, q)).astype(int).tolist(),
+        "turn": np.asarray(kuka_turn(q)).astype(int).tolist(),
+    }
+    indices = {
+        "lambda_sat": plan.lambda_sat,
+        "stiffness_n_per_m": plan.stiffness_n_per_m,
+        "deflection_um": np.asarray(plan.deflection_m) * UM_PER_M,
+        "condition_number": plan.condition_number,
+    }
+    index_columns = {key: np.asarray(values, dtype=float).tolist() for key, values in indices.items()}
+    joints = np.asarray(plan.saturating_joint).astype(int).tolist()
+    singular = np.asarray(plan.singular).astype(bool).tolist()
     rows = []
     for p, pose in enumerate(task.poses):
-        joint = int(plan.saturating_joint[p])
         nulls = Nulled()
-        row = PoseRow(
+        fields: dict[str, Any] = {key: column[p] for key, column in columns.items()}
+        fields.update({key: nulls.number(key, column[p]) for key, column in index_columns.items()})
+        if task.environment is not None:  # the clearance fields are present only with an environment
+            fields["clearance_m"] = _number(float(plan.clearance_m[p]))
+            fields["nearest_pair"] = plan.clearance_pair[p]
+            if plan.nearest_points_m is not None and np.isfinite(plan.nearest_points_m[p]).all():
+                fields["nearest_points_m"] = np.asarray(plan.nearest_points_m[p], dtype=float).tolist()
+        joint = joints[p]
+        fields.update(
             name=pose.name,
-            position_m=[float(v) for v in plan.tcp[p, :3, 3]],
-            quaternion_wxyz=[float(v) for v in quat[p]],
-            q_rad=[float(v) for v in plan.q[p]],
-            beta_rad=float(beta[p]),
-            swivel_reference_clearance_rad=float(clearance[p]),
-            tool_rotation_rad=float(plan.tool_rotation_rad[p]),
-            branch=int(plan.branch[p]),
-            e1_rad=float(plan.q[p, 2]),
-            status=int(status[p]),
-            turn=int(turn[p]),
-            lambda_sat=nulls.number("lambda_sat", plan.lambda_sat[p]),
             saturating_joint=joint + 1 if joint >= 0 else None,
-            stiffness_n_per_m=nulls.number("stiffness_n_per_m", plan.stiffness_n_per_m[p]),
-            deflection_um=nulls.number("deflection_um", plan.deflection_m[p] * UM_PER_M),
-            condition_number=nulls.number("condition_number", plan.condition_number[p]),
-            singular=[bool(plan.singular[p])],
+            singular=[singular[p]],
             null_reasons=nulls.reasons,
         )
-        if task.environment is not None:  # the clearance fields are present only with an environment
-            cell: dict[str, Any] = {
-                "clearance_m": _number(float(plan.clearance_m[p])),
-                "nearest_pair": plan.clearance_pair[p],
-            }
-            if plan.nearest_points_m is not None and np.isfinite(plan.nearest_points_m[p]).all():
-                cell["nearest_points_m"] = [[float(v) for v in point] for point in plan.nearest_points_m[p]]
-            row = row.model_copy(update=cell)
-        rows.append(row)
+        rows.append(PoseRow.model_construct(**fields))
     return rows
 
 

@@ -109,7 +109,11 @@ def _convert_object(value: Mapping[Any, Any]) -> dict[str, JsonValue]:
             continue
         if not isinstance(key, str):
             raise TypeError(f"JSON object keys must be strings, got {key!r}")
-        out[key] = _convert(item, key, reasons)
+        kind = type(item)
+        if (kind is float and math.isfinite(item)) or item is None or kind is str or kind is int or kind is bool:
+            out[key] = item  # the common fields take no call
+        else:
+            out[key] = _convert(item, key, reasons)
     if reasons:
         out[NULL_REASONS] = dict(sorted(reasons.items()))
     return out

@@ -21,7 +21,7 @@ def task_document(task: Task) -> dict[str, Any]:
     red, obj = task.redundancy, task.objective
 
     def vector(value: FloatArray | None) -> list[float] | None:
-        return None if value is None else [float(v) for v in np.ravel(value)]
+        return None if value is None else np.asarray(value, dtype=float).ravel().tolist()
 
     return {
         "name": task.name,
@@ -51,7 +51,7 @@ def task_document(task: Task) -> dict[str, Any]:
             {
                 "name": pose.name,
                 "position_m": vector(pose.position_m),
-                "rotation": [vector(row) for row in pose.rotation],
+                "rotation": np.asarray(pose.rotation, dtype=float).tolist(),
                 "kind": pose.kind.value,
                 "wrench": vector(pose.wrench),
                 "wrench_frame": pose.wrench_frame.value,

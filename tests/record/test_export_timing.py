@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
 import pytest
 
 from pipeline.exceptions import InputError
-from pipeline.record.export.timing import segment_profile, time_path
+from pipeline.record.export.timing import segment_profiles, time_path
 from pipeline.robots import get_robot
 
 ARM = get_robot("iiwa14")
@@ -45,9 +44,8 @@ def test_every_point_is_within_the_scaled_limits_and_poses_are_exact(seed: int, 
 def test_the_slowest_joint_meets_a_limit_in_every_segment() -> None:
     """Time-optimal for the synchronised profile: a joint is at its acceleration limit in every segment."""
     q = _random_path(4, 30, 0.4)
-    for a, b in itertools.pairwise(q):
-        delta = b - a
-        duration, peak, sdd = segment_profile(delta, V_MAX, A_MAX)
+    profiles = zip(np.diff(q, axis=0), *segment_profiles(np.diff(q, axis=0), V_MAX, A_MAX), strict=True)
+    for delta, duration, peak, sdd in profiles:
         velocity_use = np.max(np.abs(delta) * peak / V_MAX)
         acceleration_use = np.max(np.abs(delta) * sdd / A_MAX)
         assert math.isclose(acceleration_use, 1.0, rel_tol=1e-12)

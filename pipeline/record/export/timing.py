@@ -11,7 +11,6 @@ at every pose (a drilling or inspection path stops there). Times in s, angles in
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -48,23 +47,30 @@ def _check_limits(name: str, values: FloatArray, joints: int) -> FloatArray:
     return values
 
 
-def segment_profile(delta_rad: FloatArray, v_max: FloatArray, a_max: FloatArray) -> tuple[float, float, float]:
-    """``(T, ṡ_peak, s̈)`` of the synchronised move by ``delta_rad`` (7,): duration (s),
-    peak and acceleration of the normalised path parameter (1/s, 1/s²)."""
-    span = np.abs(delta_rad)
-    if span.max() <= _REST_TOL_RAD:
-        return 0.0, 0.0, 0.0
+def segment_profiles(
+    delta_rad: FloatArray, v_max: FloatArray, a_max: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(T, ṡ_peak, s̈)`` of each synchronised move by a row of ``delta_rad`` (S, 7): durations
+    (s), peaks and accelerations of the normalised path parameter (1/s, 1/s²); all 0 for a
+    move of every joint by at most :data:`_REST_TOL_RAD`."""
+    span = np.abs(np.asarray(delta_rad, dtype=float))
     moving = span > 0.0
-    sd_max = float(np.min(v_max[moving] / span[moving]))
-    sdd = float(np.min(a_max[moving] / span[moving]))
-    if sd_max * sd_max / sdd >= 1.0:  # triangular: the peak is reached at s = 1/2
-        peak = math.sqrt(sdd)
-        return 2.0 / peak, peak, sdd
-    return 1.0 / sd_max + sd_max / sdd, sd_max, sdd
+    rest = span.max(axis=-1, initial=0.0) <= _REST_TOL_RAD
+    with np.errstate(divide="ignore"):
+        sd_max = np.min(np.where(moving, v_max / span, np.inf), axis=-1, initial=np.inf)
+        sdd = np.min(np.where(moving, a_max / span, np.inf), axis=-1, initial=np.inf)
+    sd_max, sdd = np.where(rest, 1.0, sd_max), np.where(rest, 1.0, sdd)
+    triangular = sd_max * sd_max / sdd >= 1.0  # the peak is reached at s = 1/2
+    peak = np.where(triangular, np.sqrt(sdd), sd_max)
+    duration = np.where(triangular, 2.0 / peak, 1.0 / sd_max + sd_max / sdd)
+    zero = np.zeros_like(duration)
+    return np.where(rest, zero, duration), np.where(rest, zero, peak), np.where(rest, zero, sdd)
 
 
-def _normalised(t: FloatArray, duration: float, peak: float, sdd: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """s, ṡ, s̈ of the trapezoid at times ``t`` in [0, duration]."""
+def _normalised(
+    t: FloatArray, duration: FloatArray, peak: FloatArray, sdd: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """s, ṡ, s̈ of the trapezoids at times ``t`` in [0, duration] (arrays of one shape)."""
     ramp = peak / sdd
     up = t < ramp
     down = t > duration - ramp
@@ -95,34 +101,26 @@ def time_path(
     joints = q.shape[-1]
     v_max = _check_limits("velocity limits", v_max_rad_s, joints) * speed
     a_max = _check_limits("acceleration limits", a_max_rad_s2, joints) * speed
-    times, positions, velocities, accelerations = [np.zeros(1)], [q[:1]], [np.zeros((1, joints))], []
-    accelerations.append(np.zeros((1, joints)))
-    pose_point = [0]
-    segments = []
-    start = 0.0
-    for a, b in itertools.pairwise(q):
-        delta = b - a
-        duration, peak, sdd = segment_profile(delta, v_max, a_max)
-        segments.append(duration)
-        if duration == 0.0:  # the same configuration again: no new point, time stays strictly increasing
-            pose_point.append(pose_point[-1])
-            continue
-        steps = max(1, math.ceil(duration / sample_period_s))
-        t = duration * np.arange(1, steps + 1) / steps
-        s, sd, sdd_t = _normalised(t, duration, peak, sdd)
-        s[-1], sd[-1], sdd_t[-1] = 1.0, 0.0, 0.0
-        inner = a + np.outer(s[:-1], delta)
-        positions.append(np.vstack([inner, b[None]]))  # the pose itself, not a + 1·Δ, ends the segment
-        velocities.append(np.outer(sd, delta))
-        accelerations.append(np.outer(sdd_t, delta))
-        times.append(start + t)
-        start += duration
-        pose_point.append(pose_point[-1] + steps)
+    delta = np.diff(q, axis=0)
+    durations, peaks, sdds = segment_profiles(delta, v_max, a_max)
+    moves = np.flatnonzero(durations > 0.0)  # a repeated configuration adds no point
+    steps = np.maximum(1, np.ceil(durations[moves] / sample_period_s)).astype(np.int64)
+    segment = np.repeat(moves, steps)  # the segment of every new point
+    last = np.cumsum(steps) - 1  # each segment's last point, among the new ones
+    k = np.arange(segment.size) - np.repeat(last - steps + 1, steps) + 1  # 1 … steps within a segment
+    t = durations[segment] * k / np.repeat(steps, steps)
+    s, sd, sdd_t = _normalised(t, durations[segment], peaks[segment], sdds[segment])
+    s[last], sd[last], sdd_t[last] = 1.0, 0.0, 0.0
+    positions = q[segment] + s[:, None] * delta[segment]
+    positions[last] = q[moves + 1]  # the pose itself, not a + 1·Δ, ends the segment
+    starts = np.concatenate([[0.0], np.cumsum(durations)[:-1]])  # summed in path order
+    added = np.zeros(len(durations), dtype=np.int64)
+    added[moves] = steps
     return TimedPath(
-        time_s=np.concatenate(times),
-        position_rad=np.vstack(positions),
-        velocity_rad_s=np.vstack(velocities),
-        acceleration_rad_s2=np.vstack(accelerations),
-        pose_point=np.asarray(pose_point, dtype=np.int64),
-        segment_s=np.asarray(segments, dtype=float),
+        time_s=np.concatenate([[0.0], starts[segment] + t]),
+        position_rad=np.vstack([q[:1], positions]),
+        velocity_rad_s=np.vstack([np.zeros((1, joints)), sd[:, None] * delta[segment]]),
+        acceleration_rad_s2=np.vstack([np.zeros((1, joints)), sdd_t[:, None] * delta[segment]]),
+        pose_point=np.concatenate([[0], np.cumsum(added)]).astype(np.int64),
+        segment_s=durations,
     )
