@@ -231,6 +231,19 @@ def mixed_bits(  # pragma: no cover - compiled
         counts = np.zeros(sources, dtype=np.int64)
         for m in range(chunk * _TARGETS_PER_CHUNK, min(targets.size, (chunk + 1) * _TARGETS_PER_CHUNK)):
             _target_bits(
-                q, ok, row_high, row_low, layer_of[m], targets[m], tool_offsets, parameter_offsets, branch_offsets,
-                per_branch, limit, packed[m], code, failing, counts,
+                q,
+                ok,
+                row_high,
+                row_low,
+                layer_of[m],
+                targets[m],
+                tool_offsets,
+                parameter_offsets,
+                branch_offsets,
+                per_branch,
+                limit,
+                packed[m],
+                code,
+                failing,
+                counts,
             )
