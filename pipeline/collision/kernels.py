@@ -254,7 +254,9 @@ def clearance_rows(
     bounded by their bounding spheres; the environment, obstacle by obstacle (in
     ``obst_order``), first by a body group's ball (``group_body (G, K)``, −1 padded: a ball
     about ``group_sphere[g, 0]`` on the z axis of frame ``group_frame[g]``, of radius
-    ``group_sphere[g, 1]``, holding the group's capsules at every q), then by each body's.
+    ``group_sphere[g, 1]``, holding the group's capsules at every q) against the obstacle's
+    ball and, for a box, cylinder or mesh box, its signed distance at the group's centre,
+    then by each body's sphere.
     ``pair_index (O, M)`` numbers the environment pairs (−1: not checked). Self, half-space
     and sphere pairs are then valued at once (closed forms); box, cylinder and mesh pairs
     get their midpoint's bounds, and those whose lower bound is at most ``T`` are valued in
@@ -308,6 +310,15 @@ def clearance_rows(
                     dx, dy, dz = gx - cx, gy - cy, gz - cz
                     if _beyond(dx * dx + dy * dy + dz * dz, threshold + group_sphere[g, 1] + outer):
                         continue
+                    if kind > SPHERE:  # the solid's own signed distance at the centre (1-Lipschitz): far tighter
+                        # than its ball for a long post or a flat box
+                        lx, ly, lz = local_point(gx, gy, gz, obst_rot, obst_origin, o)
+                        if kind == CYLINDER:
+                            field = cylinder_sdf(lx, ly, lz, nx, ny)
+                        else:
+                            field = box_sdf(lx, ly, lz, nx, ny, nz)
+                        if field - group_sphere[g, 1] > threshold:
+                            continue
                 for c in range(group_body.shape[1]):
                     b = group_body[g, c]
                     if b < 0:
