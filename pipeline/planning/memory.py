@@ -10,7 +10,9 @@ A run holds, beyond the loaded libraries (:data:`RUNTIME_BYTES`):
   (:data:`IN_FLIGHT_BYTES_PER_STATE` for each of up to ``CHUNK_STATES × 8``);
 - the dynamic programme's joint-step screening of one transition: for each state of a
   pose and each edge of its window (the β and tool-rotation offsets within the step
-  limits), one pass flag and one source index (:data:`BYTES_PER_WINDOW_EDGE`).
+  limits), one pass flag and one source index (:data:`BYTES_PER_WINDOW_EDGE`);
+- the joint angles of every state, 7 float64 each, when the grid is small enough for
+  them to be kept once solved (:data:`~pipeline.sampling.joint_angles.KEPT_BYTES`).
 
 The constants are upper envelopes of peak resident memory measured through ``plan
 run`` (``tests/planning/test_memory.py`` checks the estimate against such runs), so the
@@ -27,6 +29,7 @@ from pathlib import Path
 
 from pipeline.exceptions import InputError
 from pipeline.kinematics.branches import N_BRANCHES
+from pipeline.sampling.joint_angles import KEPT_BYTES
 from pipeline.sampling.sampler import CHUNK_STATES, grid_rotations
 from pipeline.tasks.task import Task
 
@@ -89,7 +92,9 @@ def estimate_run_memory(task: Task) -> MemoryEstimate:
         edges *= N_BRANCHES
     in_flight = min(states, CHUNK_STATES * N_BRANCHES)
     screening = per_pose * edges * BYTES_PER_WINDOW_EDGE if poses > 1 else 0
-    total = RUNTIME_BYTES + states * HELD_BYTES_PER_STATE + in_flight * IN_FLIGHT_BYTES_PER_STATE + screening
+    angles = states * task.robot.n_joints * 8
+    kept = angles if angles <= KEPT_BYTES else 0
+    total = RUNTIME_BYTES + states * HELD_BYTES_PER_STATE + in_flight * IN_FLIGHT_BYTES_PER_STATE + screening + kept
     return MemoryEstimate(poses, rotations, parameters, edges, total)
 
 

@@ -6,7 +6,9 @@ transition, a few poses at a time (:mod:`pipeline.planning.transitions`), and at
 planned states. :class:`GridJointAngles` recomputes any block of poses from the
 closed-form IK (:func:`pipeline.sampling.sampler.solve_states`, the sampler's own
 code path, so the angles equal the sampled ones bit for bit — tested) at a cost of
-about one IK solution per state and read.
+about one IK solution per state and read. A grid whose angles take at most
+:data:`KEPT_BYTES` keeps every pose it has solved, so that the planner's dynamic
+programmes (the plan and the best constant read every pose) solve each pose once.
 
 Angles are in rad, KUKA controller convention, NaN where the IK has no solution.
 """
@@ -25,6 +27,9 @@ from pipeline.types import FloatArray
 
 # States (pose, rotation, parameter) solved per IK call, × 8 branches: bounds temporary memory.
 _STATES_PER_CALL = 4_096
+# Grids whose angles take at most this many bytes keep the poses they have solved (13 holes at
+# 1° β × 5° tool rotation: 144 MiB); larger grids solve them again on every read.
+KEPT_BYTES = 192 * 2**20
 
 
 class GridJointAngles:
@@ -44,6 +49,7 @@ class GridJointAngles:
         self.ndim = 5
         self.dtype = np.dtype(np.float64)
         self.bound_rad = float(np.max(serial_arm(task.robot).q_max_rad))
+        self._kept: dict[int, FloatArray] = {}  # pose → (A, B, K, n), when the grid is small enough
 
     @property
     def nbytes(self) -> int:
@@ -61,14 +67,23 @@ class GridJointAngles:
             out[rows] = sol.q
         return out
 
+    def _poses(self, poses: np.ndarray) -> FloatArray:
+        """Angles of whole ``poses`` (m,), shape ``(m, A, B, K, n)``."""
+        grid = np.meshgrid(poses, np.arange(self.shape[1]), np.arange(self.shape[2]), indexing="ij")
+        q = self._solve(*(g.ravel() for g in grid))
+        return q.reshape((poses.size,) + self.shape[1:])
+
     def block(self, start: int, stop: int) -> FloatArray:
         """Angles of poses ``start … stop − 1``, shape ``(m, A, B, K, n)``."""
-        stop = min(stop, self.shape[0])
-        poses, rotations, parameters = np.meshgrid(
-            np.arange(start, max(start, stop)), np.arange(self.shape[1]), np.arange(self.shape[2]), indexing="ij"
-        )
-        q = self._solve(poses.ravel(), rotations.ravel(), parameters.ravel())
-        return q.reshape((max(0, stop - start),) + self.shape[1:])
+        poses = np.arange(start, max(start, min(stop, self.shape[0])))
+        if self.nbytes > KEPT_BYTES:
+            return self._poses(poses)
+        missing = [p for p in poses.tolist() if p not in self._kept]
+        if missing:
+            self._kept.update(zip(missing, self._poses(np.array(missing, dtype=np.int64)), strict=True))
+        if poses.size == 0:
+            return np.empty((0,) + self.shape[1:])
+        return np.stack([self._kept[p] for p in poses.tolist()])
 
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
         """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``."""
@@ -84,6 +99,8 @@ class GridJointAngles:
     def rotation_block(self, start: int, stop: int, rotation: int) -> FloatArray:
         """Angles of poses ``start … stop − 1`` at tool rotation index ``rotation``, ``(m, 1, B, K, n)``."""
         stop = min(stop, self.shape[0])
+        if stop > start and all(p in self._kept for p in range(start, stop)):
+            return np.stack([self._kept[p][rotation : rotation + 1] for p in range(start, stop)])
         poses, parameters = np.meshgrid(np.arange(start, max(start, stop)), np.arange(self.shape[2]), indexing="ij")
         q = self._solve(poses.ravel(), np.full(poses.size, rotation, dtype=np.int64), parameters.ravel())
         return q.reshape((max(0, stop - start), 1) + self.shape[2:])

@@ -8,14 +8,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pipeline.sampling import joint_angles
 from pipeline.sampling.sampler import evaluate_states, sample_task, task_arrays
 from pipeline.tasks.task import load_task
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 
 
+@pytest.mark.parametrize("kept", [True, False])
 @pytest.mark.parametrize("name", ["holes", "contact", "milling"])
-def test_recomputed_angles_equal_the_sampled_ones(name: str) -> None:
+def test_recomputed_angles_equal_the_sampled_ones(name: str, kept: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    if not kept:
+        monkeypatch.setattr(joint_angles, "KEPT_BYTES", 0)
     task = load_task(TASKS / f"{name}.yaml")
     task = dataclasses.replace(task, poses=task.poses[:4])
     grid = sample_task(task)
@@ -32,3 +36,23 @@ def test_recomputed_angles_equal_the_sampled_ones(name: str) -> None:
     assert np.array_equal(grid.q.states(p, a, b, k), sampled.reshape(-1, 8, 7)[np.arange(p.size), k], equal_nan=True)
     assert np.abs(sampled[grid.valid]).max() <= grid.q.bound_rad
     assert grid.q.head(2).block(0, 9).shape[0] == 2
+
+
+def test_a_small_grid_solves_each_pose_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    task = load_task(TASKS / "holes.yaml")
+    task = dataclasses.replace(task, poses=task.poses[:4])
+    q = sample_task(task).q
+    solved: list[int] = []
+    solve = q._solve
+
+    def counting(poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        solved.extend(np.unique(poses).tolist())
+        return solve(poses, a, b)
+
+    monkeypatch.setattr(q, "_solve", counting)
+    first = q.block(0, 2)
+    again = np.concatenate([q.block(1, 3), q.block(0, 4)])
+    assert sorted(solved) == [0, 1, 2, 3]
+    assert np.array_equal(again[:1], first[1:], equal_nan=True)
+    q.rotation_block(0, 4, 1)
+    assert sorted(solved) == [0, 1, 2, 3]  # read from the kept poses
