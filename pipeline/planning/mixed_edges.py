@@ -34,8 +34,9 @@ def mixed_extreme(
     The passing edges are ``packed`` ``(M, ⌈E/8⌉)`` bits (:func:`numpy.packbits` along the edges).
     """
     out = np.empty(targets.size)
-    from pipeline.planning import mixed_kernels  # loads numba on first use
+    from pipeline.planning import mixed_kernels, screen_kernels  # loads numba on first use
 
+    screen_kernels.use_threads(targets.size * edges.count)
     mixed_kernels.extreme(
         np.ascontiguousarray(previous_ext, dtype=float),
         np.ascontiguousarray(targets, dtype=np.int64),

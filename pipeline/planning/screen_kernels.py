@@ -15,6 +15,16 @@ import numpy as np
 
 # Mixed targets per parallel task (each task allocates its row scratch once).
 _TARGETS_PER_CHUNK = 256
+# Smallest call (states, or mixed targets × window edges) shared among the cores: waking numba's
+# threads costs more than a smaller call saves (a 1,000-pose 1-D DP: 15.4 s on two threads, 2.9 s
+# on one, load 3-4).
+PARALLEL_WORK = 1 << 17
+
+
+def use_threads(work: int) -> None:
+    """Run the next compiled loops of this thread on one thread for less than :data:`PARALLEL_WORK`
+    items of ``work``, on every core otherwise (the results do not depend on it)."""
+    numba.set_num_threads(1 if work < PARALLEL_WORK else numba.config.NUMBA_NUM_THREADS)
 
 
 @numba.njit(cache=True, nogil=True, inline="always")

@@ -120,6 +120,7 @@ def classify(
     q = np.ascontiguousarray(problem.q_block(pose - 1, pose + count) if q is None else q, dtype=np.float64)
     ok = np.ascontiguousarray(ok, dtype=np.bool_)
     lanes = branches * joints
+    screen_kernels.use_threads(count * states)
     row_high = np.empty((count, rotations, parameters, branches, joints))
     row_low = np.empty_like(row_high)
     screen_kernels.parameter_extrema(
@@ -147,6 +148,7 @@ def classify(
     )
     layer_of, targets = np.divmod(np.flatnonzero(mixed), states)
     packed = np.zeros((targets.size, -(-edges.count // 8)), dtype=np.uint8)
+    screen_kernels.use_threads(targets.size * edges.count)
     screen_kernels.mixed_bits(
         q,
         ok,
