@@ -24,7 +24,7 @@ PARALLEL_WORK = 1 << 17
 def use_threads(work: int) -> None:
     """Run the next compiled loops of this thread on one thread for less than :data:`PARALLEL_WORK`
     items of ``work``, on every core otherwise (the results do not depend on it)."""
-    numba.set_num_threads(1 if work < PARALLEL_WORK else numba.config.NUMBA_NUM_THREADS)
+    numba.set_num_threads(1 if work < PARALLEL_WORK else numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
