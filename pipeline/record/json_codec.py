@@ -189,8 +189,11 @@ def _indented(value: JsonValue, step: str, here: str, out: list[str]) -> None:
     kind = type(value)
     inner = here + step
     if (kind is list or kind is tuple) and value:
-        if all(type(item) in _SCALAR_TEXT for item in value):
-            out.append("[\n" + inner + (",\n" + inner).join(map(_scalar_text, value)) + "\n" + here + "]")
+        kinds = set(map(type, value))
+        if kinds <= _SCALAR_TEXT.keys():
+            finite_floats = kinds == {float} and math.isfinite(sum(value))  # a series: no call per value
+            texts = map(float.__repr__ if finite_floats else _scalar_text, value)
+            out.append("[\n" + inner + (",\n" + inner).join(texts) + "\n" + here + "]")
             return
         out.append("[\n" + inner)
         for index, item in enumerate(value):
