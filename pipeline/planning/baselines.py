@@ -69,7 +69,7 @@ def plan_mode(problem: PathProblem, mode: Mode, progress: Stages | None = None) 
     explained on it when infeasible)."""
     if mode.holds_parameter:
         plan = solve_held(problem, mode, progress)
-        return plan if plan is not None else explain_held(problem, mode)
+        return plan if plan is not None else explain_held(problem, mode, progress)
     return solve(problem, mode, progress=progress)
 
 

@@ -159,14 +159,18 @@ def solve(
     return GridPlan.from_path(problem, mode, path, Timings(bottleneck_s, total - bottleneck_s, total))
 
 
-def first_unreached(problem: PathProblem, mode: Mode) -> tuple[int, BoolArray | None]:
+def first_unreached(problem: PathProblem, mode: Mode, progress: Stages | None = None) -> tuple[int, BoolArray | None]:
     """The first pose that no plan of ``problem`` under ``mode`` reaches, and the states ``(A, B, K)``
-    reached at the pose before (``None`` when it is the first pose); ``ValueError`` when every pose is reached."""
+    reached at the pose before (``None`` when it is the first pose); ``ValueError`` when every pose is reached.
+
+    ``progress`` reports the poses done of the ``bottleneck pass``.
+    """
     valid = plan_valid(problem, mode)
     transitions = _Transitions(
         problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
     )
-    return _first_unreached(problem, _bottleneck_layers(transitions, _Scores(problem, valid)))
+    layers = _bottleneck_layers(transitions, _Scores(problem, valid), stage(progress, "bottleneck pass"))
+    return _first_unreached(problem, layers)
 
 
 def _first_unreached(problem: PathProblem, layers: Iterator[FloatArray]) -> tuple[int, BoolArray | None]:

@@ -233,9 +233,12 @@ def _column_problem_path(
     return np.stack([plan.path[:, 0], columns_b[column], columns_k[column]], axis=-1).astype(np.int64)
 
 
-def explain_held(problem: PathProblem, mode: Mode) -> GridPlan:
+def explain_held(problem: PathProblem, mode: Mode, progress: Stages | None = None) -> GridPlan:
     """The infeasible plan of ``problem`` under the held ``mode`` (one for which :func:`solve_held` returns
-    ``None``), with the explanation :func:`~pipeline.planning.dp.solve` gives on the whole grid."""
+    ``None``), with the explanation :func:`~pipeline.planning.dp.solve` gives on the whole grid.
+
+    ``progress`` reports the ``bottleneck pass`` over the restriction, up to the pose not reached.
+    """
     from pipeline.planning.dp import first_unreached, plan_valid  # dp imports this module
 
     if not mode.holds_parameter:
@@ -244,7 +247,8 @@ def explain_held(problem: PathProblem, mode: Mode) -> GridPlan:
     parameters, branches = problem.state_shape[1:]
     held = np.arange(parameters) if mode.parameter_index is None else np.array([mode.parameter_index])
     columns_b, columns_k = np.repeat(held, branches), np.tile(np.arange(branches), held.size)
-    pose, reached = first_unreached(_columns(problem, columns_b, columns_k, mode.tool_rotation_index), Mode.constant())
+    restricted = _columns(problem, columns_b, columns_k, mode.tool_rotation_index)
+    pose, reached = first_unreached(restricted, Mode.constant(), progress)
     reachable = None
     if reached is not None:
         reachable = np.zeros(problem.state_shape, dtype=bool)
