@@ -7,8 +7,9 @@ the joint limits; the baseline is ``pin.computeDistances`` over the same pairs, 
 configuration at a time. The batched model runs compiled (numba), spread over numba's
 threads (as many as cores unless ``NUMBA_NUM_THREADS`` says otherwise; the count is in
 the description and ``threads``), and again on one thread (``one_thread_per_second``,
-``one_thread_ratio``); its first call, which compiles the kernels or loads them from
-numba's cache, is not timed but reported as ``compile_seconds``.
+``one_thread_ratio``); the first calls of both kernels, which compile them or load them
+from numba's cache (and start numba's threads), are not timed but reported as
+``compile_seconds``.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.bench import BenchResult, benchmark, measure, single_blas_thread
-from pipeline.collision.batch import BatchClearance
+from pipeline.collision.batch import PARALLEL_FROM, BatchClearance
 from pipeline.collision.exact import ExactClearance
 from pipeline.robots import get_robot
 from pipeline.robots.model import Tool, tcp_from_offset_tilt
@@ -65,12 +66,13 @@ def bench_clearance(quick: bool) -> BenchResult:
     tool = Tool(name="drill", tcp=tcp_from_offset_tilt(0.05, np.radians(20.0), 0.20), collision_radius_m=0.03)
     start = time.perf_counter()
     batch = BatchClearance(arm, tool, bench_cell())
-    batch.evaluate(np.zeros((1, 7)))
+    batch.evaluate(np.zeros((1, 7)))  # the one-thread kernel
+    batch.evaluate(np.zeros((PARALLEL_FROM, 7)))  # the threaded one, and numba's thread pool
     compile_seconds = time.perf_counter() - start
     exact = ExactClearance(batch, tool)
     rng = np.random.default_rng(0)
     q = rng.uniform(-1.0, 1.0, (20_000 if quick else 200_000, 7)) * np.asarray(arm.q_max_rad)
-    loop = q[: 50 if quick else 1000]
+    loop = q[: 50 if quick else 5000]
     import numba  # loaded here, not when the benchmarks are listed
 
     threads = numba.get_num_threads()
