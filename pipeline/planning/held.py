@@ -171,22 +171,13 @@ class _ColumnAngles:
         return int(np.prod(self.shape)) * 8
 
     def block(self, start: int, stop: int) -> FloatArray:
-        stop = min(stop, self.shape[0])
-        rotations, count = self.shape[1], self.columns_b.size
-        if count >= self.problem.state_shape[1]:
-            q = self.problem.q_block(start, stop, self.rotation)[:, :, self.columns_b, self.columns_k]
-            return np.ascontiguousarray(q).reshape((q.shape[0], rotations, 1) + self.shape[3:])
-        # fewer columns than parameter values (one held β): solved state by state, as _column_angles does
-        poses = np.repeat(np.arange(start, stop, dtype=np.int64), rotations * count)
-        a = np.tile(np.repeat(np.arange(rotations), count), stop - start)
-        column = np.tile(np.arange(count), (stop - start) * rotations)
-        q = self.states(poses, a, np.zeros_like(a), column)
-        return q.reshape((stop - start, rotations, 1) + self.shape[3:])
+        rotations = range(self.shape[1])
+        return np.stack([self.rotation_block(start, stop, r)[:, 0] for r in rotations], axis=1)
 
     def rotation_block(self, start: int, stop: int, rotation: int) -> FloatArray:
         whole = rotation if self.rotation is None else self.rotation  # held: its one rotation is 0 here
-        q = self.problem.q_block(start, min(stop, self.shape[0]), whole)[:, :, self.columns_b, self.columns_k]
-        return np.ascontiguousarray(q).reshape((q.shape[0], 1, 1) + self.shape[3:])
+        q = _column_angles(self.problem, start, min(stop, self.shape[0]), whole, self.columns_b, self.columns_k)
+        return q[:, None, None]
 
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
         del b  # the single parameter column
