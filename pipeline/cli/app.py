@@ -174,7 +174,9 @@ def run(
             task = load_task(task_file)
             require_serial_arm(task)
             with stage_bars(error_console, quiet) as progress:
-                planned = plan_task(task, progress, memory_limit_bytes=limit)
+                planned = plan_task(
+                    task, progress, memory_limit_bytes=limit, also_keep=() if pareto is None else (pareto,)
+                )
                 raise_if_collision_blocked(planned)
                 raise_if_infeasible(planned)
                 record = record_of(planned)

@@ -14,6 +14,7 @@ import numpy as np
 
 from pipeline.indices.registry import index_spec
 from pipeline.planning import Mode, PathProblem
+from pipeline.sampling.constraints import states_allowed as states_allowed  # re-exported for the planner
 from pipeline.sampling.grid import SampledGrid
 from pipeline.tasks.task import ObjectiveKind, PlanMode, Task
 from pipeline.types import FloatArray
@@ -27,36 +28,15 @@ def index_values(grid: SampledGrid, kind: ObjectiveKind) -> FloatArray:
 
 
 def constraint_mask(task: Task, grid: SampledGrid) -> np.ndarray:
-    """States ``(P, A, B, K)`` that are valid, statically feasible and meet every constraint."""
+    """States ``(P, A, B, K)`` that are valid, statically feasible and meet every constraint
+    (applied by the sampler where it could, else here from the grid's indices)."""
+    if grid.allowed is not None:
+        return grid.allowed
+    clearance = None if grid.clearance_m is None else np.asarray(grid.clearance_m)
     return states_allowed(
-        task, grid.valid, grid.gravity_infeasible, grid.lambda_sat, grid.condition_number, grid.stiffness_n_per_m,
-        grid.clearance_m,
+        task, grid.valid, np.asarray(grid.gravity_infeasible), np.asarray(grid.lambda_sat),
+        np.asarray(grid.condition_number), np.asarray(grid.stiffness_n_per_m), clearance,
     )  # fmt: skip
-
-
-def states_allowed(
-    task: Task,
-    valid: np.ndarray,
-    gravity_infeasible: np.ndarray,
-    lambda_sat: FloatArray,
-    condition_number: FloatArray,
-    stiffness_n_per_m: FloatArray,
-    clearance_m: FloatArray | None = None,
-) -> np.ndarray:
-    """Valid states where gravity alone saturates no joint and every task constraint holds
-    (the clearance limit among them, when the task models its cell)."""
-    objective = task.objective
-    mask: np.ndarray = valid & ~gravity_infeasible
-    with np.errstate(invalid="ignore"):
-        if objective.lambda_sat_min is not None:
-            mask &= lambda_sat >= objective.lambda_sat_min
-        if objective.condition_number_max is not None:
-            mask &= condition_number <= objective.condition_number_max
-        if objective.stiffness_min_n_per_m is not None:
-            mask &= stiffness_n_per_m >= objective.stiffness_min_n_per_m
-        if task.limits.min_clearance_m is not None and clearance_m is not None:
-            mask &= clearance_m >= task.limits.min_clearance_m
-    return mask
 
 
 def build_problem(task: Task, grid: SampledGrid, kind: ObjectiveKind | None = None) -> PathProblem:

@@ -33,23 +33,35 @@ def better_of(first: FloatArray, second: FloatArray, maximise: bool) -> FloatArr
     return out
 
 
+# Bytes of one float64 temporary over a block of poses' states (the rest of the grid is not copied).
+_CHUNK_BYTES = 16 * 2**20
 # The per-start arrays of States (its limits_ok is not per start).
 _PER_STATE = ("tool", "beta", "terms", "q", "values", "signed", "ok")
 
 
+def _chunks(problem: PathProblem) -> list[slice]:
+    """Blocks of poses whose per-state temporaries take about :data:`_CHUNK_BYTES` (float64 each)."""
+    poses = max(1, _CHUNK_BYTES // (8 * problem.n_states))
+    return [slice(start, start + poses) for start in range(0, problem.n_poses, poses)]
+
+
 def per_pose_grid_best(problem: PathProblem) -> FloatArray:
     """Each pose's best valid grid value, ``(P,)`` (NaN where a pose has none)."""
-    return best_per_pose(problem.values, problem.valid, problem.maximise)
+    parts = [best_per_pose(problem.values[c], problem.valid[c], problem.maximise) for c in _chunks(problem)]
+    return np.concatenate(parts)
 
 
 def _starts(problem: PathProblem, starts: int) -> tuple[IntArray, IntArray, IntArray, IntArray]:
     """(pose, a, b, k) of the best grid state of each pose's ``starts`` best branches."""
     sign = 1.0 if problem.maximise else -1.0
     poses, rotations, parameters, branches = problem.values.shape
-    scored = np.where(problem.valid, sign * np.nan_to_num(problem.values, nan=0.0), -np.inf)
-    per_branch = scored.transpose(0, 3, 1, 2).reshape(poses, branches, rotations * parameters)
-    cell = per_branch.argmax(axis=2)  # (P, K)
-    best = np.take_along_axis(per_branch, cell[..., None], axis=2)[..., 0]
+    cell = np.empty((poses, branches), dtype=np.int64)
+    best = np.empty((poses, branches))
+    for chunk in _chunks(problem):  # a block of poses at a time: the scores are a float64 per state
+        scored = np.where(problem.valid[chunk], sign * np.nan_to_num(problem.values[chunk], nan=0.0), -np.inf)
+        per_branch = scored.transpose(0, 3, 1, 2).reshape(scored.shape[0], branches, rotations * parameters)
+        cell[chunk] = per_branch.argmax(axis=2)  # (P, K)
+        best[chunk] = np.take_along_axis(per_branch, cell[chunk][..., None], axis=2)[..., 0]
     order = np.argsort(-best, axis=1, kind="stable")[:, : max(1, starts)]
     pose = np.repeat(np.arange(poses), order.shape[1])
     branch = order.ravel()

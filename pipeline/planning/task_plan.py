@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Collection
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -23,7 +25,6 @@ from pipeline.planning.from_task import (
     build_problem,
     fixed_parameter_index,
     index_values,
-    states_allowed,
     task_mode,
     zero_rotation_index,
 )
@@ -35,7 +36,9 @@ from pipeline.planning.progress import Stages, stage
 from pipeline.planning.refine import Evaluate, RefineStatus
 from pipeline.robots.model import SerialArm
 from pipeline.sampling.branch_states import OPTIONAL_FIELDS, branch_states
+from pipeline.sampling.constraints import states_allowed
 from pipeline.sampling.grid import SampledGrid
+from pipeline.sampling.grid_index import SolvedIndex
 from pipeline.sampling.realise import Realised, realise
 from pipeline.sampling.sampler import (
     TaskArrays,
@@ -125,8 +128,22 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
     return evaluate
 
 
+def kept_fields(task: Task, also: Collection[ObjectiveKind] = ()) -> frozenset[str]:
+    """The grid fields a planned task stores: the objective's index (the path problem's values
+    and the heat map), the clearance with a cell (its heat map and the collision checks), and the
+    indices ``also`` (a trade-off's second index). The others are evaluated again where read."""
+    names = {index_spec(kind).field for kind in (task.objective.kind, *also)}
+    if cell_model(task) is not None:
+        names |= {"clearance_m", "clearance_pair"}
+    return frozenset(names)
+
+
 def plan_task(
-    task: Task, progress: Stages | None = None, refine: bool = True, memory_limit_bytes: int | None = None
+    task: Task,
+    progress: Stages | None = None,
+    refine: bool = True,
+    memory_limit_bytes: int | None = None,
+    also_keep: Collection[ObjectiveKind] = (),
 ) -> PlannedTask:
     """Sample ``task``, plan it in its mode, refine the plan, and plan the baselines.
 
@@ -135,16 +152,19 @@ def plan_task(
     and the stages of :func:`~pipeline.planning.baselines.compare_baselines`.
     Before sampling, a run whose estimated memory exceeds ``memory_limit_bytes``
     (default: the memory available) raises :class:`~pipeline.planning.memory.RunTooLargeError`.
+    The grid stores the indices of :func:`kept_fields` (``also_keep``: further objectives to be
+    read over the whole grid, as :func:`trade_off` does).
     """
     if isinstance(task.robot, SerialArm):
         check_run_memory(task, memory_limit_bytes)
     seconds: dict[str, float] = {}
     start = time.perf_counter()
-    grid = sample_task(task, stage(progress, "sampling"))
+    grid = sample_task(task, stage(progress, "sampling"), keep=kept_fields(task, also_keep))
     seconds["sampling"] = time.perf_counter() - start
     start = time.perf_counter()
     arrays = task_arrays(task)
     problem = build_problem(task, grid)
+    grid = _objective_held_once(task, arrays, grid, also_keep)
 
     def plan_problem(problem: PathProblem) -> tuple[Baselines, Realised | None]:
         baselines = compare_baselines(
@@ -205,6 +225,22 @@ def plan_task(
     )
 
 
+def _objective_held_once(
+    task: Task, arrays: TaskArrays, grid: SampledGrid, also_keep: Collection[ObjectiveKind]
+) -> SampledGrid:
+    """``grid`` without its own copy of the objective's index where the path problem's values hold it
+    exactly at every allowed state (no unbounded stand-in), which is all the heat map reads; it is
+    evaluated again where read elsewhere (a single pose's explanation, a baseline's states)."""
+    spec = index_spec(task.objective.kind)
+    if spec.unbounded_at is not None or task.objective.kind in also_keep:
+        return grid
+    stored = np.asarray(getattr(grid, spec.field))
+    lazy: dict[str, Any] = {
+        spec.field: SolvedIndex(task, arrays, grid.parameter_rad, grid.tool_rotation_rad, spec.field, stored.dtype)
+    }
+    return dataclasses.replace(grid, **lazy)
+
+
 def raise_if_collision_blocked(planned: PlannedTask) -> None:
     """Raise :class:`InfeasiblePlanError` naming the first pose whose every otherwise allowed state is closer
     to the cell (or the robot itself) than ``limits.min_clearance_m``, with the nearest pair and distance, or
@@ -214,13 +250,15 @@ def raise_if_collision_blocked(planned: PlannedTask) -> None:
     limit = task.limits.min_clearance_m
     if planned.plan.feasible or limit is None or grid.clearance_m is None or grid.clearance_pair is None:
         return
-    free = states_allowed(task, grid.valid, grid.gravity_infeasible, grid.lambda_sat, grid.condition_number,
-                          grid.stiffness_n_per_m)  # fmt: skip
     model = cell_model(task)
     for p, pose in enumerate(task.poses):
-        if not free[p].any() or planned.problem.valid[p].any():
+        if planned.problem.valid[p].any():
             continue
-        values = np.where(free[p], grid.clearance_m[p], -np.inf)
+        free = states_allowed(task, grid.valid[p], grid.gravity_infeasible[p], grid.lambda_sat[p],
+                              grid.condition_number[p], grid.stiffness_n_per_m[p])  # fmt: skip
+        if not free.any():
+            continue
+        values = np.where(free, grid.clearance_m[p], -np.inf)
         best = np.unravel_index(int(np.argmax(values)), values.shape)
         distance = float(values[best])
         pair = int(grid.clearance_pair[p][best])

@@ -196,10 +196,21 @@ def clearance_row(planned: PlannedTask) -> Clearance | None:
 
 
 def heat_map(
-    task: Task, grid: SampledGrid, name: str, valid: np.ndarray, plan: Realised, plan_b: np.ndarray
+    task: Task,
+    grid: SampledGrid,
+    name: str,
+    valid: np.ndarray,
+    plan: Realised,
+    plan_b: np.ndarray,
+    held: FloatArray | None = None,
 ) -> HeatMap:
-    """The index ``name`` over (pose × parameter × branch), best over the tool rotation."""
-    values = np.where(valid, np.asarray(getattr(grid, name), dtype=float), np.nan)
+    """The index ``name`` over (pose × parameter × branch), best over the tool rotation.
+
+    ``held``: the index at every ``valid`` state where it is held outside the grid (the
+    path problem's values); by default it is read from the grid.
+    """
+    source = np.asarray(getattr(grid, name) if held is None else held, dtype=float)
+    values = np.where(valid, source, np.nan)
     maximise = spec_of_field(name).maximise
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", category=RuntimeWarning)  # all-NaN columns stay NaN
@@ -393,7 +404,9 @@ def record_of(planned: PlannedTask) -> RunRecord:
         raise ValueError("an infeasible plan has no record")
     name = index_spec(task.objective.kind).field
     valid, path_b = planned.problem.valid, planned.plan.path[:, 1]
-    heatmap = heat_map(task, planned.grid, name, valid, planned.realised, path_b)
+    # the problem's values are the objective's index at every valid state, unless an unbounded λ_sat stands in
+    held = planned.problem.values if index_spec(task.objective.kind).unbounded_at is None else None
+    heatmap = heat_map(task, planned.grid, name, valid, planned.realised, path_b, held)
     record = run_record(task, summary_of(planned), planned.realised, heatmap, settings_of(planned), __version__)
     if task.environment is None or name == "clearance_m" or planned.grid.clearance_m is None:
         return record

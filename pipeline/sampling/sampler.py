@@ -12,8 +12,9 @@ rotation 0 and are valid only in the grid column ``a0`` whose rotation is closes
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -29,13 +30,14 @@ from pipeline.indices import (
     joint_torques_per_wrench,
     wrench_in_base,
 )
-from pipeline.kinematics.branches import branch_gravity_torques, branch_signs, flip
+from pipeline.kinematics.branches import N_BRANCHES, branch_gravity_torques, branch_signs, flip
 from pipeline.kinematics.forward import chain_frames, tcp_jacobians
 from pipeline.kinematics.gravity import gravity_torques
 from pipeline.kinematics.ik_srs import IKSolutions, ik_e1, ik_swivel
 from pipeline.kinematics.swivel_reference import SwivelReference
 from pipeline.robots import serial_arm
 from pipeline.robots.planar3 import PlanarArm
+from pipeline.sampling.constraints import states_allowed
 from pipeline.sampling.grid import SampledGrid
 from pipeline.sampling.planar import sample_planar_task
 from pipeline.sampling.reach import reach_message
@@ -254,7 +256,11 @@ def evaluate_states(
 
 
 # The joint angles are not stored: pipeline.sampling.joint_angles solves them again on demand.
-_GRID_FIELDS = tuple(f.name for f in fields(SampledGrid) if f.name not in ("parameter_rad", "tool_rotation_rad", "q"))
+_GRID_FIELDS = tuple(
+    f.name for f in fields(SampledGrid) if f.name not in ("parameter_rad", "tool_rotation_rad", "q", "allowed")
+)
+# Fields every grid stores, whatever it is asked to keep.
+_ALWAYS_STORED = ("valid", "reachable")
 
 
 def grid_rotations(task: Task) -> FloatArray:
@@ -264,12 +270,18 @@ def grid_rotations(task: Task) -> FloatArray:
     return task.redundancy.tool_rotation_values()
 
 
-def sample_task(task: Task, progress: Callable[[int, int], None] | None = None) -> SampledGrid:
+def sample_task(
+    task: Task, progress: Callable[[int, int], None] | None = None, keep: Collection[str] | None = None
+) -> SampledGrid:
     """Sample every pose of ``task`` over its redundancy grid.
 
-    ``progress(done, total)`` is called after each chunk of states. Raises
-    :class:`UnreachablePoseError` naming the first pose that is out of reach or has
-    no joint-limit-feasible configuration anywhere on the grid.
+    ``progress(done, total)`` is called after each chunk of states. ``keep`` names the
+    index fields to store (default: every one); the others are
+    :class:`~pipeline.sampling.grid_index.SolvedIndex`, evaluated again where they are
+    read. ``valid``, ``reachable`` and ``allowed`` (the task's constraints applied chunk
+    by chunk) are always stored. Raises :class:`UnreachablePoseError` naming the first
+    pose that is out of reach or has no joint-limit-feasible configuration anywhere on
+    the grid.
     """
     if isinstance(task.robot, PlanarArm):
         return sample_planar_task(task)
@@ -279,28 +291,41 @@ def sample_task(task: Task, progress: Callable[[int, int], None] | None = None) 
     n_p, n_a, n_b = len(task.poses), rotations.size, params.size
     a0 = int(np.argmin(np.abs(rotations)))
     total = n_p * n_a * n_b
-    from pipeline.sampling.grid_states import grid_states  # it builds on this module
+    from pipeline.sampling.grid_index import SolvedIndex  # they build on this module
+    from pipeline.sampling.grid_states import grid_states
 
     # Without a cell the clearance is NaN (pair −1) everywhere: one broadcast value, not two grids.
     unmodelled = cell_model(task) is None
     names = [n for n in _GRID_FIELDS if not (unmodelled and n in ("clearance_m", "clearance_pair"))]
-    flat: dict[str, np.ndarray] = {}
+    stored = [n for n in names if keep is None or n in keep or n in _ALWAYS_STORED]
+    flat: dict[str, np.ndarray] = {"allowed": np.empty((total, N_BRANCHES), dtype=bool)}
+    lazy: dict[str, np.dtype[Any]] = {}
     for start in range(0, total, CHUNK_STATES):
         rows = slice(start, min(total, start + CHUNK_STATES))
         p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
         ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx])
-        keep = arrays.drill[p_idx] | (a_idx == a0)
+        in_column = arrays.drill[p_idx] | (a_idx == a0)
+        valid = ev.valid & in_column[:, None]
+        flat["allowed"][rows] = states_allowed(
+            task, valid, ev.gravity_infeasible, ev.lambda_sat, ev.condition_number, ev.stiffness_n_per_m,
+            ev.clearance_m,
+        )  # fmt: skip
         for name in names:
             value = getattr(ev, name)
+            dtype = np.dtype(np.int8) if name == "saturating_joint" else value.dtype  # −1 … 6
+            if name not in stored:
+                lazy[name] = dtype
+                continue
             if name not in flat:
-                dtype = np.int8 if name == "saturating_joint" else value.dtype  # −1 … 6
                 flat[name] = np.empty((total,) + value.shape[1:], dtype=dtype)
             if name in ("valid", "reachable"):
-                value = value & (keep if value.ndim == 1 else keep[:, None])
+                value = value & (in_column if value.ndim == 1 else in_column[:, None])
             flat[name][rows] = value
         if progress is not None:
             progress(rows.stop, total)
-    grid = {name: value.reshape((n_p, n_a, n_b) + value.shape[1:]) for name, value in flat.items()}
+    grid: dict[str, Any] = {name: value.reshape((n_p, n_a, n_b) + value.shape[1:]) for name, value in flat.items()}
+    for name, dtype in lazy.items():
+        grid[name] = SolvedIndex(task, arrays, params, rotations, name, dtype)
     if unmodelled:
         shape = grid["valid"].shape
         grid["clearance_m"] = np.broadcast_to(np.float64(np.nan), shape)

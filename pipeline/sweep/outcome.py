@@ -155,7 +155,7 @@ def outcome_of(variant: Variant, planned: PlannedTask, seconds: float) -> Varian
     if standard.feasible:
         a, b, k = standard.path[:, 0], standard.path[:, 1], standard.path[:, 2]
         poses = np.arange(count)
-        standard_indices = {name: np.asarray(getattr(grid, name), float)[poses, a, b, k] for name in REPORTED_FIELDS}
+        standard_indices = {name: np.asarray(getattr(grid, name)[poses, a, b, k], float) for name in REPORTED_FIELDS}
     plan, realised = planned.plan, planned.realised
     plan_indices = {name: nan if realised is None else realised.index(name) for name in REPORTED_FIELDS}
     redundant = np.asarray(planned.per_pose_grid_best, dtype=float)
