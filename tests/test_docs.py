@@ -64,7 +64,13 @@ def test_the_mcap_page_runs(
 ) -> None:
     write_run(drill_plate, out=tmp_path / MCAP_RUN)
     run_blocks("mcap.md", tmp_path, monkeypatch)
-    assert re.search(r"^0 h0 \d+\.\d+ \[", capsys.readouterr().out, re.MULTILINE)
+    out = capsys.readouterr().out
+    assert re.search(r"^0 h0 \d+\.\d+ \[", out, re.MULTILINE)
+    assert drill_plate.heatmap is not None
+    plan_cells = drill_plate.heatmap.values[
+        [0, 1], drill_plate.heatmap.path_parameter_index, drill_plate.heatmap.path_branch
+    ]
+    assert f"lambda_sat (2, 12, 8) plan's cells: {plan_cells}" in out
 
 
 def test_the_viewer_page_runs(

@@ -5,7 +5,10 @@ Schema (``encoding="jsonschema"``) generated from these models; the schema recor
 name is the model's title. ``/tf``, ``/plan/tcp_path`` and ``/joint_states`` use
 Foxglove's well-known schema names and field layout (``foxglove.FrameTransforms``,
 ``foxglove.PosesInFrame``, ``foxglove.JointStates``) so the archive opens in Foxglove;
-``/joint_states`` repeats ``/robot/joint_states`` in Foxglove's layout. Per-pose channels
+``/joint_states`` repeats ``/robot/joint_states`` in Foxglove's layout. The heat maps are
+``foxglove.Grid`` messages whose ``data`` (base64, as Foxglove's JSON schemas encode
+``bytes``) holds float64 cells (:mod:`pipeline.record.heatmap_grid`), with their axes in a
+``pipeline.HeatMapAxes`` message. Per-pose channels
 put pose ``i`` at log time ``i`` s (``POSE_PERIOD_NS``) with ``sequence = i``; the
 others hold one message at time 0. Bump :data:`SCHEMA_VERSION` whenever a model
 changes.
@@ -19,11 +22,12 @@ from typing import Annotated, Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from pipeline.record.json_codec import JsonValue, canonical_bytes
-from pipeline.record.summary import Baselines, Document, Limits, NullReasons, ObjectiveRow, PoseRow, ToolRow, Warnings
+from pipeline.record.summary import Baselines, Document, Limits, ObjectiveRow, PoseRow, ToolRow, Warnings
 
 # 2: KUKA turn; 3: /joint_states (foxglove.JointStates); 4: swivel reference clearance;
-# 5: /plan/config's objective, limits and tool typed field by field (the same messages as 4)
-SCHEMA_VERSION = 5
+# 5: /plan/config's objective, limits and tool typed field by field (the same messages as 4);
+# 6: heat maps as foxglove.Grid messages of float64 cells, their axes and path cells in /plan/*heatmap_axes
+SCHEMA_VERSION = 6
 POSE_PERIOD_NS = 1_000_000_000
 BASE_FRAME = "link_0"
 
@@ -175,23 +179,68 @@ class TcpWrench(Document):
     moment_nm: list[float] = Field(min_length=3, max_length=3, description="Moment about the TCP (N·m).")
 
 
-class HeatMapRow(Document):
-    """One pose's column of the heat map: the index over (parameter × branch)."""
+class Vector2(Document):
+    """A 2-vector (Foxglove's ``Vector2``)."""
 
-    model_config = ConfigDict(**_STRICT, title="pipeline.HeatMapRow")
+    model_config = ConfigDict(**_STRICT, title="foxglove.Vector2")
 
-    pose_index: int = Field(ge=0)
-    index_name: str
-    parameter_rad: list[float] = Field(description="Redundancy parameter samples (β or E1, rad), ascending.")
-    values: list[list[float | None]] = Field(
+    x: float
+    y: float
+
+
+class PackedElementField(Document):
+    """One field of every cell of a ``foxglove.Grid``: its name, byte offset and numeric type."""
+
+    model_config = ConfigDict(**_STRICT, title="foxglove.PackedElementField")
+
+    name: str = Field(description="Name of the field: the heat map's index name.")
+    offset: int = Field(ge=0, description="Byte offset of the field within a cell.")
+    type: int = Field(
+        ge=0,
+        le=8,
         description=(
-            "values[b][k]: index at parameter_rad[b] on branch k; null where infeasible, "
-            "or where null_reasons gives 'inf' or '-inf' for 'values/b/k'."
-        )
+            "foxglove.NumericType: 0 UNKNOWN, 1 UINT8, 2 INT8, 3 UINT16, 4 INT16, 5 UINT32, 6 INT32, "
+            "7 FLOAT32, 8 FLOAT64 (the heat maps use 8, little-endian IEEE 754)."
+        ),
     )
-    path_parameter_index: int = Field(ge=0, description="Row b the plan takes at this pose.")
-    path_branch: int = Field(ge=0, description="Branch k the plan takes at this pose.")
-    null_reasons: NullReasons
+
+
+class Grid(Document):
+    """One pose's heat-map column as Foxglove's well-known ``Grid``: a ``(B, K)`` array of float64 cells."""
+
+    model_config = ConfigDict(**_STRICT, title="foxglove.Grid")
+
+    timestamp: Time
+    frame_id: str = Field(description="Frame of the grid: 'heatmap', a frame of its own (not in /tf).")
+    pose: Pose = Field(description="Origin of the grid's corner in frame_id: the identity.")
+    column_count: int = Field(ge=0, description="Number of grid columns: the K branches.")
+    cell_size: Vector2 = Field(description="Size of one cell (1 x 1: the grid is a table, not a place in the cell).")
+    row_stride: int = Field(ge=0, description="Bytes between rows in data (8 K).")
+    cell_stride: int = Field(ge=0, description="Bytes between cells within a row in data (8).")
+    fields: list[PackedElementField] = Field(description="Fields of a cell: one FLOAT64 named after the index.")
+    data: str = Field(
+        json_schema_extra={"contentEncoding": "base64"},
+        description=(
+            "Base64 of the cells, row-major: row b (parameter_rad[b]) after row b-1, in each row the "
+            "branches k = 0..K-1; each cell a little-endian float64, NaN where infeasible, +-inf as IEEE values."
+        ),
+    )
+
+
+class HeatMapAxes(Document):
+    """What the cells of a heat map's ``foxglove.Grid`` messages stand for, and the cells the plan takes."""
+
+    model_config = ConfigDict(**_STRICT, title="pipeline.HeatMapAxes")
+
+    index_name: str = Field(description="The index in the cells (the grid field's name), e.g. lambda_sat.")
+    parameter_rad: list[float] = Field(description="Row b's redundancy parameter sample (β or E1, rad), ascending.")
+    branch_count: int = Field(ge=0, description="Number of IK branches K: column k is branch k (KUKA status bits).")
+    path_parameter_index: list[Annotated[int, Field(ge=0)]] = Field(
+        description="Row b the plan takes, per pose in path order."
+    )
+    path_branch: list[Annotated[int, Field(ge=0)]] = Field(
+        description="Branch k the plan takes, per pose in path order."
+    )
 
 
 @dataclass(frozen=True)
@@ -218,8 +267,12 @@ CHANNELS: tuple[ChannelSpec, ...] = (
     ChannelSpec("/plan/poses", PoseRow, True, True, "One summary.json pose row per pose."),
     ChannelSpec("/plan/tcp", TcpWrench, True, True, "TCP pose and task wrench per pose, base frame."),
     ChannelSpec("/plan/tcp_path", PosesInFrame, False, True, "All planned TCP poses (Foxglove path)."),
-    ChannelSpec("/plan/heatmap", HeatMapRow, True, False, "Heat map column per pose (present with a heat map)."),
-    ChannelSpec("/plan/clearance_heatmap", HeatMapRow, True, False, "Clearance heat map column per pose (a cell)."),
+    ChannelSpec(
+        "/plan/heatmap_axes", HeatMapAxes, False, False, "The heat map's index, parameter samples, path cells."
+    ),
+    ChannelSpec("/plan/heatmap", Grid, True, False, "Heat map column per pose, float64 cells (with a heat map)."),
+    ChannelSpec("/plan/clearance_heatmap_axes", HeatMapAxes, False, False, "The clearance heat map's axes (a cell)."),
+    ChannelSpec("/plan/clearance_heatmap", Grid, True, False, "Clearance heat map column per pose (a cell)."),
     ChannelSpec("/robot/joint_states", JointState, True, True, "Joint angles and torques per pose."),
     ChannelSpec("/tf", FrameTransforms, True, True, "Every URDF joint transform per pose (Foxglove)."),
     ChannelSpec("/joint_states", FoxgloveJointStates, True, True, "Joint angles and torques per pose (Foxglove)."),

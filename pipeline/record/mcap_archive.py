@@ -51,6 +51,7 @@ from pipeline.record.channels import (
     ChannelSpec,
     schema_bytes,
 )
+from pipeline.record.heatmap_grid import grid_column
 from pipeline.record.messages import archive_topics, encoded_messages
 from pipeline.record.output_dir import atomic_path
 from pipeline.record.run_record import HeatMap, RunRecord
@@ -60,7 +61,7 @@ METADATA_NAME = "plan"
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 MAX_ARCHIVE_BYTES = 1 << 30  # an archive of 10,000 poses with its heat map is far below 1 GiB
 MAX_DECOMPRESSED_BYTES = 4 << 30  # all chunks of one archive, uncompressed
-SUPPORTED_SCHEMA_VERSIONS = (4, SCHEMA_VERSION)  # version 4 wrote exactly the messages of 5
+SUPPORTED_SCHEMA_VERSIONS = (SCHEMA_VERSION,)  # 6 changed the heat maps to foxglove.Grid; earlier ones are refused
 _FOOTER_TAIL = 4 + 8  # summary_crc field and closing magic: outside the summary CRC
 _PARSE_ERRORS = (
     McapError,
@@ -253,9 +254,10 @@ def _schema_version(scan: _Scan, where: str) -> int:
     version = int(text)
     if version not in SUPPORTED_SCHEMA_VERSIONS:
         relation = "newer than" if version > max(SUPPORTED_SCHEMA_VERSIONS) else "older than"
+        change = " (its heat maps are JSON text; version 6 writes them as foxglove.Grid cells)" if version < 6 else ""
         raise InputError(
             f"archive schema_version {version} is {relation} what this version of plan reads "
-            f"(schema_version {', '.join(map(str, SUPPORTED_SCHEMA_VERSIONS))}); "
+            f"(schema_version {', '.join(map(str, SUPPORTED_SCHEMA_VERSIONS))}){change}; "
             f"open it with a plan release that writes schema_version {version}",
             file=where,
             field="schema_version",
@@ -337,44 +339,26 @@ def _validated(model: type[BaseModel], decoded: Any, topic: str, sequence: int, 
     return result
 
 
-def _restore(values: list[list[float | None]], reasons: dict[str, str]) -> np.ndarray:
-    """A heat-map column from JSON: null -> NaN (infeasible), or ±inf where the
-    message's ``null_reasons`` says so for ``values/b/k``."""
-    out = np.array([[np.nan if v is None else v for v in row] for row in values], dtype=float)
-    for key, reason in reasons.items():
-        parts = key.split("/")
-        if parts[0] == "values" and len(parts) == 3 and reason in ("inf", "-inf"):
-            out[int(parts[1]), int(parts[2])] = float(reason)
-    return out
-
-
-def _heatmap(rows: list[dict[str, Any]], where: str, topic: str = "/plan/heatmap") -> HeatMap:
-    first = rows[0]
-    branches = len(first["values"][0]) if first["values"] else 0
-    for row in rows:
-        if (
-            row["index_name"] != first["index_name"]
-            or row["parameter_rad"] != first["parameter_rad"]
-            or len(row["values"]) != len(first["parameter_rad"])
-            or any(len(cells) != branches for cells in row["values"])
-        ):
-            raise InputError(
-                f"channel {topic} message {row['pose_index']} does not match the first message's "
-                "index name, parameter samples or (parameter x branch) shape",
-                file=where,
-                field=topic,
-            )
-    values = np.stack([_restore(row["values"], row.get("null_reasons", {})) for row in rows])
+def _heatmap(grids: list[dict[str, Any]], axes: dict[str, Any], where: str, topic: str) -> HeatMap:
+    """The heat map of ``topic``'s ``foxglove.Grid`` messages and its axes message."""
+    rows, branches = len(axes["parameter_rad"]), axes["branch_count"]
+    columns = []
+    for pose, message in enumerate(grids):
+        try:
+            columns.append(grid_column(message, axes["index_name"], rows, branches))
+        except ValueError as error:
+            raise InputError(f"channel {topic} message {pose}: {error}", file=where, field=topic) from error
+    values = np.stack(columns) if columns else np.empty((0, rows, branches))
     try:
         return HeatMap(
-            index_name=first["index_name"],
+            index_name=axes["index_name"],
             values=values,
-            parameter_rad=np.array(first["parameter_rad"], dtype=float),
-            path_parameter_index=np.array([row["path_parameter_index"] for row in rows]),
-            path_branch=np.array([row["path_branch"] for row in rows]),
+            parameter_rad=np.array(axes["parameter_rad"], dtype=float).reshape(rows),
+            path_parameter_index=np.array(axes["path_parameter_index"], dtype=np.int64),
+            path_branch=np.array(axes["path_branch"], dtype=np.int64),
         )
     except ValueError as error:
-        raise InputError(f"channel {topic} is inconsistent: {error}", file=where, field=topic) from error
+        raise InputError(f"channel {topic}_axes is inconsistent: {error}", file=where, field=f"{topic}_axes") from error
 
 
 def read_archive(path: Path) -> RunRecord:
@@ -402,7 +386,12 @@ def read_archive(path: Path) -> RunRecord:
             file=where,
             field="clearance_heatmap",
         )
-    present = {"/plan/heatmap": heatmap_state == "present", "/plan/clearance_heatmap": clearance_state == "present"}
+    present = {
+        "/plan/heatmap": heatmap_state == "present",
+        "/plan/heatmap_axes": heatmap_state == "present",
+        "/plan/clearance_heatmap": clearance_state == "present",
+        "/plan/clearance_heatmap_axes": clearance_state == "present",
+    }
     got = {
         spec.topic: _channel_messages(scan, spec, count, where)
         for spec in CHANNELS
@@ -441,7 +430,9 @@ def read_archive(path: Path) -> RunRecord:
             settings=settings,
             software_version=scan.metadata.get("software_version", ""),
             summary=summary,
-            heatmap=_heatmap(got["/plan/heatmap"], where) if heatmap_state == "present" else None,
+            heatmap=_heatmap(got["/plan/heatmap"], got["/plan/heatmap_axes"][0], where, "/plan/heatmap")
+            if present["/plan/heatmap"]
+            else None,
             joint_torques_nm=np.array([state["effort"] for state in got["/robot/joint_states"]], dtype=float),
             tau_max_nm=np.array(robot["tau_max_nm"], dtype=float),
             tcp_poses=np.array([message["matrix"] for message in got["/plan/tcp"]], dtype=float),
@@ -449,7 +440,9 @@ def read_archive(path: Path) -> RunRecord:
                 [message["force_n"] + message["moment_nm"] for message in got["/plan/tcp"]], dtype=float
             ),
             joint_names=tuple(robot["joint_names"]),
-            clearance_heatmap=_heatmap(got["/plan/clearance_heatmap"], where, "/plan/clearance_heatmap")
+            clearance_heatmap=_heatmap(
+                got["/plan/clearance_heatmap"], got["/plan/clearance_heatmap_axes"][0], where, "/plan/clearance_heatmap"
+            )
             if present["/plan/clearance_heatmap"]
             else None,
         )

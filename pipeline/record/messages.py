@@ -7,7 +7,8 @@ single messages at time 0, then pose by pose every per-pose channel. The four si
 messages of the run (task, robot, config, baselines) are built as their models; the
 per-pose messages and the Foxglove path are built as plain JSON objects straight from
 the record's arrays, one pose at a time, so a long path is neither held as models nor
-as bytes at once. They are the objects the models dump (same keys, values and nulls),
+as bytes at once. Heat maps are ``foxglove.Grid`` messages of float64 cells
+(:mod:`pipeline.record.heatmap_grid`). They are the objects the models dump (same keys, values and nulls),
 so :func:`~pipeline.record.mcap_archive.read_archive` validates them against the models.
 Per-pose messages are stamped with the pose index (:data:`~pipeline.record.channels.POSE_PERIOD_NS`).
 """
@@ -22,8 +23,9 @@ import numpy as np
 from pipeline.geometry import quaternions_xyzw
 from pipeline.record import json_codec
 from pipeline.record.channels import BASE_FRAME, CHANNELS, POSE_PERIOD_NS, PlanConfig, RobotMessage, TaskMessage
-from pipeline.record.json_codec import NULL_REASONS, canonical_bytes
-from pipeline.record.run_record import HeatMap, RunRecord
+from pipeline.record.heatmap_grid import axes_object, grid_messages
+from pipeline.record.json_codec import canonical_bytes
+from pipeline.record.run_record import RunRecord
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
 from pipeline.types import FloatArray
 
@@ -42,56 +44,6 @@ def _finite(name: str, array: FloatArray) -> list[Any]:
         raise ValueError(f"RunRecord.{name} holds non-finite values, which its archive channel cannot carry")
     out: list[Any] = array.tolist()
     return out
-
-
-def _separators(shape: tuple[int, ...]) -> np.ndarray:
-    """What follows each cell of a ``(B, K)`` column in its JSON text: ``,`` inside a row,
-    ``],[`` between rows, ``]]`` after the last (``B K > 0``)."""
-    rows, branches = shape
-    out = np.full(rows * branches, ",", dtype=object)
-    out[branches - 1 :: branches] = "],["
-    out[-1] = "]]"
-    return out
-
-
-def _cells_json(column: FloatArray, finite: np.ndarray, separators: np.ndarray) -> str:
-    """The JSON text of a heat-map column's ``values`` (``[[...], ...]``, non-finite cells
-    ``null``), as :func:`~pipeline.record.json_codec.canonical_bytes` writes it; each distinct
-    value (by its bits, so ``-0.0`` stays apart from ``0.0``) is formatted once."""
-    if column.size == 0:
-        return canonical_bytes(column.tolist()).decode("utf-8")
-    bits, inverse = np.unique(column[finite].view(np.int64), return_inverse=True)
-    texts = np.array([*map(float.__repr__, bits.view(np.float64).tolist()), "null"], dtype=object)
-    index = np.full(column.shape, bits.size, dtype=np.int64)
-    index[finite] = inverse
-    pieces = np.empty(2 * column.size, dtype=object)
-    pieces[0::2] = texts[index.ravel()]
-    pieces[1::2] = separators
-    return "[[" + "".join(pieces.tolist())
-
-
-def _heatmap_rows(heatmap: HeatMap) -> PoseMessage:
-    """Pose ``p``'s heat-map column (``HeatMapRow``): NaN cells null (infeasible), ±inf null
-    with their reason at ``values/b/k``. The keys are written in sorted order, as
-    :func:`~pipeline.record.json_codec.canonical_bytes` writes them."""
-    finite = np.isfinite(heatmap.values)
-    name = canonical_bytes(heatmap.index_name).decode("utf-8")
-    parameter = canonical_bytes(_finite("heatmap.parameter_rad", heatmap.parameter_rad)).decode("utf-8")
-    branch, row = heatmap.path_branch.tolist(), heatmap.path_parameter_index.tolist()
-    separators = _separators(heatmap.values.shape[1:]) if heatmap.values[0].size else np.empty(0, dtype=object)
-
-    def message(p: int) -> bytes:
-        column = heatmap.values[p]
-        infinite = np.argwhere(np.isinf(column))
-        reasons = {f"values/{b}/{k}": "inf" if column[b, k] > 0 else "-inf" for b, k in infinite.tolist()}
-        nulls = f'"{NULL_REASONS}":{canonical_bytes(reasons).decode("utf-8")},' if reasons else ""
-        text = (
-            f'{{"index_name":{name},{nulls}"parameter_rad":{parameter},"path_branch":{branch[p]},'
-            f'"path_parameter_index":{row[p]},"pose_index":{p},"values":{_cells_json(column, finite[p], separators)}}}'
-        )
-        return text.encode("utf-8")
-
-    return message
 
 
 def _vectors(values: list[list[float]], axes: str) -> list[dict[str, float]]:
@@ -160,9 +112,9 @@ def _pose_messages(record: RunRecord) -> dict[str, PoseMessage]:
         "/joint_states": foxglove_joint_states,
     }
     if record.heatmap is not None:
-        messages["/plan/heatmap"] = _heatmap_rows(record.heatmap)
+        messages["/plan/heatmap"] = grid_messages(record.heatmap)
     if record.clearance_heatmap is not None:
-        messages["/plan/clearance_heatmap"] = _heatmap_rows(record.clearance_heatmap)
+        messages["/plan/clearance_heatmap"] = grid_messages(record.clearance_heatmap)
     return messages
 
 
@@ -192,18 +144,28 @@ def _single_messages(record: RunRecord) -> dict[str, dict[str, Any]]:
     config = PlanConfig(
         objective=summary.objective, limits=summary.limits, tool=summary.tool, warnings=summary.warnings
     )
-    return {
+    singles = {
         "/task": task.json_object(),
         "/robot/urdf": robot.json_object(),
         "/plan/config": config.json_object(),
         "/plan/baselines": summary.baselines.json_object(),
         "/plan/tcp_path": _tcp_path(record),
     }
+    if record.heatmap is not None:
+        singles["/plan/heatmap_axes"] = axes_object(record.heatmap)
+    if record.clearance_heatmap is not None:
+        singles["/plan/clearance_heatmap_axes"] = axes_object(record.clearance_heatmap)
+    return singles
 
 
 def archive_topics(record: RunRecord) -> list[str]:
     """The topics of ``record``'s archive, in the order of :data:`~pipeline.record.channels.CHANNELS`."""
-    optional = {"/plan/heatmap": record.heatmap, "/plan/clearance_heatmap": record.clearance_heatmap}
+    optional = {
+        "/plan/heatmap": record.heatmap,
+        "/plan/heatmap_axes": record.heatmap,
+        "/plan/clearance_heatmap": record.clearance_heatmap,
+        "/plan/clearance_heatmap_axes": record.clearance_heatmap,
+    }
     return [spec.topic for spec in CHANNELS if spec.required or optional.get(spec.topic) is not None]
 
 

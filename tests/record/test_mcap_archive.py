@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import base64
+import dataclasses
 import json
 from pathlib import Path
 
@@ -66,10 +68,49 @@ def test_the_archive_rebuilds_the_run_record_exactly(record: RunRecord, tmp_path
     np.testing.assert_array_equal(back.heatmap.path_branch, record.heatmap.path_branch)
 
 
+def test_the_archive_keeps_every_heat_map_cell_bit_for_bit(tmp_path: Path) -> None:
+    record = build_record(seed=4, poses=4, with_clearance_heatmap=True)
+    assert record.heatmap is not None and record.clearance_heatmap is not None
+    values = record.heatmap.values.copy()
+    values[0, 0, :6] = [np.nan, np.inf, -np.inf, -0.0, 0.0, 5e-324]
+    values[1] = np.nan  # no feasible state at this pose
+    values[2, 3, :2] = [1.5e300, -1e-300]
+    gap = record.clearance_heatmap.values.copy()
+    gap[3, :, 0] = -np.inf
+    record = dataclasses.replace(
+        record,
+        heatmap=dataclasses.replace(record.heatmap, values=values),
+        clearance_heatmap=dataclasses.replace(record.clearance_heatmap, values=gap),
+    )
+    back = read_archive(write_archive(tmp_path / "plan.mcap", record))
+    for got, expected in ((back.heatmap, record.heatmap), (back.clearance_heatmap, record.clearance_heatmap)):
+        assert got is not None and got.index_name == expected.index_name
+        assert got.values.shape == expected.values.shape
+        assert (np.isnan(got.values) == np.isnan(expected.values)).all()
+        same = ~np.isnan(expected.values)
+        assert got.values[same].view(np.int64).tolist() == expected.values[same].view(np.int64).tolist()
+        np.testing.assert_array_equal(got.path_parameter_index, expected.path_parameter_index)
+        np.testing.assert_array_equal(got.path_branch, expected.path_branch)
+    assert back.clearance_heatmap is not None and np.isneginf(back.clearance_heatmap.values[3, :, 0]).all()
+
+
+def test_the_grid_cells_decode_as_docs_mcap_md_shows(tmp_path: Path) -> None:
+    record = build_record(seed=6, poses=3)
+    assert record.heatmap is not None
+    messages = _messages(write_archive(tmp_path / "plan.mcap", record))
+    (axes,) = [m for _, _, m in messages["/plan/heatmap_axes"]]
+    assert axes["index_name"] == "lambda_sat" and axes["path_branch"] == record.heatmap.path_branch.tolist()
+    for pose, (_, _, grid) in enumerate(messages["/plan/heatmap"]):
+        cells = np.frombuffer(base64.b64decode(grid["data"]), dtype="<f8").reshape(-1, grid["column_count"])
+        np.testing.assert_array_equal(cells, record.heatmap.values[pose])
+        assert cells.shape == (len(axes["parameter_rad"]), axes["branch_count"])
+        assert grid["fields"] == [{"name": "lambda_sat", "offset": 0, "type": 8}]
+
+
 def test_an_archive_without_heat_map_round_trips(tmp_path: Path) -> None:
     record = build_record(with_heatmap=False)
     path = write_archive(tmp_path / "plan.mcap", record)
-    assert "/plan/heatmap" not in _messages(path)
+    assert not {"/plan/heatmap", "/plan/heatmap_axes"} & set(_messages(path))
     assert read_archive(path).heatmap is None
 
 

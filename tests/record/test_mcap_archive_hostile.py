@@ -82,11 +82,51 @@ def _edit_pose(field: str, value: Any) -> Callable[[str, int, dict[str, Any]], d
     return edit
 
 
+def _edit_grid(
+    change: Callable[[dict[str, Any]], dict[str, Any]],
+) -> Callable[[str, int, dict[str, Any]], dict[str, Any]]:
+    def edit(topic: str, sequence: int, message: dict[str, Any]) -> dict[str, Any]:
+        return change(message) if topic == "/plan/heatmap" and sequence == 1 else message
+
+    return edit
+
+
 @pytest.mark.parametrize(
     ("changes", "channel", "message"),
     [
         ({"drop_topics": ("/tf",)}, "/tf", r"missing channel /tf"),
         ({"drop_topics": ("/plan/heatmap",)}, "/plan/heatmap", r"missing channel /plan/heatmap"),
+        ({"drop_topics": ("/plan/heatmap_axes",)}, "/plan/heatmap_axes", r"missing channel /plan/heatmap_axes"),
+        (
+            {"edit": _edit_grid(lambda grid: {**grid, "data": "not*base64"})},
+            "/plan/heatmap",
+            r"channel /plan/heatmap message 1: grid data is not base64",
+        ),
+        (
+            {"edit": _edit_grid(lambda grid: {**grid, "data": grid["data"][:-16]})},
+            "/plan/heatmap",
+            r"message 1: grid data holds 1524 bytes; 24 rows x 8 columns of float64 need 1536",
+        ),
+        (
+            {"edit": _edit_grid(lambda grid: {**grid, "fields": [{**grid["fields"][0], "type": 7}]})},
+            "/plan/heatmap",
+            r"message 1: grid layout \(fields, column_count, cell_stride, row_stride\) .* is not the heat map's",
+        ),
+        (
+            {"edit": _edit_grid(lambda grid: {**grid, "column_count": 4, "row_stride": 32})},
+            "/plan/heatmap",
+            r"message 1: grid layout",
+        ),
+        (
+            {"edit": lambda t, s, m: {**m, "path_branch": m["path_branch"][:2]} if t == "/plan/heatmap_axes" else m},
+            "/plan/heatmap_axes",
+            r"channel /plan/heatmap_axes is inconsistent: RunRecord.heatmap.path_branch must have shape \(3,\)",
+        ),
+        (
+            {"edit": lambda t, s, m: {**m, "path_branch": [9, 0, 0]} if t == "/plan/heatmap_axes" else m},
+            "/plan/heatmap_axes",
+            r"channel /plan/heatmap_axes is inconsistent: .* path indices fall outside the heat map",
+        ),
         (
             {"schema_names": {"/plan/poses": "pipeline.Pose"}},
             "/plan/poses",
@@ -172,9 +212,18 @@ def test_a_rewritten_but_faithful_archive_still_reads(good: Path, tmp_path: Path
     assert read_archive(path).summary == read_archive(good).summary
 
 
-def test_an_archive_of_schema_version_4_reads_as_version_5(good: Path, tmp_path: Path) -> None:
-    path = rewrite(good, tmp_path / "v4.mcap", metadata={"schema_version": "4"})
-    assert read_archive(path).summary == read_archive(good).summary
+@pytest.mark.parametrize("version", ["4", "5"])
+def test_an_archive_with_json_heat_maps_is_refused_naming_its_version(good: Path, tmp_path: Path, version: str) -> None:
+    path = rewrite(good, tmp_path / f"v{version}.mcap", metadata={"schema_version": version})
+    message = (
+        rf"archive schema_version {version} is older than what this version of plan reads \(schema_version 6\) "
+        rf"\(its heat maps are JSON text; version 6 writes them as foxglove.Grid cells\); "
+        rf"open it with a plan release that writes schema_version {version}"
+    )
+    for reader in (read_archive, read_plan_poses):
+        with pytest.raises(InputError, match=message) as caught:
+            reader(path)
+        assert (caught.value.file, caught.value.field) == (str(path), "schema_version")
 
 
 def _edit_config(topic: str, sequence: int, message: dict[str, Any]) -> dict[str, Any]:

@@ -2,36 +2,46 @@
 
 from __future__ import annotations
 
+import base64
 import dataclasses
+import json
+import struct
 
 import numpy as np
 import pytest
 
-from pipeline.record.channels import CHANNELS_BY_TOPIC, HeatMapRow
-from pipeline.record.json_codec import Nulled, canonical_bytes
+from pipeline.record.channels import (
+    CHANNELS_BY_TOPIC,
+    Grid,
+    PackedElementField,
+    Pose,
+    Quaternion,
+    Time,
+    Vector2,
+    Vector3,
+)
+from pipeline.record.json_codec import canonical_bytes
 from pipeline.record.messages import encoded_messages
 from pipeline.record.run_record import HeatMap, RunRecord
 from tests.record.conftest import build_record
 
 
 def _model_bytes(heatmap: HeatMap, p: int) -> bytes:
-    """Pose ``p``'s heat-map message built as its model (the definition the fast text must match)."""
+    """Pose ``p``'s heat-map message built as its model (the definition the fast bytes must match)."""
     column = heatmap.values[p]
-    cells = column.astype(object)
-    cells[~np.isfinite(column)] = None
-    nulls = Nulled()
-    for b, k in np.argwhere(np.isinf(column)):
-        nulls.number(f"values/{b}/{k}", float(column[b, k]))
-    row = HeatMapRow(
-        pose_index=p,
-        index_name=heatmap.index_name,
-        parameter_rad=heatmap.parameter_rad.tolist(),
-        values=cells.tolist(),
-        path_parameter_index=int(heatmap.path_parameter_index[p]),
-        path_branch=int(heatmap.path_branch[p]),
-        null_reasons=nulls.reasons,
+    branches = column.shape[1]
+    grid = Grid(
+        timestamp=Time(sec=p, nsec=0),
+        frame_id="heatmap",
+        pose=Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)),
+        column_count=branches,
+        cell_size=Vector2(x=1.0, y=1.0),
+        row_stride=8 * branches,
+        cell_stride=8,
+        fields=[PackedElementField(name=heatmap.index_name, offset=0, type=8)],
+        data=base64.b64encode(struct.pack(f"<{column.size}d", *column.ravel().tolist())).decode("ascii"),
     )
-    return canonical_bytes(row.json_object())
+    return canonical_bytes(grid.json_object())
 
 
 def _with_cells(record: RunRecord) -> RunRecord:
@@ -43,7 +53,16 @@ def _with_cells(record: RunRecord) -> RunRecord:
     values[1, 0, 0] = -0.0
     values[2, :, :] = values[2, 0, 0]  # one value everywhere
     values[3, 0, :3] = [1e-300, 1.5e300, 5e-324]
+    values[4, :, :] = np.nan  # a pose with no feasible state
     return dataclasses.replace(record, heatmap=dataclasses.replace(record.heatmap, values=values))
+
+
+def _decoded(data: bytes) -> np.ndarray:
+    """A grid message's cells decoded with the standard library alone, as docs/mcap.md shows."""
+    grid = json.loads(data)
+    raw = base64.b64decode(grid["data"])
+    cells = struct.unpack(f"<{len(raw) // 8}d", raw)
+    return np.array(cells).reshape(-1, grid["column_count"])
 
 
 def test_heat_map_messages_equal_their_models_byte_for_byte() -> None:
@@ -51,8 +70,31 @@ def test_heat_map_messages_equal_their_models_byte_for_byte() -> None:
     assert record.heatmap is not None
     got = [data for topic, _, data in encoded_messages(record) if topic == "/plan/heatmap"]
     assert got == [_model_bytes(record.heatmap, p) for p in range(record.pose_count)]
-    assert b'"null_reasons":{"values/0/1":"inf","values/0/2":"-inf"}' in got[0]
-    assert b"-0.0" in got[1] and b"5e-324" in got[3]
+
+
+def test_heat_map_cells_decode_to_the_record_values_bit_for_bit() -> None:
+    record = _with_cells(build_record(seed=3, poses=5))
+    assert record.heatmap is not None
+    got = [_decoded(data) for topic, _, data in encoded_messages(record) if topic == "/plan/heatmap"]
+    values = record.heatmap.values
+    np.testing.assert_array_equal(np.stack(got), values)  # NaN where NaN, ±inf where ±inf
+    assert np.signbit(got[1][0, 0]) and not np.signbit(got[1][0, 1])  # -0.0 stays apart from 0.0
+    assert got[3][0, 2] == 5e-324 and got[3][0, 1] == 1.5e300
+    assert np.isnan(got[4]).all()
+    finite = np.isfinite(values)
+    assert np.stack(got)[finite].view(np.int64).tolist() == values[finite].view(np.int64).tolist()
+
+
+def test_a_nan_with_a_payload_is_written_as_the_quiet_nan() -> None:
+    record = build_record(seed=3, poses=2)
+    assert record.heatmap is not None
+    values = record.heatmap.values.copy()
+    values[0, 0, 0] = np.array([0x7FF0000000000001], dtype=np.int64).view(np.float64)[0]  # a signalling NaN
+    values[0, 0, 1] = -np.nan
+    record = dataclasses.replace(record, heatmap=dataclasses.replace(record.heatmap, values=values))
+    first = next(data for topic, _, data in encoded_messages(record) if topic == "/plan/heatmap")
+    bits = np.frombuffer(base64.b64decode(json.loads(first)["data"]), dtype="<i8")
+    assert bits[:2].tolist() == [0x7FF8000000000000, 0x7FF8000000000000]
 
 
 def test_every_message_fits_its_channel_model() -> None:
