@@ -9,7 +9,9 @@ threads (as many as cores unless ``NUMBA_NUM_THREADS`` says otherwise; the count
 the description and ``threads``), and again on one thread (``one_thread_per_second``,
 ``one_thread_ratio``); the first calls of both kernels, which compile them or load them
 from numba's cache (and start numba's threads), are not timed but reported as
-``compile_seconds``.
+``compile_seconds``. The three timings are taken in :data:`ROUNDS` interleaved rounds (one in
+``--quick``), so that a slow spell of the machine falls on all of them; the figures are the
+rounds' medians and ``round_ratios`` each round's ratio.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from pipeline.tasks.environment import Environment, Obstacle, ObstacleKind
 from pipeline.tasks.task import load_task
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
+ROUNDS = 5  # interleaved rounds of the clearance timings
 
 
 def _at(x: float, y: float, z: float) -> np.ndarray:
@@ -76,36 +79,44 @@ def bench_clearance(quick: bool) -> BenchResult:
     import numba  # loaded here, not when the benchmarks are listed
 
     threads = numba.get_num_threads()
+    rates: dict[str, list[float]] = {"threads": [], "one_thread": [], "loop": []}
     with single_blas_thread():
         batch.evaluate(q[:100])
-        with measure(trace_memory=False) as ours:
-            batch.evaluate(q)
-        numba.set_num_threads(1)
-        try:
-            with measure(trace_memory=False) as one:
-                batch.evaluate(q)
-        finally:
-            numba.set_num_threads(threads)
         with measure() as traced:
             batch.evaluate(q[: q.shape[0] // 10])
-        with measure(trace_memory=False) as base:
-            exact.clearance(loop)
+        for _ in range(1 if quick else ROUNDS):
+            with measure(trace_memory=False) as ours:
+                batch.evaluate(q)
+            numba.set_num_threads(1)
+            try:
+                with measure(trace_memory=False) as one:
+                    batch.evaluate(q)
+            finally:
+                numba.set_num_threads(threads)
+            with measure(trace_memory=False) as base:
+                exact.clearance(loop)
+            rates["threads"].append(q.shape[0] / ours.seconds)
+            rates["one_thread"].append(q.shape[0] / one.seconds)
+            rates["loop"].append(loop.shape[0] / base.seconds)
+    median = {name: float(np.median(values)) for name, values in rates.items()}
     return BenchResult(
         name="clearance",
         unit="configurations",
-        per_second=q.shape[0] / ours.seconds,
-        baseline_per_second=loop.shape[0] / base.seconds,
+        per_second=median["threads"],
+        baseline_per_second=median["loop"],
         peak_mib=traced.peak_mib,
         description="iiwa 14 + tool in a 10-primitive cell: smallest signed distance over "
         f"{len(batch.pairs.names)} pairs, compiled bound batched on {threads} numba thread{'s' if threads > 1 else ''} "
-        "against pin.computeDistances one at a time on one thread (one_thread_per_second: the bound on one thread)",
+        "against pin.computeDistances one at a time on one thread (one_thread_per_second: the bound on one thread); "
+        f"medians of {len(rates['loop'])} interleaved round{'s' if len(rates['loop']) > 1 else ''}",
         extra={
             "pairs": len(batch.pairs.names),
             "configurations": int(q.shape[0]),
             "threads": threads,
-            "seconds": ours.seconds,
-            "one_thread_per_second": q.shape[0] / one.seconds,
-            "one_thread_ratio": (q.shape[0] / one.seconds) / (loop.shape[0] / base.seconds),
+            "seconds": q.shape[0] / median["threads"],
+            "one_thread_per_second": median["one_thread"],
+            "one_thread_ratio": median["one_thread"] / median["loop"],
+            "round_ratios": [ours / base for ours, base in zip(rates["threads"], rates["loop"], strict=True)],
             "compile_seconds": compile_seconds,
         },
     )

@@ -117,6 +117,18 @@ def _kernels() -> tuple[Callable[..., None], Callable[..., None], Callable[..., 
     return kernels.clearance, kernels.clearance_rows, kernels.pair_values
 
 
+def quarter_turn_columns(rotations: FloatArray) -> IntArray:
+    """``(n, 3)``: for each rotation ``(n, 3, 3)`` that is a signed permutation (entries exactly 0 and ±1),
+    the row of each column's non-zero entry; −1 in every column of any other rotation (see
+    :mod:`pipeline.collision.kernels`)."""
+    magnitude = np.abs(rotations)
+    rows = np.argmax(magnitude, axis=1).astype(np.int64)
+    ones = (magnitude.sum(axis=1) == 1.0).all(axis=1) & (magnitude.sum(axis=2) == 1.0).all(axis=1)
+    signed = ((magnitude == 0.0) | (magnitude == 1.0)).all(axis=(1, 2)) & ones
+    rows[~signed] = -1
+    return np.ascontiguousarray(rows)
+
+
 PARALLEL_FROM = 2048  # configurations from which a batch is spread over numba's threads (smaller: one thread)
 
 
@@ -186,6 +198,7 @@ class BatchClearance:
         self_order = np.argsort(bodies.frame[j] - bodies.frame[i], kind="stable").astype(np.int64)
         chain = (
             *self._chain,
+            quarter_turn_columns(self._chain[0]),
             np.ascontiguousarray(bodies.frame, dtype=np.int64),
             np.ascontiguousarray(np.stack([bodies.a, bodies.b], axis=1), dtype=float),
             np.ascontiguousarray(size, dtype=float),

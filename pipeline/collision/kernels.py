@@ -10,7 +10,11 @@ The model (all lengths m, base frame unless stated):
 
 - ``joint_rot (n, 3, 3)``, ``joint_pos (n, 3)``: the joint origins (parent frame);
   frame ``i`` of link ``i`` is ``R_i = R_{i−1} · joint_rot[i−1] · Rz(q_{i−1})``,
-  ``p_i = p_{i−1} + R_{i−1} · joint_pos[i−1]``; frame 0 is the base.
+  ``p_i = p_{i−1} + R_{i−1} · joint_pos[i−1]``; frame 0 is the base. ``joint_col (n, 3)``:
+  for an origin rotation that is a signed permutation (the iiwa's quarter turns), the row
+  of column ``c``'s one non-zero entry, so ``R_{i−1} · joint_rot[i−1]`` is a reordering of
+  ``R_{i−1}``'s columns with signs (exact: signs applied, nothing summed); −1 for
+  any other rotation, which is multiplied out.
 - ``body_frame (M,)`` (non-decreasing), ``body_ends (M, 2, 3)`` (segment ends in that
   frame) and ``body_size (M, 3)``: radius ``r``, half segment length ``ℓ`` and
   bounding-sphere radius ``ρ = ℓ + r`` about the segment midpoint.
@@ -113,9 +117,15 @@ def _trig(q: FloatArray, start: int, stop: int, sines: FloatArray, cosines: Floa
 
 
 @inlined
+def _column(c: int, a0: float, a1: float, a2: float) -> float:
+    """Entry ``c`` of ``(a0, a1, a2)``."""
+    return a0 if c == 0 else (a1 if c == 1 else a2)
+
+
+@inlined
 def _configuration(
     q: FloatArray, row: int, sines: FloatArray, cosines: FloatArray, first: int, joint_rot: FloatArray,
-    joint_pos: FloatArray, body_frame: IntArray, body_ends: FloatArray, group_frame: IntArray,
+    joint_pos: FloatArray, joint_col: IntArray, body_frame: IntArray, body_ends: FloatArray, group_frame: IntArray,
     group_sphere: FloatArray, ends: FloatArray, mid: FloatArray, centre: FloatArray,
 ) -> bool:  # fmt: skip
     """Place the bodies at ``q[row] (n,)``: segment ends ``(M, 2, 3)``, midpoints ``(3, M)`` and the group
@@ -138,15 +148,34 @@ def _configuration(
             px += r00 * o[i, 0] + r01 * o[i, 1] + r02 * o[i, 2]
             py += r10 * o[i, 0] + r11 * o[i, 1] + r12 * o[i, 2]
             pz += r20 * o[i, 0] + r21 * o[i, 1] + r22 * o[i, 2]
-            m00 = r00 * a[i, 0, 0] + r01 * a[i, 1, 0] + r02 * a[i, 2, 0]
-            m01 = r00 * a[i, 0, 1] + r01 * a[i, 1, 1] + r02 * a[i, 2, 1]
-            m02 = r00 * a[i, 0, 2] + r01 * a[i, 1, 2] + r02 * a[i, 2, 2]
-            m10 = r10 * a[i, 0, 0] + r11 * a[i, 1, 0] + r12 * a[i, 2, 0]
-            m11 = r10 * a[i, 0, 1] + r11 * a[i, 1, 1] + r12 * a[i, 2, 1]
-            m12 = r10 * a[i, 0, 2] + r11 * a[i, 1, 2] + r12 * a[i, 2, 2]
-            m20 = r20 * a[i, 0, 0] + r21 * a[i, 1, 0] + r22 * a[i, 2, 0]
-            m21 = r20 * a[i, 0, 1] + r21 * a[i, 1, 1] + r22 * a[i, 2, 1]
-            m22 = r20 * a[i, 0, 2] + r21 * a[i, 1, 2] + r22 * a[i, 2, 2]
+            c0, c1, c2 = joint_col[i, 0], joint_col[i, 1], joint_col[i, 2]
+            if c0 >= 0:  # a signed permutation: columns reordered, signs applied
+                s0, s1, s2 = a[i, c0, 0], a[i, c1, 1], a[i, c2, 2]
+                m00, m01, m02 = (
+                    s0 * _column(c0, r00, r01, r02),
+                    s1 * _column(c1, r00, r01, r02),
+                    s2 * _column(c2, r00, r01, r02),
+                )
+                m10, m11, m12 = (
+                    s0 * _column(c0, r10, r11, r12),
+                    s1 * _column(c1, r10, r11, r12),
+                    s2 * _column(c2, r10, r11, r12),
+                )
+                m20, m21, m22 = (
+                    s0 * _column(c0, r20, r21, r22),
+                    s1 * _column(c1, r20, r21, r22),
+                    s2 * _column(c2, r20, r21, r22),
+                )
+            else:
+                m00 = r00 * a[i, 0, 0] + r01 * a[i, 1, 0] + r02 * a[i, 2, 0]
+                m01 = r00 * a[i, 0, 1] + r01 * a[i, 1, 1] + r02 * a[i, 2, 1]
+                m02 = r00 * a[i, 0, 2] + r01 * a[i, 1, 2] + r02 * a[i, 2, 2]
+                m10 = r10 * a[i, 0, 0] + r11 * a[i, 1, 0] + r12 * a[i, 2, 0]
+                m11 = r10 * a[i, 0, 1] + r11 * a[i, 1, 1] + r12 * a[i, 2, 1]
+                m12 = r10 * a[i, 0, 2] + r11 * a[i, 1, 2] + r12 * a[i, 2, 2]
+                m20 = r20 * a[i, 0, 0] + r21 * a[i, 1, 0] + r22 * a[i, 2, 0]
+                m21 = r20 * a[i, 0, 1] + r21 * a[i, 1, 1] + r22 * a[i, 2, 1]
+                m22 = r20 * a[i, 0, 2] + r21 * a[i, 1, 2] + r22 * a[i, 2, 2]
             r00, r01, r02 = m00 * cq + m01 * sq, m01 * cq - m00 * sq, m02
             r10, r11, r12 = m10 * cq + m11 * sq, m11 * cq - m10 * sq, m12
             r20, r21, r22 = m20 * cq + m21 * sq, m21 * cq - m20 * sq, m22
@@ -239,7 +268,8 @@ CHUNK = 256  # configurations per task of :func:`clearance`; fixed, so results d
 
 @compiled
 def clearance_rows(
-    start: int, stop: int, q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray,
+    start: int, stop: int, q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, joint_col: IntArray,
+    body_frame: IntArray,
     body_ends: FloatArray, body_size: FloatArray, pairs: IntArray, n_self: int, self_order: IntArray,
     pair_index: IntArray,
     obst_order: IntArray, group_body: IntArray, group_frame: IntArray, group_sphere: FloatArray, obst_kind: IntArray,
@@ -274,8 +304,8 @@ def clearance_rows(
         if row % CHUNK == 0:
             previous = -1  # every chunk starts afresh: the result does not depend on how a batch is split
         distance[row], pair[row] = math.nan, -1
-        if not _configuration(q, row, sines, cosines, (row - start) * n, joint_rot, joint_pos, body_frame,
-                              body_ends, group_frame, group_sphere, ends, mid, centre):  # fmt: skip
+        if not _configuration(q, row, sines, cosines, (row - start) * n, joint_rot, joint_pos, joint_col,
+                              body_frame, body_ends, group_frame, group_sphere, ends, mid, centre):  # fmt: skip
             continue
         best, arg, threshold = math.inf, -1, math.inf
         if previous >= n_self and obst_kind[pairs[previous, 1]] > SPHERE:
@@ -363,7 +393,8 @@ def clearance_rows(
 
 @_parallel
 def clearance(
-    q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray, body_ends: FloatArray,
+    q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, joint_col: IntArray, body_frame: IntArray,
+    body_ends: FloatArray,
     body_size: FloatArray, pairs: IntArray, n_self: int, self_order: IntArray, pair_index: IntArray,
     obst_order: IntArray, group_body: IntArray, group_frame: IntArray, group_sphere: FloatArray, obst_kind: IntArray,
     obst_rot: FloatArray, obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray, distance: FloatArray,
@@ -374,14 +405,15 @@ def clearance(
     :func:`clearance_rows`."""
     for c in numba.prange((q.shape[0] + CHUNK - 1) // CHUNK):
         end = min(q.shape[0], (c + 1) * CHUNK)
-        clearance_rows(c * CHUNK, end, q, joint_rot, joint_pos, body_frame, body_ends, body_size, pairs, n_self,
-                       self_order, pair_index, obst_order, group_body, group_frame, group_sphere, obst_kind, obst_rot,
-                       obst_origin, obst_size, obst_ball, distance, pair)  # fmt: skip
+        clearance_rows(c * CHUNK, end, q, joint_rot, joint_pos, joint_col, body_frame, body_ends, body_size, pairs,
+                       n_self, self_order, pair_index, obst_order, group_body, group_frame, group_sphere, obst_kind,
+                       obst_rot, obst_origin, obst_size, obst_ball, distance, pair)  # fmt: skip
 
 
 @compiled
 def pair_values(
-    q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, body_frame: IntArray, body_ends: FloatArray,
+    q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, joint_col: IntArray, body_frame: IntArray,
+    body_ends: FloatArray,
     body_size: FloatArray, pairs: IntArray, n_self: int, obst_kind: IntArray, obst_rot: FloatArray,
     obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray, values: FloatArray, placed: FloatArray,
 ) -> None:  # fmt: skip
@@ -392,8 +424,8 @@ def pair_values(
     sines, cosines, no_group, no_ball = np.empty(n), np.empty(n), np.empty(0, dtype=np.int64), np.empty((0, 2))
     for row in range(q.shape[0]):
         _trig(q, row, row + 1, sines, cosines)
-        finite = _configuration(q, row, sines, cosines, 0, joint_rot, joint_pos, body_frame, body_ends, no_group,
-                                no_ball, ends, mid, no_ball)  # fmt: skip
+        finite = _configuration(q, row, sines, cosines, 0, joint_rot, joint_pos, joint_col, body_frame, body_ends,
+                                no_group, no_ball, ends, mid, no_ball)  # fmt: skip
         for k in range(values.shape[1] if values.shape[0] > 0 else 0):
             value = math.nan
             if finite and (k < n_self or obst_kind[pairs[k, 1]] <= SPHERE):

@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from pipeline.collision import kernels, primitives
-from pipeline.collision.batch import BatchClearance
+from pipeline.collision.batch import BatchClearance, quarter_turn_columns
 from pipeline.collision.codes import TANGENT_TOL_M
+from pipeline.geometry import rpy_matrix
 from pipeline.kinematics.forward import chain_frames
 from pipeline.robots import ROBOTS
+from pipeline.robots.model import SerialArm
 from pipeline.tasks.environment import Environment
 
 from .test_batch import TOOL, random_cell
@@ -35,19 +39,54 @@ def test_kernel_forward_kinematics_equals_chain_frames_to_1e12(robot: str) -> No
     # Every frame with points along each of its axes: its whole rotation, not only the bodies' offsets.
     frames = np.repeat(np.arange(8), 2)
     ends = np.tile(np.array([[[0.3, 0.0, 0.0], [0.0, 0.2, 0.0]], [[0.0, 0.0, 0.4], [0.1, -0.2, 0.3]]]), (8, 1, 1))
-    placed = np.empty((257, 16, 2, 3))
     q[5, 3] = 0.0
-    no_pairs = np.empty((0, 2), dtype=np.int64)
-    kernels.pair_values(
-        q, np.array(arm.origin_rotations()), np.array(arm.origin_translations()), frames, ends, np.zeros((16, 3)),
-        no_pairs, 0, np.empty(0, dtype=np.int64), np.empty((0, 3, 3)), np.empty((0, 3)), np.empty((0, 3)),
-        np.empty((0, 4)), np.empty((0, 0)), placed,
-    )  # fmt: skip
     ref = chain_frames(arm, q)
     rot = np.concatenate([np.broadcast_to(np.eye(3), (257, 1, 3, 3)), ref.rotations], axis=1)[:, frames]
     pos = np.concatenate([np.zeros((257, 1, 3)), ref.positions], axis=1)[:, frames]
     expected = np.einsum("nmij,mej->nmei", rot, ends) + pos[:, :, None, :]
-    np.testing.assert_allclose(placed, expected, rtol=0, atol=1e-12)
+    rotations = np.array(arm.origin_rotations())
+    columns = quarter_turn_columns(rotations)
+    assert (columns >= 0).all()  # the iiwa's origins are quarter turns: the permuted path
+    cases = [("permuted", columns), ("multiplied", np.full((7, 3), -1))]
+    placed = {name: _placed(arm, q, frames, ends, cols) for name, cols in cases}
+    np.testing.assert_allclose(placed["permuted"], expected, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(placed["permuted"], placed["multiplied"])  # the same numbers, bit for bit
+
+
+def _placed(arm: SerialArm, q: np.ndarray, frames: np.ndarray, ends: np.ndarray, columns: np.ndarray) -> np.ndarray:
+    """Segment ends ``ends`` of frames ``frames`` placed by the compiled kernel, with origin columns ``columns``."""
+    placed = np.empty((q.shape[0], frames.size, 2, 3))
+    no_pairs = np.empty((0, 2), dtype=np.int64)
+    kernels.pair_values(
+        q, np.array(arm.origin_rotations()), np.array(arm.origin_translations()),
+        np.ascontiguousarray(columns, dtype=np.int64), frames, ends, np.zeros((frames.size, 3)), no_pairs, 0,
+        np.empty(0, dtype=np.int64), np.empty((0, 3, 3)), np.empty((0, 3)), np.empty((0, 3)), np.empty((0, 4)),
+        np.empty((0, 0)), placed,
+    )  # fmt: skip
+    return placed
+
+
+def test_quarter_turn_columns_only_for_signed_permutations() -> None:
+    """Signed permutations get each column's row; a rotation with any other entry gets −1 everywhere
+    (it is multiplied out), and the kernel places frames after such an origin as chain_frames does."""
+    quarter = np.array([[[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]], [[0.0, 1.0, 0.0], [0.0, 0.0, -1.0],
+                                                                               [-1.0, 0.0, 0.0]]])  # fmt: skip
+    np.testing.assert_array_equal(quarter_turn_columns(quarter), [[0, 2, 1], [2, 0, 1]])
+    near = quarter.copy()
+    near[0, 1, 2] = 1.0 - 2.0**-52  # one ulp off: not a signed permutation, multiplied out
+    columns = quarter_turn_columns(np.concatenate([near, rpy_matrix((0.3, -0.2, 1.1))[None]]))
+    np.testing.assert_array_equal(columns, [[-1, -1, -1], [2, 0, 1], [-1, -1, -1]])
+    arm = dataclasses.replace(ROBOTS["iiwa14"], joint_rpy_rad=((0.3, -0.2, 1.1), *ROBOTS["iiwa14"].joint_rpy_rad[1:]))
+    cols = quarter_turn_columns(np.array(arm.origin_rotations()))
+    assert (cols[0] == -1).all() and (cols[1:] >= 0).all()
+    q = np.random.default_rng(5).uniform(-1.0, 1.0, (33, 7)) * np.asarray(arm.q_max_rad)
+    frames = np.repeat(np.arange(8), 2)
+    ends = np.tile(np.array([[[0.3, 0.0, 0.0], [0.0, 0.2, 0.0]], [[0.0, 0.0, 0.4], [0.1, -0.2, 0.3]]]), (8, 1, 1))
+    ref = chain_frames(arm, q)
+    rot = np.concatenate([np.broadcast_to(np.eye(3), (33, 1, 3, 3)), ref.rotations], axis=1)[:, frames]
+    pos = np.concatenate([np.zeros((33, 1, 3)), ref.positions], axis=1)[:, frames]
+    expected = np.einsum("nmij,mej->nmei", rot, ends) + pos[:, :, None, :]
+    np.testing.assert_allclose(_placed(arm, q, frames, ends, cols), expected, rtol=0, atol=1e-12)
 
 
 def _brute(sdf: object, local: np.ndarray, samples: int = 20001) -> np.ndarray:
