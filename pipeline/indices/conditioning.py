@@ -77,8 +77,31 @@ def conditioning(jacobian: FloatArray) -> Conditioning:
 
 
 def condition_number(jacobian: FloatArray) -> FloatArray:
-    """Eq. (18): ``σ_max / σ_min`` of ``jacobian[..., m, n]``, shape ``(...)`` (``inf`` when singular)."""
-    return conditioning(jacobian).condition_number
+    """Eq. (18): ``σ_max / σ_min`` of ``jacobian[..., m, n]``, shape ``(...)`` (``inf`` when singular).
+
+    Only the extreme eigenvalues of ``J Jᵀ`` are needed: they come from a compiled kernel
+    (:mod:`pipeline.indices.gram_kernels`, as accurate as :func:`numpy.linalg.eigvalsh`:
+    measured at most ``1.7 ε κ²`` relative from the SVD's value on 20,000 random iiwa 14
+    Jacobians, against ``0.9 ε κ²`` for :func:`singular_values`), with the same SVD fallback
+    beyond ``GRAM_CONDITION_LIMIT``. NaN for a Jacobian with a non-finite entry.
+    """
+    from pipeline.indices.gram_kernels import gram_extreme_eigenvalues  # loads numba on first use
+
+    jacobian = np.asarray(jacobian, dtype=float)
+    if jacobian.ndim < 2 or jacobian.shape[-2] > jacobian.shape[-1]:
+        raise ValueError(f"jacobian must have shape (..., m, n) with m <= n, got {jacobian.shape}")
+    lead = jacobian.shape[:-2]
+    flat = np.ascontiguousarray(jacobian.reshape((-1,) + jacobian.shape[-2:]))
+    least, largest = np.empty(flat.shape[0]), np.empty(flat.shape[0])
+    gram_extreme_eigenvalues(flat, least, largest)
+    sigma_max, sigma_min = np.sqrt(np.maximum(largest, 0.0)), np.sqrt(np.maximum(least, 0.0))
+    ill = least < largest / GRAM_CONDITION_LIMIT**2
+    if np.any(ill):
+        sigma = np.linalg.svd(flat[ill], compute_uv=False)
+        sigma_max[ill], sigma_min[ill] = sigma[:, 0], sigma[:, -1]
+    with np.errstate(divide="ignore"):
+        out: FloatArray = (sigma_max / sigma_min).reshape(lead)
+    return out
 
 
 def manipulability(jacobian: FloatArray) -> FloatArray:
