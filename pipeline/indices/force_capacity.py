@@ -117,29 +117,22 @@ def force_capacity_from_torques(
         raise ValueError(f"tau_min {low} exceeds tau_max {high}")
     if not zero_tolerance >= 0.0:
         raise ValueError(f"zero_tolerance must be non-negative, got {zero_tolerance}")
-    tau_w, tau_g = np.broadcast_arrays(tau_w, tau_g)
-    zero = np.abs(tau_w) <= zero_tolerance * np.maximum(np.abs(low), np.abs(high))
-    outside = (tau_g > high) | (tau_g < low)
-    # Headroom towards the limit τ_w pushes to, divided by τ_w (in place, one buffer).
-    lam = np.where(tau_w > 0.0, high, low)
-    lam -= tau_g
-    # A τ_w just above the zero tolerance can overflow the quotient to inf: that joint
-    # then does not bound λ_sat, as for an unloaded joint.
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        lam /= tau_w
-    np.copyto(lam, np.inf, where=zero)
-    # Inside the limits the headroom has the sign of τ_w, so λ_i ≥ 0; the maximum
-    # only turns the −0.0 of a joint sitting on its lower limit into 0.0.
-    np.maximum(lam, 0.0, out=lam)
-    np.copyto(lam, 0.0, where=outside)
-    joint = np.argmin(lam, axis=-1)
-    lam_sat = np.take_along_axis(lam, joint[..., None], axis=-1)[..., 0]
-    unbounded = np.isinf(lam_sat)
+    from pipeline.indices.capacity_kernels import capacity_rows  # loads numba on first use
+
+    lead = np.broadcast_shapes(tau_w.shape, tau_g.shape)[:-1]
+    rows_w = np.ascontiguousarray(np.broadcast_to(tau_w, lead + (n,))).reshape(-1, n)
+    rows_g = np.ascontiguousarray(np.broadcast_to(tau_g, lead + (n,))).reshape(-1, n)
+    count = rows_w.shape[0]
+    lam, lam_sat = np.empty((count, n)), np.empty(count)
+    joint = np.empty(count, dtype=np.int64)
+    outside, unloaded = np.empty(count, dtype=bool), np.empty(count, dtype=bool)
+    zero_limit = zero_tolerance * np.maximum(np.abs(low), np.abs(high))
+    capacity_rows(rows_w, rows_g, low, high, zero_limit, lam, lam_sat, joint, outside, unloaded)
     return ForceCapacity(
-        lambda_sat=lam_sat,
-        saturating_joint=np.where(unbounded, -1, joint).astype(np.int64),
-        lambda_joint=lam,
-        gravity_infeasible=np.any(outside, axis=-1),
-        unloaded=zero.all(axis=-1),
-        tau_wrench=tau_w,
+        lambda_sat=lam_sat.reshape(lead),
+        saturating_joint=joint.reshape(lead),
+        lambda_joint=lam.reshape(lead + (n,)),
+        gravity_infeasible=outside.reshape(lead),
+        unloaded=unloaded.reshape(lead),
+        tau_wrench=rows_w.reshape(lead + (n,)),
     )
