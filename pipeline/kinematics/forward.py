@@ -41,10 +41,13 @@ def chain_frames(arm: SerialArm, q: FloatArray) -> ChainFrames:
     """Compute the world frame of every link for configurations ``q[..., n]``.
 
     The products with the fixed joint-origin rotations and translations skip their
-    exact zeros (the iiwa's origins are signed axis permutations), working on one
-    contiguous array per matrix entry; the entries equal those of the plain matrix
-    products bit for bit whenever the fixed entries are 0 or ±1 (tested).
+    exact zeros (the iiwa's origins are signed axis permutations), one configuration
+    at a time in a compiled kernel (:mod:`pipeline.kinematics.frame_kernels`); the
+    entries equal those of the plain matrix products bit for bit whenever the fixed
+    entries are 0 or ±1 (tested).
     """
+    from pipeline.kinematics.frame_kernels import link_frames  # loads numba on first use
+
     q = np.asarray(q, dtype=float)
     n = arm.n_joints
     if q.shape[-1:] != (n,):
@@ -54,63 +57,8 @@ def chain_frames(arm: SerialArm, q: FloatArray) -> ChainFrames:
     cos_q, sin_q = np.cos(q).reshape(count, n), np.sin(q).reshape(count, n)
     rotations = np.empty((count, n, 3, 3))
     positions = np.empty((count, n, 3))
-    origin_rot, origin_pos = arm.origin_rotations(), arm.origin_translations()
-    rot_block, pos_block = np.empty((n, 3, 3, _FRAME_BLOCK)), np.empty((n, 3, _FRAME_BLOCK))
-    for start in range(0, count, _FRAME_BLOCK):
-        stop = min(count, start + _FRAME_BLOCK)
-        size = stop - start
-        rot_b, pos_b = rot_block[..., :size], pos_block[..., :size]
-        c_b, s_b = np.ascontiguousarray(cos_q[start:stop].T), np.ascontiguousarray(sin_q[start:stop].T)
-        _frames_block(origin_rot, origin_pos, c_b, s_b, rot_b, pos_b)
-        rotations[start:stop] = np.moveaxis(rot_b, -1, 0)
-        positions[start:stop] = np.moveaxis(pos_b, -1, 0)
+    link_frames(arm.origin_rotations(), arm.origin_translations(), cos_q, sin_q, rotations, positions)
     return ChainFrames(rotations=rotations.reshape(lead + (n, 3, 3)), positions=positions.reshape(lead + (n, 3)))
-
-
-# Configurations per block of chain_frames: one row of every entry stays in cache.
-_FRAME_BLOCK = 2048
-
-
-def _frames_block(
-    origin_rot: FloatArray,
-    origin_pos: FloatArray,
-    cos_q: FloatArray,
-    sin_q: FloatArray,
-    rot_out: FloatArray,
-    pos_out: FloatArray,
-) -> None:
-    """Link frames of one block: ``cos_q, sin_q (n, m)`` → ``rot_out (n, 3, 3, m)``, ``pos_out (n, 3, m)``."""
-    # Entry (r, c) of the current link rotation and position, as arrays or exact scalars.
-    rot: list[list[FloatArray | float]] = [[float(r == c) for c in range(3)] for r in range(3)]
-    pos: list[FloatArray | float] = [0.0, 0.0, 0.0]
-    scratch = np.empty_like(cos_q[0])
-    for i in range(origin_rot.shape[0]):
-        for r in range(3):
-            pos_out[i, r] = pos[r] + _row_product(rot[r], origin_pos[i])
-        fixed = [[_row_product(rot[r], origin_rot[i][:, c]) for c in range(3)] for r in range(3)]
-        c, s = cos_q[i], sin_q[i]
-        for r in range(3):
-            x, y = rot_out[i, r, 0], rot_out[i, r, 1]
-            np.multiply(fixed[r][0], c, out=x)
-            x += np.multiply(fixed[r][1], s, out=scratch)
-            np.multiply(fixed[r][1], c, out=y)
-            y -= np.multiply(fixed[r][0], s, out=scratch)
-            rot_out[i, r, 2] = fixed[r][2]
-        rot = [[rot_out[i, r, k] for k in range(3)] for r in range(3)]
-        pos = [pos_out[i, r] for r in range(3)]
-
-
-def _row_product(row: list[FloatArray | float], column: FloatArray) -> FloatArray | float:
-    """``Σ_k row[k] column[k]`` over the non-zero ``column[k]``, in k order, plus 0.0.
-
-    The leading 0.0 is the accumulator a matrix product starts from: it turns a −0.0
-    into 0.0 exactly as the product does.
-    """
-    total: FloatArray | float = 0.0
-    for k in range(3):
-        if column[k] != 0.0:
-            total = total + row[k] * column[k]
-    return total
 
 
 def flange_poses(arm: SerialArm, q: FloatArray, frames: ChainFrames | None = None) -> FloatArray:
@@ -132,12 +80,17 @@ def tcp_jacobians(arm: SerialArm, tool: Tool, q: FloatArray, frames: ChainFrames
     Column i is ``[z_i × (p_tcp − o_i); z_i]`` for revolute joint i with axis ``z_i``
     through ``o_i``.
     """
+    from pipeline.kinematics.frame_kernels import jacobian_columns  # loads numba on first use
+
     frames = chain_frames(arm, q) if frames is None else frames
+    n = arm.n_joints
+    lead = frames.positions.shape[:-2]
     p_tcp = tcp_poses(arm, tool, q, frames)[..., :3, 3]
-    axes = frames.axes
-    lever = p_tcp[..., None, :] - frames.positions
-    linear = np.cross(axes, lever)
-    jac = np.empty(axes.shape[:-2] + (6, arm.n_joints))
-    jac[..., :3, :] = np.swapaxes(linear, -1, -2)
-    jac[..., 3:, :] = np.swapaxes(axes, -1, -2)
-    return jac
+    jac = np.empty((math.prod(lead), 6, n))
+    jacobian_columns(
+        np.ascontiguousarray(frames.rotations).reshape(-1, n, 3, 3),
+        np.ascontiguousarray(frames.positions).reshape(-1, n, 3),
+        np.ascontiguousarray(p_tcp).reshape(-1, 3),
+        jac,
+    )
+    return jac.reshape(lead + (6, n))
