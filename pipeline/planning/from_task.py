@@ -43,7 +43,10 @@ def build_problem(task: Task, grid: SampledGrid, kind: ObjectiveKind | None = No
     """The path problem of ``task`` on ``grid`` for objective ``kind`` (default the task's)."""
     kind = task.objective.kind if kind is None else kind
     values = index_values(grid, kind)
-    valid = constraint_mask(task, grid) & np.isfinite(values)
+    allowed = constraint_mask(task, grid)
+    valid = allowed & np.isfinite(values)
+    if allowed is grid.allowed and np.array_equal(valid, allowed):
+        valid = allowed  # the grid's own mask, not a second copy
     limits = task.limits
     return PathProblem(
         values=np.where(valid, values, np.nan),

@@ -195,6 +195,10 @@ def clearance_row(planned: PlannedTask) -> Clearance | None:
     )
 
 
+# Bytes of the masked copy of one block of poses while a heat map is reduced.
+_HEAT_MAP_CHUNK_BYTES = 16 * 2**20
+
+
 def heat_map(
     task: Task,
     grid: SampledGrid,
@@ -207,14 +211,27 @@ def heat_map(
     """The index ``name`` over (pose × parameter × branch), best over the tool rotation.
 
     ``held``: the index at every ``valid`` state where it is held outside the grid (the
-    path problem's values); by default it is read from the grid.
+    path problem's values); by default it is read from the grid. With one tool rotation
+    and ``held`` NaN at every state not valid, the heat map is a view of ``held``.
     """
-    source = np.asarray(getattr(grid, name) if held is None else held, dtype=float)
-    values = np.where(valid, source, np.nan)
-    maximise = spec_of_field(name).maximise
+    source = getattr(grid, name) if held is None else held
+    reduce = np.nanmax if spec_of_field(name).maximise else np.nanmin
+    poses, rotations, parameters, branches = valid.shape
+    step = max(1, _HEAT_MAP_CHUNK_BYTES // max(1, 8 * valid[0].size))  # poses per block: no full-grid copy
+    blocks = [slice(start, start + step) for start in range(0, poses, step)]
+    # one tool rotation: the best over it is the value itself, already NaN at every state not valid
+    single = rotations == 1 and held is not None and held.dtype == np.float64
+    if single and held is not None and all((valid[b] | np.isnan(held[b])).all() for b in blocks):
+        return _heat_map(name, held[:, 0], grid, plan, plan_b)
+    best = np.empty((poses, parameters, branches))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", category=RuntimeWarning)  # all-NaN columns stay NaN
-        best = np.nanmax(values, axis=1) if maximise else np.nanmin(values, axis=1)
+        for block in blocks:
+            best[block] = reduce(np.where(valid[block], np.asarray(source[block], dtype=float), np.nan), axis=1)
+    return _heat_map(name, best, grid, plan, plan_b)
+
+
+def _heat_map(name: str, best: FloatArray, grid: SampledGrid, plan: Realised, plan_b: np.ndarray) -> HeatMap:
     return HeatMap(
         index_name=name,
         values=best,
