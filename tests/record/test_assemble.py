@@ -66,6 +66,25 @@ def test_a_heat_map_is_the_best_over_the_tool_rotation_of_the_allowed_states(nam
     np.testing.assert_array_equal(got.path_branch, plan.branch)
 
 
+@pytest.mark.parametrize("rotations", [1, 2])
+def test_a_heat_map_from_the_problem_values_equals_the_one_from_the_grid(rotations: int) -> None:
+    grid = random_grid(6)
+    allowed = (grid.valid & ~grid.gravity_infeasible)[:, :rotations]
+    values = np.asarray(grid.condition_number)[:, :rotations]
+    held = np.where(allowed, values, np.nan)  # as build_problem holds them
+    narrow = SimpleNamespace(condition_number=values, parameter_rad=grid.parameter_rad)
+    plan, plan_b, task = SimpleNamespace(branch=np.array([1, 0, 1])), np.array([3, 0, 2]), SimpleNamespace()
+    from_grid = heat_map(task, narrow, "condition_number", allowed, plan, plan_b)  # type: ignore[arg-type]
+    from_held = heat_map(task, narrow, "condition_number", allowed, plan, plan_b, held)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(from_held.values, from_grid.values)
+    assert (from_held.values.base is held) is (rotations == 1)  # one tool rotation: a view, no copy
+    # a mask narrower than the held values (a motion refusal's) is still applied
+    narrower = allowed & (np.arange(allowed.shape[2])[None, None, :, None] > 0)
+    from_grid = heat_map(task, narrow, "condition_number", narrower, plan, plan_b)  # type: ignore[arg-type]
+    from_held = heat_map(task, narrow, "condition_number", narrower, plan, plan_b, held)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(from_held.values, from_grid.values)
+
+
 @pytest.fixture(scope="module")
 def holes_plan() -> tuple[Task, Realised]:
     """The planned states of holes.yaml, evaluated exactly."""
