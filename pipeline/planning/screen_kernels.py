@@ -13,8 +13,11 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-# Mixed targets per parallel task (each task allocates its row scratch once).
+# Mixed targets, rows of parameter extrema and target columns (layer, b) per parallel task (each task
+# allocates its scratch once).
 _TARGETS_PER_CHUNK = 256
+_ROWS_PER_CHUNK = 16
+_COLUMNS_PER_CHUNK = 64
 # Smallest call (states, or mixed targets × window edges) shared among the cores: waking numba's
 # threads costs more than a smaller call saves (a 1,000-pose 1-D DP: 15.4 s on two threads, 2.9 s
 # on one, load 3-4).
@@ -28,16 +31,29 @@ def use_threads(work: int) -> None:
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _slide(high: np.ndarray, low: np.ndarray, width: int, size: int, out_high: np.ndarray, out_low: np.ndarray) -> None:
+def _slide(
+    high: np.ndarray,
+    low: np.ndarray,
+    width: int,
+    size: int,
+    prefix_high: np.ndarray,
+    prefix_low: np.ndarray,
+    out_high: np.ndarray,
+    out_low: np.ndarray,
+) -> None:
     """Extrema over every ``width`` consecutive rows of the extended ``high``/``low`` ``(size + width − 1, lanes)``
-    into ``out_*`` ``(size, lanes)`` (van Herk–Gil-Werman: block prefix and suffix extrema, both in place)."""
+    into ``out_*`` ``(size, lanes)`` (van Herk–Gil-Werman: block prefix extrema into the scratch ``prefix_*``
+    of the same shape as ``high``, block suffix extrema in place)."""
     rows, lanes = high.shape
-    prefix_high, prefix_low = high.copy(), low.copy()
-    for i in range(1, rows):
+    for i in range(rows):
         if i % width:
             for c in range(lanes):
-                prefix_high[i, c] = max(prefix_high[i, c], prefix_high[i - 1, c])
-                prefix_low[i, c] = min(prefix_low[i, c], prefix_low[i - 1, c])
+                prefix_high[i, c] = max(high[i, c], prefix_high[i - 1, c])
+                prefix_low[i, c] = min(low[i, c], prefix_low[i - 1, c])
+        else:
+            for c in range(lanes):
+                prefix_high[i, c] = high[i, c]
+                prefix_low[i, c] = low[i, c]
     for i in range(rows - 2, -1, -1):
         if (i + 1) % width:
             for c in range(lanes):
@@ -60,30 +76,75 @@ def parameter_extrema(  # pragma: no cover - compiled
     whole = 2 * radius + 1 >= parameters
     width = parameters if whole else 2 * radius + 1
     extended = parameters if whole else parameters + 2 * radius
-    for r in numba.prange(rows):
+    chunks = -(-rows // _ROWS_PER_CHUNK)
+    for chunk in numba.prange(chunks):
         high = np.empty((extended, lanes))
         low = np.empty((extended, lanes))
-        b = 0 if whole else parameters - radius  # the source of extended row i (no division per row)
-        for i in range(extended):
-            if b >= parameters:
-                b -= parameters
-            for k in range(lanes // joints):
-                present = ok[r, b, k]
-                for j in range(k * joints, (k + 1) * joints):
-                    high[i, j] = q[r, b, j] if present else -np.inf
-                    low[i, j] = q[r, b, j] if present else np.inf
-            b += 1
-        if whole:
-            for c in range(lanes):
-                largest, least = -np.inf, np.inf
-                for i in range(parameters):
-                    largest = max(largest, high[i, c])
-                    least = min(least, low[i, c])
-                for i in range(parameters):
-                    out_high[r, i, c] = largest
-                    out_low[r, i, c] = least
+        prefix_high = np.empty((extended, lanes))
+        prefix_low = np.empty((extended, lanes))
+        for r in range(chunk * _ROWS_PER_CHUNK, min(rows, (chunk + 1) * _ROWS_PER_CHUNK)):
+            b = 0 if whole else parameters - radius  # the source of extended row i (no division per row)
+            for i in range(extended):
+                if b >= parameters:
+                    b -= parameters
+                for k in range(lanes // joints):
+                    present = ok[r, b, k]
+                    for j in range(k * joints, (k + 1) * joints):
+                        high[i, j] = q[r, b, j] if present else -np.inf
+                        low[i, j] = q[r, b, j] if present else np.inf
+                b += 1
+            if whole:
+                for c in range(lanes):
+                    largest, least = -np.inf, np.inf
+                    for i in range(parameters):
+                        largest = max(largest, high[i, c])
+                        least = min(least, low[i, c])
+                    for i in range(parameters):
+                        out_high[r, i, c] = largest
+                        out_low[r, i, c] = least
+            else:
+                _slide(high, low, width, parameters, prefix_high, prefix_low, out_high[r], out_low[r])
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _verdicts(  # pragma: no cover - compiled
+    high: np.ndarray,
+    low: np.ndarray,
+    target_q: np.ndarray,
+    layer: int,
+    a: int,
+    b: int,
+    k: int,
+    per_branch: bool,
+    sure_pass: np.float32,
+    sure_fail: np.float32,
+    lanes_pass: bool,
+    mixed: np.ndarray,
+    all_ok: np.ndarray,
+) -> None:
+    """The verdict of target ``(layer, a, b, k)`` from its window extrema ``high``/``low`` ``(K·n,)``."""
+    branches, joints = target_q.shape[3], target_q.shape[4]
+    any_mixed = False
+    for source in range(branches if per_branch else 1):
+        column = (source if per_branch else k) * joints
+        every, nothing = lanes_pass, False
+        if high[column] == -np.inf:  # no source in the window: NaN in float32
+            every = False
         else:
-            _slide(high, low, width, parameters, out_high[r], out_low[r])
+            for j in range(joints):
+                value = np.float32(target_q[layer, a, b, k, j])
+                up = np.float32(high[column + j]) - value
+                down = value - np.float32(low[column + j])
+                if not max(up, down) <= sure_pass:
+                    every = False
+                if min(up, down) < sure_fail:
+                    nothing = True
+        if per_branch:
+            all_ok[layer, a, b, k, source] = every
+            any_mixed = any_mixed or (not every and not nothing)
+        else:
+            any_mixed = not every
+    mixed[layer, a, b, k] = any_mixed
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
@@ -105,46 +166,58 @@ def classify_targets(  # pragma: no cover - compiled
 
     The window extrema are the parameter-window extrema ``row_*`` ``(m, A, B, K, n)``
     over the tool window ``|Δa| ≤ tool_radius`` (at most ``A − 1``), one column ``b`` at a
-    time. ``lanes_pass``: the zero padding lanes of the float32 layout pass (``0 ≤ sure_pass``).
+    time (``row_*`` themselves when ``tool_radius`` is 0). ``lanes_pass``: the zero padding
+    lanes of the float32 layout pass (``0 ≤ sure_pass``).
     """
     layers, rotations, parameters, branches, joints = target_q.shape
     lanes = branches * joints
     width = 2 * tool_radius + 1
-    for task in numba.prange(layers * parameters):
-        layer, b = task // parameters, task % parameters
-        extended_high = np.full((rotations + 2 * tool_radius, lanes), -np.inf)
-        extended_low = np.full((rotations + 2 * tool_radius, lanes), np.inf)
-        for a in range(rotations):
-            extended_high[a + tool_radius] = row_high[layer, a, b].reshape(lanes)
-            extended_low[a + tool_radius] = row_low[layer, a, b].reshape(lanes)
-        high = np.empty((rotations, lanes))
-        low = np.empty((rotations, lanes))
-        _slide(extended_high, extended_low, width, rotations, high, low)
-        for a in range(rotations):
-            for k in range(branches):
-                if not target_ok[layer, a, b, k]:
-                    continue
-                any_mixed = False
-                for source in range(branches if per_branch else 1):
-                    column = (source if per_branch else k) * joints
-                    every, nothing = lanes_pass, False
-                    if high[a, column] == -np.inf:  # no source in the window: NaN in float32
-                        every = False
-                    else:
-                        for j in range(joints):
-                            value = np.float32(target_q[layer, a, b, k, j])
-                            up = np.float32(high[a, column + j]) - value
-                            down = value - np.float32(low[a, column + j])
-                            if not max(up, down) <= sure_pass:
-                                every = False
-                            if min(up, down) < sure_fail:
-                                nothing = True
-                    if per_branch:
-                        all_ok[layer, a, b, k, source] = every
-                        any_mixed = any_mixed or (not every and not nothing)
-                    else:
-                        any_mixed = not every
-                mixed[layer, a, b, k] = any_mixed
+    extended = rotations + 2 * tool_radius if tool_radius > 0 else 0  # no scratch without a tool window
+    tasks = layers * parameters
+    chunks = -(-tasks // _COLUMNS_PER_CHUNK)
+    for chunk in numba.prange(chunks):
+        extended_high = np.empty((extended, lanes))
+        extended_low = np.empty((extended, lanes))
+        prefix_high = np.empty((extended, lanes))
+        prefix_low = np.empty((extended, lanes))
+        high = np.empty((rotations if tool_radius > 0 else 0, lanes))
+        low = np.empty((rotations if tool_radius > 0 else 0, lanes))
+        layer, b = divmod(chunk * _COLUMNS_PER_CHUNK, parameters)
+        for _ in range(chunk * _COLUMNS_PER_CHUNK, min(tasks, (chunk + 1) * _COLUMNS_PER_CHUNK)):
+            if tool_radius > 0:
+                for a in range(tool_radius):
+                    for c in range(lanes):
+                        extended_high[a, c] = -np.inf
+                        extended_low[a, c] = np.inf
+                        extended_high[extended - 1 - a, c] = -np.inf
+                        extended_low[extended - 1 - a, c] = np.inf
+                for a in range(rotations):
+                    extended_high[a + tool_radius] = row_high[layer, a, b].reshape(lanes)
+                    extended_low[a + tool_radius] = row_low[layer, a, b].reshape(lanes)
+                _slide(extended_high, extended_low, width, rotations, prefix_high, prefix_low, high, low)
+            for a in range(rotations):
+                window_high = high[a] if tool_radius > 0 else row_high[layer, a, b].reshape(lanes)
+                window_low = low[a] if tool_radius > 0 else row_low[layer, a, b].reshape(lanes)
+                for k in range(branches):
+                    if target_ok[layer, a, b, k]:
+                        _verdicts(
+                            window_high,
+                            window_low,
+                            target_q,
+                            layer,
+                            a,
+                            b,
+                            k,
+                            per_branch,
+                            sure_pass,
+                            sure_fail,
+                            lanes_pass,
+                            mixed,
+                            all_ok,
+                        )
+            b += 1
+            if b == parameters:
+                layer, b = layer + 1, 0
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
