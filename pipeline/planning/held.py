@@ -18,7 +18,11 @@ some allowed tool rotation) can carry a plan:
 every column the mode allows, at its allowed tool rotations: the first pose that no
 plan reaches and the states reached before it are the whole grid's, so
 :func:`~pipeline.planning.infeasible.explain` gives the whole grid's explanation
-without a dynamic programme over the states the mode excludes.
+without a dynamic programme over the states the mode excludes. At a single allowed
+tool rotation no dynamic programme is run at all: a column is reached at a pose when
+it is valid there and was reached at the pose before with a step that meets the
+joint-step limit (or across a segment break), so the columns are swept pose by pose,
+solving the angles only of the columns still reached.
 
 Both give exactly the plan :func:`~pipeline.planning.dp.solve` finds on the whole grid,
 ties included: the restriction keeps the order of flat state indices, the transition
@@ -224,6 +228,49 @@ def _column_problem_path(
     return np.stack([plan.path[:, 0], columns_b[column], columns_k[column]], axis=-1).astype(np.int64)
 
 
+def _first_unreached_column(
+    problem: PathProblem, rotation: int, columns_b: IntArray, columns_k: IntArray, progress: Progress | None
+) -> tuple[int, BoolArray | None]:
+    """The first pose that no column ``(b, k)`` held at one tool ``rotation`` reaches, and the columns ``(C,)``
+    reached at the pose before (``None`` when it is the first pose), as
+    :func:`~pipeline.planning.dp.first_unreached` finds them on the columns' problem.
+
+    ``ValueError`` when a column reaches the last pose.
+    """
+    poses = problem.n_poses
+    reached = problem.valid[0, rotation][columns_b, columns_k]
+    if not reached.any():
+        return 0, None
+    limit = problem.max_joint_step_rad
+    pose = 1
+    while True:
+        if pose == poses:
+            raise ValueError("every pose is reached: the problem is feasible")
+        live = np.flatnonzero(reached)
+        stop = min(poses, pose + max(1, _COLUMN_STATES_PER_CHUNK // live.size))
+        survive = problem.valid[pose:stop, rotation][:, columns_b[live], columns_k[live]]  # (m, L)
+        if np.isfinite(limit):
+            q = _column_angles(problem, pose - 1, stop, rotation, columns_b[live], columns_k[live])
+            largest = np.abs(q[1:, :, 0] - q[:-1, :, 0])
+            for joint in range(1, q.shape[-1]):
+                np.maximum(largest, np.abs(q[1:, :, joint] - q[:-1, :, joint]), out=largest)
+            with np.errstate(invalid="ignore"):
+                survive &= (largest <= limit) | problem.segment_break[pose:stop, None]
+        survive = np.logical_and.accumulate(survive, axis=0)
+        none = ~survive.any(axis=1)
+        if none.any():
+            first = int(np.argmax(none))
+            if first > 0:
+                reached = np.zeros_like(reached)
+                reached[live] = survive[first - 1]
+            return pose + first, reached
+        reached = np.zeros_like(reached)
+        reached[live] = survive[-1]
+        pose = stop
+        if progress is not None:
+            progress(pose, poses)
+
+
 def explain_held(problem: PathProblem, mode: Mode, progress: Stages | None = None) -> GridPlan:
     """The infeasible plan of ``problem`` under the held ``mode`` (one for which :func:`solve_held` returns
     ``None``), with the explanation :func:`~pipeline.planning.dp.solve` gives on the whole grid.
@@ -238,12 +285,19 @@ def explain_held(problem: PathProblem, mode: Mode, progress: Stages | None = Non
     parameters, branches = problem.state_shape[1:]
     held = np.arange(parameters) if mode.parameter_index is None else np.array([mode.parameter_index])
     columns_b, columns_k = np.repeat(held, branches), np.tile(np.arange(branches), held.size)
-    restricted = _columns(problem, columns_b, columns_k, mode.tool_rotation_index)
-    pose, reached = first_unreached(restricted, Mode.constant(), progress)
+    rotations = _allowed_rotations(problem, mode)
+    if rotations.size == 1:
+        rotation = int(rotations[0])
+        pose, column_reached = _first_unreached_column(
+            problem, rotation, columns_b, columns_k, stage(progress, "bottleneck pass")
+        )
+        reached = None if column_reached is None else column_reached[None, None, :]
+    else:
+        restricted = _columns(problem, columns_b, columns_k, mode.tool_rotation_index)
+        pose, reached = first_unreached(restricted, Mode.constant(), progress)
     reachable = None
     if reached is not None:
         reachable = np.zeros(problem.state_shape, dtype=bool)
-        rotations = _allowed_rotations(problem, mode)
         reachable[rotations[:, None], columns_b[None, :], columns_k[None, :]] = reached[:, 0, :]
     explanation = explain(problem, mode, plan_valid(problem, mode), problem.valid, pose, reachable)
     elapsed = time.perf_counter() - start

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.planning import Mode, solve
+from pipeline.planning import Mode, PathProblem, held, solve
+from pipeline.planning.dp import first_unreached
 from pipeline.planning.held import _column_angles, explain_held, solve_held
 
 from .planning_instances import modes_for, random_problem
@@ -65,3 +66,52 @@ def test_column_angles_state_by_state_equal_the_whole_pose_block(seed: int) -> N
         _column_angles(problem, 1, problem.n_poses, rotation, wide_b, wide_k),
         problem.q_block(1, problem.n_poses, rotation)[:, 0][:, wide_b, wide_k],
     )
+
+
+@pytest.mark.parametrize("seed", range(200))
+def test_column_sweep_finds_the_first_unreached_pose_of_the_column_problem(
+    seed: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    problem = random_problem(seed, max_poses=8, max_rotations=3, max_parameters=5, max_branches=3)
+    rotations, parameters, branches = problem.state_shape
+    rng = np.random.default_rng(seed)
+    rotation = int(rng.integers(rotations))
+    columns_b, columns_k = np.repeat(np.arange(parameters), branches), np.tile(np.arange(branches), parameters)
+    if seed % 2:
+        monkeypatch.setattr(held, "_COLUMN_STATES_PER_CHUNK", 1)  # one pose per chunk
+    restricted = held._columns(problem, columns_b, columns_k, rotation)
+    try:
+        expected_pose, expected = first_unreached(restricted, Mode.constant())
+    except ValueError:
+        with pytest.raises(ValueError, match="every pose is reached"):
+            held._first_unreached_column(problem, rotation, columns_b, columns_k, None)
+        return
+    pose, reached = held._first_unreached_column(problem, rotation, columns_b, columns_k, None)
+    assert pose == expected_pose
+    if expected is None:
+        assert reached is None
+    else:
+        assert reached is not None and np.array_equal(reached, expected[0, 0])
+
+
+def test_column_sweep_decides_steps_at_the_limit_in_float64() -> None:
+    q = np.zeros((3, 1, 2, 1, 1))
+    q[1, 0, 0, 0, 0] = 0.1  # exactly the limit: reached
+    q[1, 0, 1, 0, 0] = np.nextafter(0.1, 1.0)  # just beyond: not reached
+    q[2, 0, 0, 0, 0] = 0.3
+    problem = PathProblem(
+        values=np.ones((3, 1, 2, 1)),
+        maximise=True,
+        valid=np.ones((3, 1, 2, 1), dtype=bool),
+        q=q,
+        parameter_rad=np.array([-np.pi, 0.0]),
+        tool_rotation_rad=np.zeros(1),
+        max_parameter_step_rad=0.0,
+        max_tool_rotation_step_rad=0.0,
+        max_joint_step_rad=0.1,
+        allow_branch_change=False,
+        segment_break=np.zeros(3, dtype=bool),
+    )
+    pose, reached = held._first_unreached_column(problem, 0, np.array([0, 1]), np.array([0, 0]), None)
+    assert pose == 2 and reached is not None and reached.tolist() == [True, False]
+    assert first_unreached(problem, Mode.constant())[0] == 2
