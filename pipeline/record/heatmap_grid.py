@@ -52,18 +52,19 @@ def grid_fields(heatmap: HeatMap) -> list[dict[str, Any]]:
     return [{"name": heatmap.index_name, "offset": 0, "type": FLOAT64}]
 
 
-def cell_bytes(column: np.ndarray) -> bytes:
-    """The raw ``data`` of one column: little-endian float64, row-major, every NaN the quiet NaN."""
-    cells = np.asarray(column, dtype=CELL_DTYPE)
-    nan = np.isnan(cells)
-    if nan.any():
-        cells = np.where(nan, np.nan, cells).astype(CELL_DTYPE)
-    return cells.tobytes()
+def _quiet(cells: np.ndarray) -> np.ndarray:
+    """``cells`` (a float64 copy, changed in place) with every NaN (any sign or payload) the quiet NaN."""
+    cells[np.isnan(cells)] = np.nan
+    return cells
+
+
+_BLOCK_POSES = 256  # columns converted at once: a few MiB, not a copy of the whole heat map
 
 
 def grid_messages(heatmap: HeatMap) -> Callable[[int], bytes]:
     """Pose ``p``'s ``foxglove.Grid`` as canonical JSON bytes (the keys in sorted order, as
-    :func:`~pipeline.record.json_codec.canonical_bytes` writes the model's object)."""
+    :func:`~pipeline.record.json_codec.canonical_bytes` writes the model's object). Poses are
+    asked for in path order; their cells are converted a block of poses at a time."""
     branches = int(heatmap.values.shape[2])
     head = (
         b'{"cell_size":' + canonical_bytes(_CELL_SIZE) + b',"cell_stride":' + str(CELL_BYTES).encode() + b","
@@ -75,11 +76,15 @@ def grid_messages(heatmap: HeatMap) -> Callable[[int], bytes]:
         b'"timestamp":'
     )
     values = heatmap.values
+    block: list[Any] = [-1, None]  # first pose of the converted block, its cells
 
     def message(p: int) -> bytes:
+        start = p - p % _BLOCK_POSES
+        if block[0] != start:
+            block[:] = [start, _quiet(np.array(values[start : start + _BLOCK_POSES], dtype=CELL_DTYPE))]
         sec, nsec = divmod(p * POSE_PERIOD_NS, 1_000_000_000)
         stamp = b'{"nsec":%d,"sec":%d}}' % (nsec, sec)
-        return b"".join((head, base64.b64encode(cell_bytes(values[p])), middle, stamp))
+        return b"".join((head, base64.b64encode(block[1][p - start].tobytes()), middle, stamp))
 
     return message
 

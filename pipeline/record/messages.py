@@ -25,6 +25,7 @@ from pipeline.record import json_codec
 from pipeline.record.channels import BASE_FRAME, CHANNELS, POSE_PERIOD_NS, PlanConfig, RobotMessage, TaskMessage
 from pipeline.record.heatmap_grid import axes_object, grid_messages
 from pipeline.record.json_codec import canonical_bytes
+from pipeline.record.json_template import JsonTemplate, constant_columns, float_texts, slot
 from pipeline.record.run_record import RunRecord
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
 from pipeline.types import FloatArray
@@ -37,11 +38,16 @@ def _time(index: int) -> dict[str, int]:
     return {"nsec": nsec, "sec": sec}
 
 
-def _finite(name: str, array: FloatArray) -> list[Any]:
-    """``array`` as nested lists; ``ValueError`` when it holds a non-finite value (the channel
-    models allow none there: a bug in whatever built the record, not a user error)."""
+def _check_finite(name: str, array: FloatArray) -> None:
+    """``ValueError`` when ``array`` holds a non-finite value (the channel models allow none
+    there: a bug in whatever built the record, not a user error)."""
     if not np.isfinite(array).all():
         raise ValueError(f"RunRecord.{name} holds non-finite values, which its archive channel cannot carry")
+
+
+def _finite(name: str, array: FloatArray) -> list[Any]:
+    """``array`` as nested lists, checked by :func:`_check_finite`."""
+    _check_finite(name, array)
     out: list[Any] = array.tolist()
     return out
 
@@ -50,66 +56,105 @@ def _vectors(values: list[list[float]], axes: str) -> list[dict[str, float]]:
     return [dict(zip(axes, value, strict=True)) for value in values]
 
 
+_SEC, _NSEC, _POSE = (slot(i) for i in range(3))  # the slots every per-pose template has
+_FIRST_NUMBER = 3
+
+
+class _Numbers:
+    """The numbers of one per-pose channel, ``(P, n)``: the columns that hold the same value at
+    every pose are written into the template once, the others fill its slots pose by pose."""
+
+    def __init__(self, name: str, values: FloatArray) -> None:
+        _check_finite(name, values)
+        self._values = np.ascontiguousarray(values, dtype=float).reshape(len(values), -1)
+        self._constant = constant_columns(self._values)
+        self._slots = np.cumsum(~self._constant) - 1 + _FIRST_NUMBER
+        self._variable = np.ascontiguousarray(self._values[:, ~self._constant])
+
+    def at(self, column: int) -> float | str:
+        """Column ``column`` in the skeleton: its value when constant, else its slot."""
+        if self._constant[column]:
+            return float(self._values[0, column])
+        return slot(int(self._slots[column]))
+
+    def columns(self, start: int, stop: int) -> list[float | str]:
+        return [self.at(column) for column in range(start, stop)]
+
+    def messages(self, skeleton: Any) -> PoseMessage:
+        """Pose ``p``'s bytes of ``skeleton`` (stamp slots ``_SEC``/``_NSEC``, ``_POSE`` the index)."""
+        template, variable = JsonTemplate(skeleton), self._variable
+
+        def message(p: int) -> bytes:
+            sec, nsec = divmod(p * POSE_PERIOD_NS, 1_000_000_000)
+            return template.fill([str(sec), str(nsec), str(p), *float_texts(variable[p])])
+
+        return message
+
+
+_STAMP = {"nsec": _NSEC, "sec": _SEC}
+
+
 def _transforms(record: RunRecord) -> PoseMessage:
-    """Pose ``p``'s ``foxglove.FrameTransforms``: every URDF joint's parent-from-child transform."""
+    """Pose ``p``'s ``foxglove.FrameTransforms``: every URDF joint's parent-from-child transform
+    (a revolute joint's translation and a fixed joint's whole transform are the same at every pose)."""
     joints = parse_joints(record.urdf)
     transforms = joint_transforms(joints, record.joint_names, record.q_rad)  # (P, J, 4, 4)
-    translations = _finite("tcp_poses (joint transforms)", transforms[..., :3, 3])
-    quats = quaternions_xyzw(transforms[..., :3, :3]).tolist()
-    frames = [(joint.parent, joint.child) for joint in joints]
-
-    def message(p: int) -> bytes:
-        stamp = _time(p)
-        moves = zip(frames, _vectors(translations[p], "xyz"), _vectors(quats[p], "xyzw"), strict=True)
-        return canonical_bytes(
+    values = np.concatenate([transforms[..., :3, 3], quaternions_xyzw(transforms[..., :3, :3])], axis=2)
+    numbers = _Numbers("tcp_poses (joint transforms)", values)  # (P, J x [x y z, qx qy qz qw])
+    entries = []
+    for j, joint in enumerate(joints):
+        x, y, z, qx, qy, qz, qw = numbers.columns(7 * j, 7 * j + 7)
+        entries.append(
             {
-                "transforms": [
-                    {
-                        "timestamp": stamp,
-                        "parent_frame_id": parent,
-                        "child_frame_id": child,
-                        "translation": translation,
-                        "rotation": rotation,
-                    }
-                    for (parent, child), translation, rotation in moves
-                ]
+                "timestamp": _STAMP,
+                "parent_frame_id": joint.parent,
+                "child_frame_id": joint.child,
+                "translation": {"x": x, "y": y, "z": z},
+                "rotation": {"x": qx, "y": qy, "z": qz, "w": qw},
             }
         )
-
-    return message
+    return numbers.messages({"transforms": entries})
 
 
 def _pose_messages(record: RunRecord) -> dict[str, PoseMessage]:
     """The message of every per-pose channel for pose ``p``, by topic."""
     rows = record.json_summary["poses"]
-    q = _finite("summary poses q_rad", record.q_rad)
-    torques = _finite("joint_torques_nm", record.joint_torques_nm)
-    matrices = _finite("tcp_poses", record.tcp_poses)
-    wrenches = _finite("wrench_base", record.wrench_base)
     names = list(record.joint_names)
-
-    def tcp(p: int) -> bytes:
-        force, moment = wrenches[p][:3], wrenches[p][3:]
-        return canonical_bytes(
-            {"pose_index": p, "frame_id": BASE_FRAME, "matrix": matrices[p], "force_n": force, "moment_nm": moment}
-        )
-
-    def joint_state(p: int) -> bytes:
-        return canonical_bytes({"timestamp": _time(p), "name": names, "position": q[p], "effort": torques[p]})
-
-    def foxglove_joint_states(p: int) -> bytes:
-        joints = [
-            {"name": name, "position": angle, "effort": torque}
-            for name, angle, torque in zip(names, q[p], torques[p], strict=True)
-        ]
-        return canonical_bytes({"timestamp": _time(p), "joints": joints})
-
+    n, q = len(names), record.q_rad
+    for name, array in (
+        ("summary poses q_rad", q),
+        ("tcp_poses", record.tcp_poses),
+        ("wrench_base", record.wrench_base),
+    ):
+        _check_finite(name, array)
+    joints = _Numbers("joint_torques_nm", np.hstack([q, record.joint_torques_nm]))
+    position, effort = joints.columns(0, n), joints.columns(n, 2 * n)
+    tcp = _Numbers("tcp_poses", np.hstack([record.tcp_poses.reshape(-1, 16), record.wrench_base]))
+    matrix = tcp.columns(0, 16)
     messages = {
         "/plan/poses": lambda p: canonical_bytes(rows[p]),
-        "/plan/tcp": tcp,
-        "/robot/joint_states": joint_state,
+        "/plan/tcp": tcp.messages(
+            {
+                "pose_index": _POSE,
+                "frame_id": BASE_FRAME,
+                "matrix": [matrix[4 * i : 4 * i + 4] for i in range(4)],
+                "force_n": tcp.columns(16, 19),
+                "moment_nm": tcp.columns(19, 22),
+            }
+        ),
+        "/robot/joint_states": joints.messages(
+            {"timestamp": _STAMP, "name": names, "position": position, "effort": effort}
+        ),
         "/tf": _transforms(record),
-        "/joint_states": foxglove_joint_states,
+        "/joint_states": joints.messages(
+            {
+                "timestamp": _STAMP,
+                "joints": [
+                    {"name": name, "position": angle, "effort": torque}
+                    for name, angle, torque in zip(names, position, effort, strict=True)
+                ],
+            }
+        ),
     }
     if record.heatmap is not None:
         messages["/plan/heatmap"] = grid_messages(record.heatmap)

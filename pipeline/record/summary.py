@@ -19,7 +19,7 @@ when the force capacity is unbounded (no joint saturates along the wrench).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Protocol
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -335,3 +335,20 @@ def summary_bytes(summary: dict[str, Any]) -> bytes:
 def write_summary(path: Path, summary: dict[str, Any]) -> Path:
     """Write ``summary.json`` atomically at ``path``; ``OutputError`` if it cannot."""
     return atomic_write_bytes(path, summary_bytes(summary))
+
+
+class ReadySummary(Protocol):
+    """A summary already converted to JSON (``json_summary``) and checked (``typed_summary``) once."""
+
+    @property
+    def json_summary(self) -> dict[str, JsonValue]: ...
+
+    @property
+    def typed_summary(self) -> Summary: ...
+
+
+def write_ready_summary(path: Path, record: ReadySummary) -> Path:
+    """:func:`write_summary` of a run record's summary without converting and checking it again:
+    the record checks it once (``typed_summary``) and the archive's messages use that check too."""
+    record.typed_summary  # noqa: B018 (raises for a summary that does not fit the models)
+    return atomic_write_bytes(path, canonical_bytes(record.json_summary, indent=2))

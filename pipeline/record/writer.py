@@ -18,7 +18,7 @@ from pipeline.record.mcap_archive import write_archive
 from pipeline.record.output_dir import DEFAULT_OUTPUTS, default_run_dir, run_directory
 from pipeline.record.rerun_recording import ViewerSink, write_recording
 from pipeline.record.run_record import RunRecord
-from pipeline.record.summary import write_summary
+from pipeline.record.summary import write_ready_summary
 
 RRD_NAME = "plan.rrd"
 MCAP_NAME = "plan.mcap"
@@ -64,7 +64,7 @@ def write_run(
     report = progress if progress is not None else (lambda done, total: None)
     with run_directory(final, force=force, on_publish=on_publish) as staging:
         report(0, 4)
-        write_summary(staging / SUMMARY_NAME, record.json_summary)
+        write_ready_summary(staging / SUMMARY_NAME, record)
         report(1, 4)
         write_archive(staging / MCAP_NAME, record)
         report(2, 4)

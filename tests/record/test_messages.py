@@ -10,6 +10,7 @@ import struct
 import numpy as np
 import pytest
 
+from pipeline.geometry import quaternions_xyzw
 from pipeline.record.channels import (
     CHANNELS_BY_TOPIC,
     Grid,
@@ -23,6 +24,7 @@ from pipeline.record.channels import (
 from pipeline.record.json_codec import canonical_bytes
 from pipeline.record.messages import encoded_messages
 from pipeline.record.run_record import HeatMap, RunRecord
+from pipeline.record.urdf_frames import joint_transforms, parse_joints
 from tests.record.conftest import build_record
 
 
@@ -121,3 +123,48 @@ def test_non_finite_torques_are_refused_before_any_message() -> None:
     torques[1, 2] = np.nan
     with pytest.raises(ValueError, match="joint_torques_nm holds non-finite values"):
         next(encoded_messages(dataclasses.replace(record, joint_torques_nm=torques)))
+
+
+def _reference(record: RunRecord, topic: str, p: int) -> bytes:
+    """Pose ``p``'s message of ``topic`` built as a whole object and encoded (what the templates must give)."""
+    stamp = {"sec": p, "nsec": 0}
+    q, torques = record.q_rad[p].tolist(), record.joint_torques_nm[p].tolist()
+    names = list(record.joint_names)
+    if topic == "/plan/tcp":
+        wrench = record.wrench_base[p].tolist()
+        tcp = {"pose_index": p, "frame_id": "link_0", "matrix": record.tcp_poses[p].tolist()}
+        return canonical_bytes({**tcp, "force_n": wrench[:3], "moment_nm": wrench[3:]})
+    if topic == "/robot/joint_states":
+        return canonical_bytes({"timestamp": stamp, "name": names, "position": q, "effort": torques})
+    if topic == "/joint_states":
+        joints = [{"name": n, "position": a, "effort": t} for n, a, t in zip(names, q, torques, strict=True)]
+        return canonical_bytes({"timestamp": stamp, "joints": joints})
+    assert topic == "/tf"
+    joints_ = parse_joints(record.urdf)
+    transforms = joint_transforms(joints_, record.joint_names, record.q_rad[p : p + 1])[0]
+    quats = quaternions_xyzw(transforms[:, :3, :3]).tolist()
+    entries = [
+        {
+            "timestamp": stamp,
+            "parent_frame_id": joint.parent,
+            "child_frame_id": joint.child,
+            "translation": dict(zip("xyz", transform[:3, 3].tolist(), strict=True)),
+            "rotation": dict(zip("xyzw", quat, strict=True)),
+        }
+        for joint, transform, quat in zip(joints_, transforms, quats, strict=True)
+    ]
+    return canonical_bytes({"transforms": entries})
+
+
+@pytest.mark.parametrize("poses", [1, 4])
+def test_templated_messages_equal_the_whole_objects_encoded(poses: int) -> None:
+    record = build_record(seed=8, poses=poses)
+    torques = record.joint_torques_nm.copy()
+    torques[:, 6] = -0.0  # a constant column, written into the template
+    torques[0, 5] = 5e-324
+    record = dataclasses.replace(record, joint_torques_nm=torques)
+    topics = ("/plan/tcp", "/robot/joint_states", "/joint_states", "/tf")
+    got = [(topic, p, data) for topic, p, data in encoded_messages(record) if topic in topics]
+    assert len(got) == len(topics) * poses
+    for topic, p, data in got:
+        assert data == _reference(record, topic, p), (topic, p)

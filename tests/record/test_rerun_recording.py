@@ -149,3 +149,27 @@ def test_labels_are_spaced_along_the_path() -> None:
     nearest = np.min(np.linalg.norm(points[:, None] - points[chosen][None], axis=-1), axis=1)
     assert np.all(nearest < 0.2 + 1e-12)  # and every pose is near a label: none could be added
     assert chosen[0] == 0
+
+
+def _spaced_by_brute_force(positions: np.ndarray, spacing_m: float) -> list[int]:
+    chosen: list[int] = []
+    for i, point in enumerate(positions):
+        if not chosen or np.min(np.linalg.norm(positions[chosen] - point, axis=-1)) >= spacing_m:
+            chosen.append(i)
+    return chosen
+
+
+def test_spaced_labels_choose_what_comparing_with_every_label_chooses() -> None:
+    rng = np.random.default_rng(11)
+    line = np.column_stack([np.zeros(400), np.arange(400) * 0.001, np.zeros(400)])  # 1 mm raster: on cube borders
+    cases = [
+        (rng.uniform(-0.5, 0.5, (500, 3)), 0.1),
+        (np.cumsum(rng.normal(0.0, 0.01, (800, 3)), axis=0), 0.05),
+        (line, 0.05),
+        (line, 0.001),
+        (line, 0.0),
+        (line[:1], 0.2),
+    ]
+    for points, spacing in cases:
+        assert spaced_labels(points, spacing) == _spaced_by_brute_force(points, spacing), spacing
+    assert spaced_labels(np.empty((0, 3)), 0.1) == []
