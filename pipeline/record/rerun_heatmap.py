@@ -68,9 +68,19 @@ def parameter_symbol(record: RunRecord) -> str:
 
 def colour_range(heatmap: HeatMap) -> tuple[float, float]:
     """The colour map's ends: the lowest and highest finite value (a unit range when flat or empty)."""
-    finite = heatmap.values[np.isfinite(heatmap.values)]
-    low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    finite = np.isfinite(heatmap.values)  # a mask, not a copy of the finite values
+    if not finite.any():
+        return 0.0, 1.0
+    low = float(np.min(heatmap.values, where=finite, initial=np.inf))
+    high = float(np.max(heatmap.values, where=finite, initial=-np.inf))
     return low, high if high > low else low + 1.0
+
+
+def _clipped(values: FloatArray, low: float, high: float) -> np.ndarray:
+    """``values`` clipped to ``[low, high]`` as float32, in one pass (no float64 copy)."""
+    out = np.empty(values.shape, dtype=np.float32)
+    np.clip(values, low, high, out=out)
+    return out
 
 
 def _degrees(values: FloatArray) -> FloatArray:
@@ -168,14 +178,16 @@ def log_heatmap(rec: rr.RecordingStream, record: RunRecord, root: str = "heatmap
     )
     rec.log(f"{root}/legend", rr.TextDocument(legend_text(record), media_type=rr.MediaType.MARKDOWN), static=True)
     symbol = parameter_symbol(record)
-    tensor = np.clip(np.transpose(heatmap.values, (1, 0, 2)), low, high).astype(np.float32)
+    tensor = _clipped(np.transpose(heatmap.values, (1, 0, 2)), low, high)
     dims = [f"{symbol} (deg)", "pose", "branch"]
     rec.log(f"{root}/tensor", rr.Tensor(tensor, dim_names=dims, value_range=[low, high]), static=True)
     count = record.pose_count
     axes = _axes(record, heatmap, width)
     for k in branches:
-        image = np.repeat(heatmap.values[:, :, k].T, width, axis=1)  # rows: parameter samples, columns: poses
-        shown = np.clip(image, low, high).astype(np.float32)  # ±inf drawn at the ends of the scale
+        image = heatmap.values[:, :, k].T  # rows: parameter samples, columns: poses
+        if width > 1:
+            image = np.repeat(image, width, axis=1)
+        shown = _clipped(image, low, high)  # ±inf drawn at the ends of the scale
         entity = f"{root}/branch_{k}"
         rec.log(
             f"{entity}/index", rr.DepthImage(shown, meter=1.0, colormap="viridis", depth_range=[low, high]), static=True

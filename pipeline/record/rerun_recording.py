@@ -185,25 +185,19 @@ def spaced_labels(positions: FloatArray, spacing_m: float) -> list[int]:
     """Indices of the poses to label: along the path, each pose at least ``spacing_m`` (m,
     base frame) from every pose labelled before it; the first pose is always labelled.
 
-    Labelled poses are kept in cubes a little larger than ``spacing_m``, so a pose is
-    compared only with those in the 27 cubes around its own (any closer pose is there);
-    the distances are computed as for the whole set, so the choice is the same.
+    Every pose's distance to the nearest label so far is kept (one vectorised update per
+    label), so the next label is the first later pose at ``spacing_m`` or more.
     """
     if len(positions) == 0:
         return []
-    cells = np.floor(positions / (spacing_m * (1.0 + 1e-9))).astype(np.int64) if spacing_m > 0 else None
-    if cells is None:
-        return list(range(len(positions)))
-    around = [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
-    chosen: list[int] = []
-    by_cell: dict[tuple[int, int, int], list[int]] = {}
-    for i, (x, y, z) in enumerate(cells.tolist()):
-        near = [j for dx, dy, dz in around for j in by_cell.get((x + dx, y + dy, z + dz), ())]
-        if near and np.min(np.linalg.norm(positions[near] - positions[i], axis=-1)) < spacing_m:
-            continue
-        chosen.append(i)
-        by_cell.setdefault((x, y, z), []).append(i)
-    return chosen
+    chosen = [0]
+    nearest = np.linalg.norm(positions - positions[0], axis=-1)
+    while True:
+        later = np.flatnonzero(nearest[chosen[-1] + 1 :] >= spacing_m)
+        if later.size == 0:
+            return chosen
+        chosen.append(chosen[-1] + 1 + int(later[0]))
+        np.minimum(nearest, np.linalg.norm(positions - positions[chosen[-1]], axis=-1), out=nearest)
 
 
 def _log_path(rec: rr.RecordingStream, record: RunRecord) -> None:
