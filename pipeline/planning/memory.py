@@ -3,9 +3,15 @@ run that would not fit.
 
 A run holds, beyond the loaded libraries (:data:`RUNTIME_BYTES`):
 
-- the sampled indices of every grid state — P poses × A tool rotations × B values of
-  β or E1 × 8 branches — and the planner's per-state arrays (:data:`HELD_BYTES_PER_STATE`
-  each, the joint angles not among them: they are solved again on demand);
+- per grid state — P poses × A tool rotations × B values of β or E1 × 8 branches —
+  what planning and recording keep (:data:`HELD_BYTES_PER_STATE`): the validity and
+  constraint masks, the objective's value once (in the path problem), the heat map and
+  the transients of the stages that read them block by block. The other indices and
+  the joint angles are evaluated again where they are read
+  (:mod:`pipeline.sampling.grid_index`, :mod:`pipeline.sampling.joint_angles`). An
+  objective with an unbounded stand-in (λ_sat) keeps a second copy of its value and of
+  the heat map (:data:`STAND_IN_BYTES_PER_STATE`); a task with a cell keeps the clearance
+  and its pair (:data:`CLEARANCE_BYTES_PER_STATE`);
 - the sampler's working set while it evaluates one chunk of states
   (:data:`IN_FLIGHT_BYTES_PER_STATE` for each of up to ``CHUNK_STATES × 8``);
 - the dynamic programme's joint-step screening of one transition: for each state of a
@@ -28,6 +34,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pipeline.exceptions import InputError
+from pipeline.indices.registry import index_spec
 from pipeline.kinematics.branches import N_BRANCHES
 from pipeline.sampling.joint_angles import KEPT_BYTES
 from pipeline.sampling.sampler import CHUNK_STATES, grid_rotations
@@ -36,11 +43,13 @@ from pipeline.tasks.task import Task
 MIB = 2**20
 GIB = 2**30
 RUNTIME_BYTES = 430 * MIB  # interpreter, numpy, numba, Pinocchio, coal, cvxpy, rerun (a 1-pose run peaks at 395 MiB)
-# Measured before numba was loaded (VmHWM of plan run, contact raster, E1 every 2°): 326 MiB at 101 poses,
-# 492 MiB at 1,000 poses:
-# 134 bytes per branch-state held (the grid's indices, the planner's values, masks and least-motion table,
-# the recording's heat maps); 170 leaves room for the 10,000-pose run's refinement and recording.
-HELD_BYTES_PER_STATE = 170
+# Measured (peak RSS of plan run through pipeline.bench.runs, contact raster, E1 every 2°, minimising the
+# condition number at one E1): 622 MiB at 3,000 poses and 1,055 MiB at 10,000 poses (14.4 million states)
+# with the indices stored once and the heat map still copied: 40.5 bytes per state beyond the runtime and
+# the sampler's chunk; 48 leaves room for the refinement and the recording of other paths.
+HELD_BYTES_PER_STATE = 48
+STAND_IN_BYTES_PER_STATE = 16  # the grid's own float64 value and a float64 heat map (not a view of the problem's)
+CLEARANCE_BYTES_PER_STATE = 16  # float64 distance and int64 pair
 IN_FLIGHT_BYTES_PER_STATE = 2_200
 BYTES_PER_WINDOW_EDGE = 9  # a bool and an int64 per (edge, target)
 
@@ -94,7 +103,12 @@ def estimate_run_memory(task: Task) -> MemoryEstimate:
     screening = per_pose * edges * BYTES_PER_WINDOW_EDGE if poses > 1 else 0
     angles = states * task.robot.n_joints * 8
     kept = angles if angles <= KEPT_BYTES else 0
-    total = RUNTIME_BYTES + states * HELD_BYTES_PER_STATE + in_flight * IN_FLIGHT_BYTES_PER_STATE + screening + kept
+    held = HELD_BYTES_PER_STATE
+    if index_spec(task.objective.kind).unbounded_at is not None:
+        held += STAND_IN_BYTES_PER_STATE
+    if task.environment is not None:
+        held += CLEARANCE_BYTES_PER_STATE
+    total = RUNTIME_BYTES + states * held + in_flight * IN_FLIGHT_BYTES_PER_STATE + screening + kept
     return MemoryEstimate(poses, rotations, parameters, edges, total)
 
 
