@@ -477,16 +477,19 @@ def ik_swivel(
     )
 
 
-def _turn_rows(rows: list[list[FloatArray]], i: int, j: int, angle: FloatArray) -> None:
-    """Left-multiply the matrix with ``rows`` by the rotation ``angle`` in its (i, j) plane.
+def _wrist_rows(rotation: FloatArray, angles: tuple[FloatArray, ...]) -> list[list[FloatArray]]:
+    """``Ry(a₃) Rz(a₂) Ry(a₁) Rz(a₀) R`` for ``rotation (..., 3, 3)`` and the four ``angles (..., 2, 2)``
+    (rad, one per solution): entry (r, k) as ``out[r][k] (..., 2, 2)``."""
+    from pipeline.kinematics.ik_kernels import turned_rows  # loads numba on first use
 
-    (i, j) = (0, 1) is ``Rz(angle)``, (2, 0) is ``Ry(angle)``; ``rows[r][k]`` is entry
-    (r, k), one array per entry so that every product runs over whole arrays.
-    """
-    c, s = np.cos(angle), np.sin(angle)
-    row_i, row_j = rows[i], rows[j]
-    rows[i] = [c * a - s * b for a, b in zip(row_i, row_j, strict=True)]
-    rows[j] = [s * a + c * b for a, b in zip(row_i, row_j, strict=True)]
+    shape = angles[0].shape
+    count = math.prod(shape[:-2])
+    cos_t = np.stack([np.broadcast_to(np.cos(a), shape) for a in angles]).reshape(4, count, 4)
+    sin_t = np.stack([np.broadcast_to(np.sin(a), shape) for a in angles]).reshape(4, count, 4)
+    flat = np.ascontiguousarray(np.broadcast_to(rotation, shape[:-2] + (3, 3))).reshape(count, 3, 3)
+    out = np.empty((3, 3, count, 4))
+    turned_rows(flat, cos_t, sin_t, out)
+    return [[out[r, k].reshape(shape) for k in range(3)] for r in range(3)]
 
 
 def _wrap(angle: FloatArray) -> FloatArray:
@@ -536,10 +539,7 @@ def ik_e1(arm: SerialArm, flange_poses: FloatArray, e1: FloatArray) -> IKSolutio
     q4 = np.broadcast_to((np.arctan2(wg.sin4, wg.cos4)[..., None] * sign)[..., None], q1.shape)
     q3 = np.broadcast_to(e1_b[..., None], q1.shape)
     # Wrist rotation M = R_4ᵀ R_F = Ry(q4) Rz(−q3) Ry(−q2) Rz(−q1) R_F, row by row.
-    rows = [[wg.rotation[..., None, None, r, k] for k in range(3)] for r in range(3)]
-    for (i, j), angle in (((0, 1), -q1), ((2, 0), -q2), ((0, 1), -q3), ((2, 0), q4)):
-        _turn_rows(rows, i, j, angle)
-    m0, m1, m2 = rows
+    m0, m1, m2 = _wrist_rows(wg.rotation, (-q1, -q2, -q3, q4))
     q5, q6, q7 = _zyz(m0[0], m1[0], m0[1], m1[1], m0[2], m1[2], m2[2])
     wrist = np.stack([np.stack([q5, q6, q7], -1), np.stack([_flip(q5), -q6, _flip(q7)], -1)], axis=-4)
     arm_q = np.stack([q1, q2, q3, q4], -1)[..., None, :, :, :]
