@@ -17,6 +17,11 @@ for forward kinematics, the Jacobian and gravity, numpy for the indices — time
 on a few thousand configurations in the same process. Both are checked against
 each other on the baseline's configurations (``max_rel_diff``).
 
+Benchmark ``condition_number``: κ of TCP Jacobians at seeded uniform configurations, the
+compiled extreme eigenvalues of ``J Jᵀ`` (:mod:`pipeline.indices.gram_kernels`) against
+numpy's batched ``eigvalsh`` (:func:`pipeline.indices.conditioning`), with their errors
+from the SVD's κ in units of ``ε κ²``.
+
 Both run with numpy's OpenBLAS held to one thread (:func:`single_blas_thread`);
 ours is also timed with BLAS's default threads (``per_second_default_blas_threads``).
 Timing runs without :mod:`tracemalloc`, which slows numpy's allocations several-fold;
@@ -35,8 +40,10 @@ import pinocchio as pin
 from pipeline.bench import BenchResult, benchmark, measure, single_blas_thread
 from pipeline.indices import (
     DEFAULT_ZERO_TOLERANCE,
+    GRAM_CONDITION_LIMIT,
     axis_stiffness,
     cartesian_compliance,
+    condition_number,
     conditioning,
     deflection,
     directional_stiffness,
@@ -310,5 +317,54 @@ def bench_indices(quick: bool) -> BenchResult:
             "best_lambda_sat": best_lambda,
             "baseline_ik_share": loop_ik_seconds / loop_seconds,
             "max_rel_diff": max_relative_difference(check, check_valid, loop),
+        },
+    )
+
+
+# Jacobians of the condition-number benchmark (full and quick).
+CONDITION_FULL = 200_000
+CONDITION_QUICK = 5_000
+
+
+@benchmark("condition_number")
+def bench_condition_number(quick: bool) -> BenchResult:
+    """Condition numbers per second: the compiled extreme eigenvalues of J Jᵀ against LAPACK's batched eigvalsh."""
+    arm = get_robot("iiwa14")
+    count = CONDITION_QUICK if quick else CONDITION_FULL
+    rng = np.random.default_rng(SEED + 2)
+    q = rng.uniform(-1.0, 1.0, (count, 7)) * np.asarray(arm.q_max_rad)
+    jac = tcp_jacobians(arm, TOOL, q)
+    condition_number(jac[:10])  # loads the compiled kernel
+    with single_blas_thread(), measure() as ours:
+        kappa = condition_number(jac)
+    with single_blas_thread():
+        start = time.perf_counter()
+        lapack = conditioning(jac).condition_number
+        baseline_seconds = time.perf_counter() - start
+    sigma = np.linalg.svd(jac, compute_uv=False)
+    exact = sigma[:, 0] / sigma[:, -1]
+    gram = exact <= GRAM_CONDITION_LIMIT
+    eps = float(np.finfo(float).eps)
+
+    def error(values: FloatArray) -> float:
+        return float(np.max(np.abs(values - exact)[gram] / (eps * exact[gram] ** 3)))
+
+    return BenchResult(
+        name="condition_number",
+        unit="Jacobians",
+        per_second=count / ours.seconds,
+        baseline_per_second=count / baseline_seconds,
+        peak_mib=ours.peak_mib,
+        description=(
+            "κ = σ_max/σ_min of iiwa 14 TCP Jacobians at uniform configurations within the limits: Householder "
+            "tridiagonalisation and QL (numba) against numpy's batched eigvalsh, both with the SVD beyond κ = 1000"
+        ),
+        extra={
+            "jacobians": count,
+            "seconds": ours.seconds,
+            "baseline_seconds": baseline_seconds,
+            "max_rel_diff_lapack_kappa_le_50": float(np.max(np.abs(kappa - lapack)[exact <= 50] / lapack[exact <= 50])),
+            "max_rel_err_over_eps_kappa2": error(kappa),
+            "lapack_max_rel_err_over_eps_kappa2": error(lapack),
         },
     )

@@ -52,3 +52,10 @@ def test_single_blas_thread_pins_and_restores_openblas() -> None:
     with single_blas_thread() as pinned:
         assert pinned and threads() == 1
     assert threads() == before
+
+
+def test_condition_number_benchmark_quick_run() -> None:
+    result = registry()["condition_number"](True)
+    assert result.extra["jacobians"] == 5_000 and result.per_second > 0 and result.baseline_per_second > 0
+    assert result.extra["max_rel_diff_lapack_kappa_le_50"] < 1e-12
+    assert result.extra["max_rel_err_over_eps_kappa2"] < 4.0
