@@ -183,12 +183,21 @@ def _arrow_vectors(vectors: FloatArray) -> FloatArray:
 
 def spaced_labels(positions: FloatArray, spacing_m: float) -> list[int]:
     """Indices of the poses to label: along the path, each pose at least ``spacing_m`` (m,
-    base frame) from every pose labelled before it; the first pose is always labelled."""
-    chosen: list[int] = []
-    for i, point in enumerate(positions):
-        if not chosen or np.min(np.linalg.norm(positions[chosen] - point, axis=-1)) >= spacing_m:
-            chosen.append(i)
-    return chosen
+    base frame) from every pose labelled before it; the first pose is always labelled.
+
+    Every pose's distance to the nearest label so far is kept (one vectorised update per
+    label), so the next label is the first later pose at ``spacing_m`` or more.
+    """
+    if len(positions) == 0:
+        return []
+    chosen = [0]
+    nearest = np.linalg.norm(positions - positions[0], axis=-1)
+    while True:
+        later = np.flatnonzero(nearest[chosen[-1] + 1 :] >= spacing_m)
+        if later.size == 0:
+            return chosen
+        chosen.append(chosen[-1] + 1 + int(later[0]))
+        np.minimum(nearest, np.linalg.norm(positions - positions[chosen[-1]], axis=-1), out=nearest)
 
 
 def _log_path(rec: rr.RecordingStream, record: RunRecord) -> None:
