@@ -428,6 +428,18 @@ def _motion_slice(motion: SelfMotion, lead: tuple[int, ...], rows: slice | Ellip
     )
 
 
+def motion_rows(motion: SelfMotion, rows: IntArray) -> SelfMotion:
+    """The self-motions of poses ``rows`` (indices into ``motion``'s single leading axis, any shape)."""
+    return SelfMotion(
+        reachable=motion.reachable[rows],
+        elbow=motion.elbow[rows],
+        shoulder=motion.shoulder[rows],
+        wrist=motion.wrist[rows],
+        wrist_point=motion.wrist_point[rows],
+        q_max=motion.q_max,
+    )
+
+
 # Configurations per block of ik_swivel: the block's (…, 8, 7) output stays in cache.
 _BLOCK = 16_384
 
@@ -445,7 +457,13 @@ def ik_swivel(
     poses = _check_poses(flange_poses)
     beta = np.asarray(beta, dtype=float)
     lead = _lead_shape(poses, beta, "beta")
-    motion = self_motions(arm, poses, reference)
+    return ik_swivel_of_motions(self_motions(arm, poses, reference), beta, lead)
+
+
+def ik_swivel_of_motions(motion: SelfMotion, beta: FloatArray, lead: tuple[int, ...]) -> IKSolutions:
+    """:func:`ik_swivel` from the self-motions ``motion`` of the poses (computed once for poses that recur),
+    at swivel angles ``beta`` (rad); ``lead`` is the broadcast leading shape of both."""
+    beta = np.asarray(beta, dtype=float)
     q = np.empty(lead + (N_BRANCHES, 7))
     valid = np.empty(lead + (N_BRANCHES,), dtype=bool)
     wrist_singular = np.empty(lead, dtype=bool)

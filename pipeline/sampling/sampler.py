@@ -33,7 +33,7 @@ from pipeline.indices import (
 from pipeline.kinematics.branches import N_BRANCHES, branch_gravity_torques, branch_signs, flip
 from pipeline.kinematics.forward import chain_frames, tcp_jacobians
 from pipeline.kinematics.gravity import gravity_torques
-from pipeline.kinematics.ik_srs import IKSolutions, ik_e1, ik_swivel
+from pipeline.kinematics.ik_srs import IKSolutions, ik_e1, ik_swivel_of_motions, motion_rows, self_motions
 from pipeline.kinematics.swivel_reference import SwivelReference
 from pipeline.robots import serial_arm
 from pipeline.robots.planar3 import PlanarArm
@@ -151,13 +151,22 @@ def solve_states(
     """
     pose_index = np.asarray(pose_index, dtype=np.int64)
     rotation = np.where(arrays.drill[pose_index], np.asarray(tool_rotation, dtype=float), 0.0)
-    tcp = arrays.tcp[pose_index] @ homogeneous(axis_rotation("z", rotation))
-    flange = tcp @ np.linalg.inv(task.tool.tcp_matrix)
+    pose_index, rotation = np.broadcast_arrays(pose_index, rotation)
+    # The TCP targets (and for β the self-motions) of each distinct (pose, rotation) once, the
+    # rotation told apart by its bits: per target the same arithmetic, so the same values.
+    key = np.stack([pose_index.ravel(), np.ascontiguousarray(rotation).ravel().view(np.int64)], axis=1)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(pose_index.shape)
+    tcp_once = arrays.tcp[pose_index.ravel()[first]] @ homogeneous(axis_rotation("z", rotation.ravel()[first]))
+    flange = tcp_once @ np.linalg.inv(task.tool.tcp_matrix)
     parameter = np.asarray(parameter, dtype=float)
+    tcp = tcp_once[inverse]
     if task.redundancy.parameterisation is Parameterisation.E1:
-        return ik_e1(serial_arm(task.robot), flange, parameter), tcp
+        return ik_e1(serial_arm(task.robot), flange[inverse], parameter), tcp
     reference = SwivelReference(task.redundancy.swivel_reference)
-    return ik_swivel(serial_arm(task.robot), flange, parameter, reference), tcp
+    motion = self_motions(serial_arm(task.robot), flange, reference)
+    lead = np.broadcast_shapes(pose_index.shape, parameter.shape)
+    return ik_swivel_of_motions(motion_rows(motion, inverse), parameter, lead), tcp
 
 
 def wrench_and_direction(arrays: TaskArrays, pose_index: np.ndarray, tcp: FloatArray) -> tuple[FloatArray, FloatArray]:

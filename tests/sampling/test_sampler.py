@@ -12,7 +12,9 @@ import pytest
 
 from pipeline.exceptions import UnreachablePoseError
 from pipeline.kinematics.forward import tcp_poses
+from pipeline.kinematics.ik_srs import ik_swivel
 from pipeline.kinematics.redundancy_arcs import beta_arc_table
+from pipeline.kinematics.swivel_reference import SwivelReference
 from pipeline.robots.reference import pinocchio_arm
 from pipeline.sampling import sampler as sampling
 from pipeline.sampling.sampler import (
@@ -193,3 +195,31 @@ def test_a_task_without_a_cell_stores_one_broadcast_clearance(holes_grid) -> Non
         value = getattr(holes_grid, name)
         assert value.shape == holes_grid.valid.shape and value.strides == (0, 0, 0, 0), name
         assert np.isnan(value).all() if fill is None else (value == fill).all(), name
+
+
+@pytest.mark.parametrize("name", ["holes", "contact"])
+def test_solve_states_equals_the_ik_of_every_state_on_its_own(name: str) -> None:
+    # solve_states computes each distinct (pose, rotation) target once; per state it must
+    # equal the IK of that state's own flange pose bit for bit (rotations ±0 kept apart).
+    task = load_task(TASKS / f"{name}.yaml")
+    arrays = task_arrays(task)
+    rng = np.random.default_rng(60)
+    count = 700
+    pose_index = rng.integers(0, len(task.poses), count)
+    rotation = rng.choice(np.array([-0.0, 0.0, 0.3, -1.2, math.pi]), count)
+    parameter = rng.uniform(-math.pi, math.pi, count)
+    sol, tcp = sampling.solve_states(task, arrays, pose_index, rotation, parameter)
+    arm = sampling.serial_arm(task.robot)
+    own = np.where(arrays.drill[pose_index], rotation, 0.0)
+    want_tcp = arrays.tcp[pose_index] @ sampling.homogeneous(sampling.axis_rotation("z", own))
+    flange = want_tcp @ np.linalg.inv(task.tool.tcp_matrix)
+    if name == "contact":
+        want = sampling.ik_e1(arm, flange, parameter)
+    else:
+        want = ik_swivel(arm, flange, parameter, SwivelReference(task.redundancy.swivel_reference))
+    assert tcp.tobytes() == want_tcp.tobytes()
+    assert sol.q.tobytes() == want.q.tobytes()
+    for field in ("valid", "reachable", "wrist_singular", "shoulder_singular", "elbow_singular"):
+        np.testing.assert_array_equal(getattr(sol, field), getattr(want, field))
+    empty, empty_tcp = sampling.solve_states(task, arrays, pose_index[:0], rotation[:0], parameter[:0])
+    assert empty.q.shape == (0, 8, 7) and empty_tcp.shape == (0, 4, 4)
