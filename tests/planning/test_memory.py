@@ -55,12 +55,15 @@ def test_plan_run_exits_2_before_sampling_a_run_that_does_not_fit(tmp_path: Path
     assert not out.exists()
 
 
-def test_a_10000_pose_path_at_a_tenth_of_a_degree_is_refused_on_this_machine(tmp_path: Path) -> None:
-    # 10,000 poses × 3,600 E1 values × 8 branches: 288 million states, more than a 24 GiB machine holds
-    task_file = path_task(tmp_path, "contact", 10_000, parameterisation="e1", step_deg=0.1)
+def test_a_10000_pose_drilling_path_at_a_tenth_of_a_degree_is_refused_on_this_machine(tmp_path: Path) -> None:
+    # 10,000 poses × 12 tool rotations × 3,600 β values × 8 branches: about 3.5 billion states,
+    # far more than a 24 GiB machine holds
+    task_file = path_task(tmp_path, "drill", 10_000, step_deg=0.1, rotation_step_deg=30.0)
+    states = estimate_run_memory(load_task(task_file)).states
+    assert states > 10_000 * 3_600 * 8
     result = runner.invoke(app, ["run", str(task_file), "--out", str(tmp_path / "run"), "--quiet"])
     assert result.exit_code == 2, result.output
-    assert "288,000,000 states" in result.output.replace("\n", " ")
+    assert f"{states:,} states" in result.output.replace("\n", " ")
 
 
 def test_a_bad_memory_limit_is_an_input_error(tmp_path: Path) -> None:
