@@ -111,6 +111,6 @@ def test_the_estimate_bounds_the_peak_memory_of_long_runs(
 def test_the_estimate_bounds_the_peak_memory_of_a_3000_pose_condition_number_path(tmp_path: Path) -> None:
     # the objective's values held once (in the path problem), the heat map a view of them
     task_file = path_task(
-        tmp_path, "contact", 3000, parameterisation="e1", step_deg=2.0, objective="condition_number", mode="constant"
+        tmp_path, "contact", 3000, parameterisation="e1", step_deg=2.0, objective="condition_number", mode="constant-e1"
     )
     _check_estimate(task_file, tmp_path / "run")
