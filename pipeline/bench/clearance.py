@@ -78,7 +78,7 @@ def bench_clearance(quick: bool) -> BenchResult:
     loop = q[: 50 if quick else 5000]
     import numba  # loaded here, not when the benchmarks are listed
 
-    threads = numba.get_num_threads()
+    threads = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]
     rates: dict[str, list[float]] = {"threads": [], "one_thread": [], "loop": []}
     with single_blas_thread():
         batch.evaluate(q[:100])
@@ -86,13 +86,9 @@ def bench_clearance(quick: bool) -> BenchResult:
             batch.evaluate(q[: q.shape[0] // 10])
         for _ in range(1 if quick else ROUNDS):
             with measure(trace_memory=False) as ours:
-                batch.evaluate(q)
-            numba.set_num_threads(1)
-            try:
-                with measure(trace_memory=False) as one:
-                    batch.evaluate(q)
-            finally:
-                numba.set_num_threads(threads)
+                batch.evaluate(q, threads=threads)
+            with measure(trace_memory=False) as one:
+                batch.evaluate(q, threads=1)
             with measure(trace_memory=False) as base:
                 exact.clearance(loop)
             rates["threads"].append(q.shape[0] / ours.seconds)

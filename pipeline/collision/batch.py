@@ -217,8 +217,11 @@ class BatchClearance:
     def _configurations(self, q: FloatArray) -> FloatArray:
         return np.ascontiguousarray(np.asarray(q, dtype=float).reshape(-1, self.arm.n_joints))
 
-    def evaluate(self, q: FloatArray) -> Clearance:
-        """Clearance of configurations ``q (..., 7)`` (rad); leading shape kept."""
+    def evaluate(self, q: FloatArray, threads: int | None = None) -> Clearance:
+        """Clearance of configurations ``q (..., 7)`` (rad); leading shape kept. A batch of at least
+        :data:`PARALLEL_FROM` configurations runs on ``threads`` of numba's threads (default: all of
+        them, ``numba.config.NUMBA_NUM_THREADS``, whatever another stage set before); the result does
+        not depend on it."""
         q = np.asarray(q, dtype=float)
         lead = q.shape[:-1]
         flat = self._configurations(q)
@@ -230,7 +233,11 @@ class BatchClearance:
         else:
             n = flat.shape[0]
             if n >= PARALLEL_FROM:
-                _kernels()[0](flat, *self._clearance_model, distance, pair)
+                spread = _kernels()[0]
+                import numba  # loaded with the kernels
+
+                numba.set_num_threads(threads or numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+                spread(flat, *self._clearance_model, distance, pair)
             else:
                 _kernels()[1](0, n, flat, *self._clearance_model, distance, pair)
         return Clearance(distance.reshape(lead), pair.reshape(lead))

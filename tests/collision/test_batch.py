@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.collision.batch import BatchClearance
+from pipeline.collision.batch import PARALLEL_FROM, BatchClearance
 from pipeline.collision.exact import ExactClearance
 from pipeline.collision.primitives import segment_segment_distance
 from pipeline.robots import ROBOTS
@@ -118,3 +118,21 @@ def test_checked_pairs_follow_the_rules() -> None:
     # link_0 and link_2 touch at q = 0 (Drake's base capsule reaches the shoulder): not checked.
     assert frozenset(("link_0", "link_2")) not in names
     assert (batch.evaluate(np.zeros((1, 7))).distance_m > 0).all()
+
+
+def test_large_batches_run_on_every_thread_whatever_was_set_before() -> None:
+    """A stage that left numba on one thread (the DP's small calls do) does not hold the clearance of a
+    large batch to it; ``threads=1`` does, and the values are the same either way."""
+    import numba
+
+    arm = ROBOTS["iiwa14"]
+    batch = BatchClearance(arm, TOOL, random_cell(4))
+    q = np.random.default_rng(8).uniform(-1.0, 1.0, (PARALLEL_FROM, 7)) * np.asarray(arm.q_max_rad)
+    numba.set_num_threads(1)
+    every = batch.evaluate(q)
+    assert numba.get_num_threads() == numba.config.NUMBA_NUM_THREADS
+    one = batch.evaluate(q, threads=1)
+    assert numba.get_num_threads() == 1
+    np.testing.assert_array_equal(every.distance_m, one.distance_m)
+    np.testing.assert_array_equal(every.pair, one.pair)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
