@@ -303,8 +303,10 @@ def run_directory(
         if exists and (reason := _not_replaceable(final)) is not None:
             raise OutputError(reason)
         staging = parent / f".{final.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}"
-        staging.mkdir()
         try:
+            # Made inside the block that removes it: a signal handled just after the folder is
+            # made (SIGTERM raises SystemExit there) must not leave it behind.
+            staging.mkdir()
             try:
                 yield staging
             except OutputError as error:  # name the file where the user will look for it

@@ -12,6 +12,7 @@ import textwrap
 import time
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -198,3 +199,21 @@ def test_atomic_write_replaces_and_leaves_no_temporary(tmp_path: Path) -> None:
     atomic_write_bytes(target, b"two")
     assert target.read_bytes() == b"two"
     assert _visible(tmp_path) == ["summary.json"]
+
+
+def test_a_signal_just_after_the_staging_folder_is_made_leaves_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """SIGTERM handled the moment the staging folder exists (the CLI's handler raises SystemExit
+    there): the folder and the lock are gone, nothing is published."""
+    real = Path.mkdir
+
+    def mkdir_then_signal(self: Path, *args: Any, **kwargs: Any) -> None:
+        real(self, *args, **kwargs)
+        if ".tmp-" in self.name:
+            raise SystemExit(143)
+
+    monkeypatch.setattr(Path, "mkdir", mkdir_then_signal)
+    with pytest.raises(SystemExit), run_directory(tmp_path / "run"):
+        pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
