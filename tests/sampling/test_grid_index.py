@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +12,9 @@ from pipeline.planning.from_task import states_allowed
 from pipeline.sampling.grid import SampledGrid
 from pipeline.sampling.grid_index import SolvedIndex
 from pipeline.sampling.sampler import sample_task
-from pipeline.tasks.task import RedundancySampling, Task, load_task
+from pipeline.tasks.task import Task, load_task
+
+from .test_sampler import _coarse
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 INDICES = (
@@ -22,22 +23,9 @@ INDICES = (
 )  # fmt: skip
 
 
-def _coarse(path: Path, step_deg: float, rotation_step_deg: float, poses: int) -> Task:
-    task = load_task(path)
-    red = task.redundancy
-    sampling = RedundancySampling(
-        red.parameterisation,
-        math.radians(step_deg),
-        red.tool_rotation_min_rad,
-        red.tool_rotation_max_rad,
-        math.radians(rotation_step_deg),
-    )
-    return dataclasses.replace(task, redundancy=sampling, poses=task.poses[:poses])
-
-
 @pytest.fixture(scope="module", params=["holes.yaml", "contact.yaml", "holes_fixture.yaml"])
 def grids(request: pytest.FixtureRequest) -> tuple[Task, SampledGrid, SampledGrid]:
-    task = _coarse(TASKS / request.param, 20.0, 30.0, 2)
+    task = _coarse(load_task(TASKS / request.param), 20.0, 30.0, 2)
     field = "condition_number" if request.param == "contact.yaml" else "lambda_sat"
     return task, sample_task(task), sample_task(task, keep={field})
 
@@ -75,7 +63,7 @@ def test_the_sampler_applies_the_constraints_as_the_planner_would(grids: tuple[T
 
 
 def test_constraints_are_applied_while_sampling() -> None:
-    task = _coarse(TASKS / "contact.yaml", 20.0, 30.0, 2)
+    task = _coarse(load_task(TASKS / "contact.yaml"), 20.0, 30.0, 2)
     free = sample_task(task)
     usable = free.valid & ~free.gravity_infeasible
     lam, stiffness = (
