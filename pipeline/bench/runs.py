@@ -16,6 +16,7 @@ grid, planning and writing counted as measured.
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -102,17 +103,20 @@ def child(argv: list[str]) -> None:
     task = load_task(argv[0])
     planned = plan_task(task)
     planned_at = time.perf_counter()
-    write_run(record_of(planned), Path(argv[1]))
+    stages, shape, status = planned.seconds, planned.grid.shape, str(planned.plan.status)
+    record = record_of(planned)
+    del planned  # as plan run does: the grid and the path problem are not held while writing
+    write_run(record, Path(argv[1]))
     seconds = time.perf_counter() - start
     per_state = _loop_seconds_per_state(task, int(argv[2]))
-    states = planned.grid.valid.size // N_BRANCHES
+    states = math.prod(shape) // N_BRANCHES
     figures = {
         "seconds": seconds,
-        **{f"{k}_seconds": v for k, v in planned.seconds.items()},
+        **{f"{k}_seconds": v for k, v in stages.items()},
         "writing_seconds": seconds - (planned_at - start),  # record_of and write_run
-        "baseline_seconds": seconds - planned.seconds["sampling"] + states * per_state,
-        "grid_shape": list(planned.grid.shape),
-        "status": str(planned.plan.status),
+        "baseline_seconds": seconds - stages["sampling"] + states * per_state,
+        "grid_shape": list(shape),
+        "status": status,
         "peak_rss_mib": resident_peak_mib(),
     }
     print(json.dumps(figures))

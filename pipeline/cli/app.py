@@ -180,6 +180,8 @@ def run(
                 raise_if_collision_blocked(planned)
                 raise_if_infeasible(planned)
                 record = record_of(planned)
+                seconds, kept = planned.seconds, planned if pareto is not None else None  # the trade-off reads it
+                del planned  # so that its grid and path problem are freed before the writers peak in memory
                 viewer = ViewerSink(spawn=spawn, connect_url=connect) if spawn or connect else None
                 writing = None if progress is None else progress("writing")
                 files = write_run(
@@ -202,10 +204,10 @@ def run(
         for line in warning_lines(summary.warnings):
             console.print(line, highlight=False, soft_wrap=True)
         console.print(baselines_table(summary))
-        console.print(seconds_line(planned.seconds))
-        if pareto is not None:
-            front = trade_off(planned, pareto)
-            console.print(front_table(front, planned.task.objective.kind, pareto))
+        console.print(seconds_line(seconds))
+        if pareto is not None and kept is not None:
+            front = trade_off(kept, pareto)
+            console.print(front_table(front, kept.task.objective.kind, pareto))
             console.print(front_line(front))
         names = ", ".join(["plan.rrd", "plan.mcap", "summary.json", *(path.name for path in files.exports)])
         console.print(f"wrote {escape(str(files.folder))}/ ({escape(names)})", highlight=False, soft_wrap=True)

@@ -10,6 +10,8 @@ sense, title) is declared in :mod:`pipeline.indices.registry`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from pipeline.indices.registry import index_spec
@@ -27,6 +29,39 @@ def index_values(grid: SampledGrid, kind: ObjectiveKind) -> FloatArray:
     return values if spec.unbounded_at is None else np.where(np.isposinf(values), spec.unbounded_at, values)
 
 
+@dataclass(frozen=True)
+class StandIns:
+    """The states where a path problem's values hold an unbounded index's finite stand-in
+    (:data:`~pipeline.indices.registry.LAMBDA_UNBOUNDED`) for the grid's ``+inf``.
+
+    ``bits`` packs the grid's ``+inf`` states ``(P, A, B, K)`` one bit per state along the
+    branch axis (:func:`numpy.packbits`, axis -1: one byte per (pose, tool rotation,
+    parameter) for 8 branches), so the index need not be kept a second time to tell an
+    unbounded value from a finite one.
+    """
+
+    bits: np.ndarray  # (P, A, B, ceil(K / 8)) uint8
+    branches: int
+    value: float
+
+    @classmethod
+    def of(cls, index: np.ndarray, value: float) -> StandIns:
+        """The ``+inf`` states of ``index`` ``(P, A, B, K)``, whose stand-in is ``value``."""
+        return cls(np.packbits(np.isposinf(index), axis=-1), int(index.shape[-1]), float(value))
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes held (one bit per state)."""
+        return int(self.bits.nbytes)
+
+    def restore(self, values: FloatArray, poses: slice) -> FloatArray:
+        """``values`` — the problem's values at the poses ``poses``, ``(n, A, B, K)`` — with ``+inf``
+        wherever the grid had it and the values hold the stand-in (NaN and every other value kept)."""
+        unbounded = np.unpackbits(self.bits[poses], axis=-1, count=self.branches).view(bool)
+        restored: FloatArray = np.where(unbounded & (values == self.value), np.inf, values)
+        return restored
+
+
 def constraint_mask(task: Task, grid: SampledGrid) -> np.ndarray:
     """States ``(P, A, B, K)`` that are valid, statically feasible and meet every constraint
     (applied by the sampler where it could, else here from the grid's indices)."""
@@ -42,14 +77,18 @@ def constraint_mask(task: Task, grid: SampledGrid) -> np.ndarray:
 def build_problem(task: Task, grid: SampledGrid, kind: ObjectiveKind | None = None) -> PathProblem:
     """The path problem of ``task`` on ``grid`` for objective ``kind`` (default the task's)."""
     kind = task.objective.kind if kind is None else kind
-    values = index_values(grid, kind)
+    spec = index_spec(kind)
+    index = np.asarray(getattr(grid, spec.field), dtype=float)
     allowed = constraint_mask(task, grid)
-    valid = allowed & np.isfinite(values)
+    valid = allowed & (np.isfinite(index) if spec.unbounded_at is None else ~np.isnan(index) & ~np.isneginf(index))
     if allowed is grid.allowed and np.array_equal(valid, allowed):
         valid = allowed  # the grid's own mask, not a second copy
+    values = np.where(valid, index, np.nan)  # = index_values(grid, kind) where valid, without its copy
+    if spec.unbounded_at is not None:
+        np.copyto(values, spec.unbounded_at, where=np.isposinf(values))
     limits = task.limits
     return PathProblem(
-        values=np.where(valid, values, np.nan),
+        values=values,
         maximise=index_spec(kind).maximise,
         valid=valid,
         q=grid.q,  # not copied: the planner reads joint angles at valid states only

@@ -22,6 +22,7 @@ from pipeline.indices.registry import index_spec, worst
 from pipeline.planning import GridPlan, PathProblem
 from pipeline.planning.baselines import Baselines, compare_baselines
 from pipeline.planning.from_task import (
+    StandIns,
     build_problem,
     fixed_parameter_index,
     index_values,
@@ -66,6 +67,9 @@ class PlannedTask:
     per_pose_continuous_best: np.ndarray  # (P,) each pose's own best refined alone (NaN without refinement)
     seconds: dict[str, float] = field(default_factory=dict)
     motion: MotionOutcome | None = None  # motions between poses (with a cell): checked, and those refused
+    # where problem.values hold the unbounded stand-in for the grid's +inf (λ_sat), when the grid does not
+    # keep the objective's index itself
+    stand_ins: StandIns | None = None
 
     @property
     def maximise(self) -> bool:
@@ -164,7 +168,7 @@ def plan_task(
     start = time.perf_counter()
     arrays = task_arrays(task)
     problem = build_problem(task, grid)
-    grid = _objective_held_once(task, arrays, grid, also_keep)
+    grid, stand_ins = _objective_held_once(task, arrays, grid, also_keep)
 
     def plan_problem(problem: PathProblem) -> tuple[Baselines, Realised | None]:
         baselines = compare_baselines(
@@ -222,23 +226,27 @@ def plan_task(
         per_pose_continuous_best=continuous_best,
         seconds=seconds,
         motion=motion,
+        stand_ins=stand_ins,
     )
 
 
 def _objective_held_once(
     task: Task, arrays: TaskArrays, grid: SampledGrid, also_keep: Collection[ObjectiveKind]
-) -> SampledGrid:
-    """``grid`` without its own copy of the objective's index where the path problem's values hold it
-    exactly at every allowed state (no unbounded stand-in), which is all the heat map reads; it is
-    evaluated again where read elsewhere (a single pose's explanation, a baseline's states)."""
+) -> tuple[SampledGrid, StandIns | None]:
+    """``grid`` without its own copy of the objective's index, which the path problem's values hold at
+    every allowed state (all the heat map reads), and where an unbounded index stands in there as a
+    finite value, the states where the grid had ``+inf`` (one bit each). The index is evaluated again
+    where read elsewhere (a single pose's explanation, a baseline's states). A trade-off's index
+    (``also_keep``) stays stored."""
     spec = index_spec(task.objective.kind)
-    if spec.unbounded_at is not None or task.objective.kind in also_keep:
-        return grid
+    if task.objective.kind in also_keep:
+        return grid, None
     stored = np.asarray(getattr(grid, spec.field))
+    stand_ins = None if spec.unbounded_at is None else StandIns.of(stored, spec.unbounded_at)
     lazy: dict[str, Any] = {
         spec.field: SolvedIndex(task, arrays, grid.parameter_rad, grid.tool_rotation_rad, spec.field, stored.dtype)
     }
-    return dataclasses.replace(grid, **lazy)
+    return dataclasses.replace(grid, **lazy), stand_ins
 
 
 def raise_if_collision_blocked(planned: PlannedTask) -> None:

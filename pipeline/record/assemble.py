@@ -23,6 +23,7 @@ from pipeline.indices.registry import gain_percent as gain_percent_of
 from pipeline.indices.registry import index_spec, spec_of_field, worst
 from pipeline.kinematics.ik_srs import kuka_status, kuka_turn, swivel_angles
 from pipeline.kinematics.swivel_reference import SwivelReference, configuration_clearance_rad
+from pipeline.planning.from_task import StandIns
 from pipeline.planning.result import GridPlan
 from pipeline.planning.task_plan import PlannedTask
 from pipeline.record.json_codec import Nulled
@@ -207,12 +208,15 @@ def heat_map(
     plan: Realised,
     plan_b: np.ndarray,
     held: FloatArray | None = None,
+    stand_ins: StandIns | None = None,
 ) -> HeatMap:
     """The index ``name`` over (pose × parameter × branch), best over the tool rotation.
 
     ``held``: the index at every ``valid`` state where it is held outside the grid (the
-    path problem's values); by default it is read from the grid. With one tool rotation
-    and ``held`` NaN at every state not valid, the heat map is a view of ``held``.
+    path problem's values); by default it is read from the grid. ``stand_ins``: where
+    ``held`` holds a finite stand-in for the index's ``+inf`` (given back as ``+inf``).
+    With one tool rotation, no stand-ins and ``held`` NaN at every state not valid, the
+    heat map is a view of ``held``.
     """
     source = getattr(grid, name) if held is None else held
     reduce = np.nanmax if spec_of_field(name).maximise else np.nanmin
@@ -220,14 +224,17 @@ def heat_map(
     step = max(1, _HEAT_MAP_CHUNK_BYTES // max(1, 8 * valid[0].size))  # poses per block: no full-grid copy
     blocks = [slice(start, start + step) for start in range(0, poses, step)]
     # one tool rotation: the best over it is the value itself, already NaN at every state not valid
-    single = rotations == 1 and held is not None and held.dtype == np.float64
+    single = rotations == 1 and held is not None and held.dtype == np.float64 and stand_ins is None
     if single and held is not None and all((valid[b] | np.isnan(held[b])).all() for b in blocks):
         return _heat_map(name, held[:, 0], grid, plan, plan_b)
     best = np.empty((poses, parameters, branches))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", category=RuntimeWarning)  # all-NaN columns stay NaN
         for block in blocks:
-            best[block] = reduce(np.where(valid[block], np.asarray(source[block], dtype=float), np.nan), axis=1)
+            cells = np.asarray(source[block], dtype=float)
+            if stand_ins is not None:
+                cells = stand_ins.restore(cells, block)
+            best[block] = reduce(np.where(valid[block], cells, np.nan), axis=1)
     return _heat_map(name, best, grid, plan, plan_b)
 
 
@@ -421,9 +428,12 @@ def record_of(planned: PlannedTask) -> RunRecord:
         raise ValueError("an infeasible plan has no record")
     name = index_spec(task.objective.kind).field
     valid, path_b = planned.problem.valid, planned.plan.path[:, 1]
-    # the problem's values are the objective's index at every valid state, unless an unbounded λ_sat stands in
-    held = planned.problem.values if index_spec(task.objective.kind).unbounded_at is None else None
-    heatmap = heat_map(task, planned.grid, name, valid, planned.realised, path_b, held)
+    # the problem's values are the objective's index at every valid state, an unbounded λ_sat given back
+    # from its stand-in; with no record of the stand-ins the grid still holds the index
+    stand_ins = planned.stand_ins
+    exact = index_spec(task.objective.kind).unbounded_at is None or stand_ins is not None
+    held = planned.problem.values if exact else None
+    heatmap = heat_map(task, planned.grid, name, valid, planned.realised, path_b, held, stand_ins)
     record = run_record(task, summary_of(planned), planned.realised, heatmap, settings_of(planned), __version__)
     if task.environment is None or name == "clearance_m" or planned.grid.clearance_m is None:
         return record

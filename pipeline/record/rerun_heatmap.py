@@ -163,6 +163,15 @@ def log_clearance_heatmap(rec: rr.RecordingStream, record: RunRecord) -> None:
         log_heatmap(rec, dataclasses.replace(record, heatmap=record.clearance_heatmap), CLEARANCE_ROOT)
 
 
+def _log_tensor(rec: rr.RecordingStream, entity: str, heatmap: HeatMap, symbol: str, low: float, high: float) -> None:
+    """The heat map as one (parameter × pose × branch) float32 tensor at ``entity``."""
+    tensor = _clipped(np.transpose(heatmap.values, (1, 0, 2)), low, high)
+    dims = [f"{symbol} (deg)", "pose", "branch"]
+    # shape and flat buffer given as they are: from an array, rerun would flatten (copy) it once more
+    data = rr.TensorData(shape=tensor.shape, buffer=tensor.reshape(-1), dim_names=dims)
+    rec.log(entity, rr.Tensor(data, value_range=[low, high]), static=True)
+
+
 def log_heatmap(rec: rr.RecordingStream, record: RunRecord, root: str = "heatmap") -> None:
     """Log the heat maps of ``record`` under ``root`` (nothing without one or with no branch to show)."""
     heatmap = record.heatmap
@@ -178,9 +187,7 @@ def log_heatmap(rec: rr.RecordingStream, record: RunRecord, root: str = "heatmap
     )
     rec.log(f"{root}/legend", rr.TextDocument(legend_text(record), media_type=rr.MediaType.MARKDOWN), static=True)
     symbol = parameter_symbol(record)
-    tensor = _clipped(np.transpose(heatmap.values, (1, 0, 2)), low, high)
-    dims = [f"{symbol} (deg)", "pose", "branch"]
-    rec.log(f"{root}/tensor", rr.Tensor(tensor, dim_names=dims, value_range=[low, high]), static=True)
+    _log_tensor(rec, f"{root}/tensor", heatmap, symbol, low, high)
     count = record.pose_count
     axes = _axes(record, heatmap, width)
     for k in branches:

@@ -12,13 +12,16 @@ import pytest
 
 from pipeline.geometry import quaternion_matrix
 from pipeline.indices.registry import LAMBDA_UNBOUNDED
+from pipeline.planning.from_task import StandIns
 from pipeline.planning.task_plan import plan_task
-from pipeline.record.assemble import heat_map, motion_warnings, pose_rows, saturation_warnings, series
+from pipeline.record.assemble import heat_map, motion_warnings, pose_rows, record_of, saturation_warnings, series
 from pipeline.record.summary import Clearance
+from pipeline.sampling.grid_index import SolvedIndex
 from pipeline.sampling.realise import Realised
-from pipeline.tasks.task import Task, load_task
+from pipeline.tasks.task import ObjectiveKind, Task, load_task
 
 from ..sampling.grids import random_grid
+from ..sampling.test_sampler import _coarse
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 
@@ -83,6 +86,44 @@ def test_a_heat_map_from_the_problem_values_equals_the_one_from_the_grid(rotatio
     from_grid = heat_map(task, narrow, "condition_number", narrower, plan, plan_b)  # type: ignore[arg-type]
     from_held = heat_map(task, narrow, "condition_number", narrower, plan, plan_b, held)  # type: ignore[arg-type]
     np.testing.assert_array_equal(from_held.values, from_grid.values)
+
+
+@pytest.mark.parametrize("rotations", [1, 2])
+def test_a_lambda_heat_map_from_the_problem_values_and_stand_ins_equals_the_one_from_the_grid(rotations: int) -> None:
+    grid = random_grid(7)
+    allowed = (grid.valid & ~grid.gravity_infeasible)[:, :rotations]
+    values = np.array(grid.lambda_sat)[:, :rotations]
+    values[0, 0, 0, :2] = LAMBDA_UNBOUNDED  # finite and equal to the stand-in: stays finite
+    assert np.isposinf(values[allowed]).any()
+    held = np.where(allowed, np.where(np.isposinf(values), LAMBDA_UNBOUNDED, values), np.nan)  # build_problem's
+    narrow = SimpleNamespace(lambda_sat=values, parameter_rad=grid.parameter_rad)
+    plan, plan_b, task = SimpleNamespace(branch=np.array([1, 0, 1])), np.array([3, 0, 2]), SimpleNamespace()
+    stand_ins = StandIns.of(values, LAMBDA_UNBOUNDED)
+    assert stand_ins.nbytes == values[..., 0].size * math.ceil(values.shape[-1] / 8)  # a bit per state, 8 a byte
+    from_grid = heat_map(task, narrow, "lambda_sat", allowed, plan, plan_b)  # type: ignore[arg-type]
+    from_held = heat_map(task, narrow, "lambda_sat", allowed, plan, plan_b, held, stand_ins)  # type: ignore[arg-type]
+    assert from_held.values.tobytes() == from_grid.values.tobytes()
+    assert np.isposinf(from_held.values).any() and (from_held.values == LAMBDA_UNBOUNDED).any()
+    without = heat_map(task, narrow, "lambda_sat", allowed, plan, plan_b, held)  # type: ignore[arg-type]
+    assert not np.isposinf(without.values).any()  # the stand-ins are what gives +inf back
+
+
+@pytest.mark.parametrize("force", ["[0.0, 0.0, 0.0]", "[0.0, 0.0, 200.0]"])
+def test_a_planned_lambda_objective_is_not_kept_twice_and_records_as_if_it_were(tmp_path: Path, force: str) -> None:
+    text = (TASKS / "holes.yaml").read_text()
+    assert "force_n: [0.0, 0.0, 200.0]" in text
+    path = tmp_path / "holes.yaml"
+    path.write_text(text.replace("force_n: [0.0, 0.0, 200.0]", f"force_n: {force}"))  # zero: λ_sat unbounded
+    task = _coarse(load_task(path), 20.0, 60.0, 3)
+    compact = plan_task(task, refine=False)
+    stored = plan_task(task, refine=False, also_keep=(ObjectiveKind.LAMBDA_SAT,))
+    assert isinstance(compact.grid.lambda_sat, SolvedIndex) and compact.stand_ins is not None
+    assert isinstance(stored.grid.lambda_sat, np.ndarray) and stored.stand_ins is None
+    got, expected = record_of(compact), record_of(stored)
+    assert got.heatmap is not None and expected.heatmap is not None
+    assert got.heatmap.values.tobytes() == expected.heatmap.values.tobytes()
+    assert bool(np.isposinf(got.heatmap.values).any()) is (force == "[0.0, 0.0, 0.0]")
+    assert got.json_summary == expected.json_summary
 
 
 @pytest.fixture(scope="module")
