@@ -495,26 +495,6 @@ def ik_swivel_of_motions(motion: SelfMotion, beta: FloatArray, lead: tuple[int, 
     )
 
 
-def _wrist_rows(rotation: FloatArray, angles: tuple[FloatArray, ...]) -> list[list[FloatArray]]:
-    """``Ry(a₃) Rz(a₂) Ry(a₁) Rz(a₀) R`` for ``rotation (..., 3, 3)`` and the four ``angles (..., 2, 2)``
-    (rad, one per solution): entry (r, k) as ``out[r][k] (..., 2, 2)``."""
-    from pipeline.kinematics.ik_kernels import turned_rows  # loads numba on first use
-
-    shape = angles[0].shape
-    count = math.prod(shape[:-2])
-    cos_t = np.stack([np.broadcast_to(np.cos(a), shape) for a in angles]).reshape(4, count, 4)
-    sin_t = np.stack([np.broadcast_to(np.sin(a), shape) for a in angles]).reshape(4, count, 4)
-    flat = np.ascontiguousarray(np.broadcast_to(rotation, shape[:-2] + (3, 3))).reshape(count, 3, 3)
-    out = np.empty((3, 3, count, 4))
-    turned_rows(flat, cos_t, sin_t, out)
-    return [[out[r, k].reshape(shape) for k in range(3)] for r in range(3)]
-
-
-def _wrap(angle: FloatArray) -> FloatArray:
-    out: FloatArray = (angle + math.pi) % (2.0 * math.pi) - math.pi
-    return out
-
-
 def ik_e1(arm: SerialArm, flange_poses: FloatArray, e1: FloatArray) -> IKSolutions:
     """All 8 branches with joint 3 held at ``e1`` (rad, KUKA's E1) for flange poses ``(..., 4, 4)``.
 
@@ -530,56 +510,77 @@ def ik_e1(arm: SerialArm, flange_poses: FloatArray, e1: FloatArray) -> IKSolutio
     A reachable pose has no solution at an E1 with ``|d_ew sin q4 sin E1|`` above the
     wrist point's distance to axis 1: all branches are then invalid (NaN).
     """
-    geo = _geometry(arm)
     poses = _check_poses(flange_poses)
     e1 = np.asarray(e1, dtype=float)
     lead = _lead_shape(poses, e1, "e1")
+    pose_lead = poses.shape[:-2]
+    rows = np.broadcast_to(np.arange(math.prod(pose_lead)).reshape(pose_lead), lead)
+    return ik_e1_of_poses(arm, poses.reshape((-1, 4, 4)), rows, np.broadcast_to(e1, lead))
+
+
+def ik_e1_of_poses(arm: SerialArm, flange_poses: FloatArray, rows: IntArray, e1: FloatArray) -> IKSolutions:
+    """:func:`ik_e1` of the flange poses ``flange_poses[rows]`` (``(P, 4, 4)``, m, base frame; each distinct
+    pose's wrist geometry computed once) at ``e1`` (rad, broadcast with ``rows``).
+
+    Three compiled passes (:mod:`pipeline.kinematics.ik_kernels`) with numpy's arc tangents
+    between them; the values are those of the numpy formulation bit for bit (tested).
+    """
+    from pipeline.kinematics import ik_kernels as kernels  # loads numba on first use
+
+    geo = _geometry(arm)
+    poses = _check_poses(flange_poses).reshape((-1, 4, 4))
+    rows, e1 = np.broadcast_arrays(np.asarray(rows, dtype=np.int64), np.asarray(e1, dtype=float))
+    lead = rows.shape
+    rows, e1 = np.ascontiguousarray(rows).ravel(), np.ascontiguousarray(e1).ravel()
     wg = _wrist_geometry(geo, poses)
-    sign = np.array([1.0, -1.0])
-    # Axis order (..., bit1, bit0) for the arm, (..., bit2, bit1, bit0) for the wrist.
-    sin_q4 = wg.sin4[..., None] * sign
-    e1_b = np.broadcast_to(e1, lead)[..., None]
-    v_x = -geo.d_ew * sin_q4 * np.cos(e1_b)
-    v_y = -geo.d_ew * sin_q4 * np.sin(e1_b)
-    v_z = np.broadcast_to(geo.d_se + geo.d_ew * wg.cos4[..., None], v_x.shape)
-    phi = np.arctan2(-v_x, v_z)
-    sw_x, sw_y = wg.shoulder_wrist[..., 0], wg.shoulder_wrist[..., 1]
-    rho = np.hypot(sw_x, sw_y)[..., None]
-    feasible = np.abs(v_y) <= rho + REACH_TOL_M
-    # |x| of the wrist point in A1's frame; γ from it and (W − S)_z stays exact near γ = 0 or π.
-    x_abs = np.sqrt(np.maximum((rho - v_y) * (rho + v_y), 0.0))
-    gamma = np.arctan2(x_abs, wg.shoulder_wrist[..., 2, None])
-    q2 = _wrap(phi[..., None] + sign * gamma[..., None])
-    x_a1 = sign * x_abs[..., None]
-    on_axis = rho[..., None] <= DEGENERATE
-    q1 = _wrap(np.arctan2(sw_y, sw_x)[..., None, None] - np.arctan2(v_y[..., None], x_a1))
-    q1 = np.where(on_axis, 0.0, q1)
-    q4 = np.broadcast_to((np.arctan2(wg.sin4, wg.cos4)[..., None] * sign)[..., None], q1.shape)
-    q3 = np.broadcast_to(e1_b[..., None], q1.shape)
-    # Wrist rotation M = R_4ᵀ R_F = Ry(q4) Rz(−q3) Ry(−q2) Rz(−q1) R_F, row by row.
-    m0, m1, m2 = _wrist_rows(wg.rotation, (-q1, -q2, -q3, q4))
-    q5, q6, q7 = _zyz(m0[0], m1[0], m0[1], m1[1], m0[2], m1[2], m2[2])
-    wrist = np.stack([np.stack([q5, q6, q7], -1), np.stack([_flip(q5), -q6, _flip(q7)], -1)], axis=-4)
-    arm_q = np.stack([q1, q2, q3, q4], -1)[..., None, :, :, :]
-    q = np.concatenate([np.broadcast_to(arm_q, wrist.shape[:-1] + (4,)), wrist], axis=-1)
-    q = q.reshape(lead + (N_BRANCHES, 7))
-    exists = np.broadcast_to(
-        (np.broadcast_to(wg.reachable, lead)[..., None] & feasible)[..., None, :, None], wrist.shape[:-1]
-    ).reshape(lead + (N_BRANCHES,))
-    valid = exists & np.all(np.abs(q) <= np.asarray(geo.q_max), axis=-1)
-    q = np.where(valid[..., None], q, np.nan)
-    reachable = np.broadcast_to(wg.reachable, lead)
-    sin6 = np.broadcast_to(np.hypot(m0[2], m1[2])[..., None, :, :], wrist.shape[:-1])
-    horizontal = np.hypot(wg.wrist_point[..., 0], wg.wrist_point[..., 1])
+    sw_x, sw_y, sw_z = (np.ascontiguousarray(wg.shoulder_wrist[:, i]) for i in range(3))
+    rho = np.hypot(sw_x, sw_y)
+    count = rows.size
+    phi_args, gamma_args, q1_args = np.empty((2, count, 2)), np.empty((2, count, 2)), np.empty((2, count, 2, 2))
+    feasible = np.empty((count, 2), dtype=bool)
+    lengths = np.array([geo.d_se, geo.d_ew])
+    kernels.arm_arguments(
+        rows, e1, wg.sin4, wg.cos4, rho, sw_z, lengths, REACH_TOL_M, phi_args, gamma_args, q1_args, feasible
+    )  # fmt: skip
+    arm_q, wrist_m = np.empty((count, 2, 2, 4)), np.empty((count, 2, 2, 3, 3))
+    sin6, zyz_args = np.empty((count, 2, 2)), np.empty((3, 2, count, 2, 2))
+    rotation = np.ascontiguousarray(wg.rotation)
+    kernels.wrist_arguments(
+        rows, e1, rotation, np.arctan2(wg.sin4, wg.cos4), np.arctan2(sw_y, sw_x), rho, DEGENERATE,
+        np.arctan2(phi_args[0], phi_args[1]), np.arctan2(gamma_args[0], gamma_args[1]),
+        np.arctan2(q1_args[0], q1_args[1]), arm_q, wrist_m, sin6, zyz_args,
+    )  # fmt: skip
+    wrist_q = np.arctan2(zyz_args[:, 0], zyz_args[:, 1])  # (a, b, c) = (q5, q6, q7)
+    degenerate = sin6 <= DEGENERATE
+    if degenerate.any():
+        _split_degenerate_wrists(wrist_m[degenerate], wrist_q, degenerate)
+    q = np.empty((count, N_BRANCHES, 7))
+    valid = np.empty((count, N_BRANCHES), dtype=bool)
+    wrist_singular = np.empty((count, N_BRANCHES), dtype=bool)
+    kernels.assemble_e1(
+        rows, wg.reachable, feasible, arm_q, wrist_q, sin6, np.asarray(geo.q_max), SINGULAR_SIN,
+        q, valid, wrist_singular,
+    )  # fmt: skip
+    reachable = wg.reachable[rows]
+    horizontal = np.hypot(wg.wrist_point[:, 0], wg.wrist_point[:, 1])
+    shoulder = (wg.reachable & (horizontal < SHOULDER_SINGULAR_M))[rows]
+    elbow = (wg.reachable & (wg.sin4 < SINGULAR_SIN))[rows]
     return IKSolutions(
-        q=q,
-        reachable=reachable.copy(),
-        within_limits=valid,
-        valid=valid.copy(),
-        wrist_singular=exists & (sin6.reshape(lead + (N_BRANCHES,)) < SINGULAR_SIN),
-        shoulder_singular=np.broadcast_to(wg.reachable & (horizontal < SHOULDER_SINGULAR_M), lead).copy(),
-        elbow_singular=np.broadcast_to(wg.reachable & (wg.sin4 < SINGULAR_SIN), lead).copy(),
+        q=q.reshape(lead + (N_BRANCHES, 7)),
+        reachable=reachable.reshape(lead),
+        within_limits=valid.reshape(lead + (N_BRANCHES,)),
+        valid=valid.reshape(lead + (N_BRANCHES,)).copy(),
+        wrist_singular=wrist_singular.reshape(lead + (N_BRANCHES,)),
+        shoulder_singular=shoulder.reshape(lead),
+        elbow_singular=elbow.reshape(lead),
     )
+
+
+def _split_degenerate_wrists(m: FloatArray, wrist_q: FloatArray, degenerate: BoolArray) -> None:
+    """The ZYZ angles of the wrist rotations ``m (D, 3, 3)`` whose third column is on the z axis, by the even
+    split of :func:`_zyz`, written into ``wrist_q[:, degenerate]``."""
+    q5, q6, q7 = _zyz(m[:, 0, 0], m[:, 1, 0], m[:, 0, 1], m[:, 1, 1], m[:, 0, 2], m[:, 1, 2], m[:, 2, 2])
+    wrist_q[0][degenerate], wrist_q[1][degenerate], wrist_q[2][degenerate] = q5, q6, q7
 
 
 def _check_q(q: FloatArray) -> FloatArray:

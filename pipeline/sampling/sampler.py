@@ -33,7 +33,7 @@ from pipeline.indices import (
 from pipeline.kinematics.branches import N_BRANCHES, branch_gravity_torques, branch_signs, flip
 from pipeline.kinematics.forward import chain_frames, tcp_jacobians
 from pipeline.kinematics.gravity import gravity_torques
-from pipeline.kinematics.ik_srs import IKSolutions, ik_e1, ik_swivel_of_motions, motion_rows, self_motions
+from pipeline.kinematics.ik_srs import IKSolutions, ik_e1_of_poses, ik_swivel_of_motions, motion_rows, self_motions
 from pipeline.kinematics.swivel_reference import SwivelReference
 from pipeline.robots import serial_arm
 from pipeline.robots.planar3 import PlanarArm
@@ -162,7 +162,7 @@ def solve_states(
     parameter = np.asarray(parameter, dtype=float)
     tcp = tcp_once[inverse]
     if task.redundancy.parameterisation is Parameterisation.E1:
-        return ik_e1(serial_arm(task.robot), flange[inverse], parameter), tcp
+        return ik_e1_of_poses(serial_arm(task.robot), flange, inverse, parameter), tcp
     reference = SwivelReference(task.redundancy.swivel_reference)
     motion = self_motions(serial_arm(task.robot), flange, reference)
     lead = np.broadcast_shapes(pose_index.shape, parameter.shape)

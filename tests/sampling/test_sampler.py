@@ -12,7 +12,7 @@ import pytest
 
 from pipeline.exceptions import UnreachablePoseError
 from pipeline.kinematics.forward import tcp_poses
-from pipeline.kinematics.ik_srs import ik_swivel
+from pipeline.kinematics.ik_srs import ik_e1, ik_swivel
 from pipeline.kinematics.redundancy_arcs import beta_arc_table
 from pipeline.kinematics.swivel_reference import SwivelReference
 from pipeline.robots.reference import pinocchio_arm
@@ -214,7 +214,7 @@ def test_solve_states_equals_the_ik_of_every_state_on_its_own(name: str) -> None
     want_tcp = arrays.tcp[pose_index] @ sampling.homogeneous(sampling.axis_rotation("z", own))
     flange = want_tcp @ np.linalg.inv(task.tool.tcp_matrix)
     if name == "contact":
-        want = sampling.ik_e1(arm, flange, parameter)
+        want = ik_e1(arm, flange, parameter)
     else:
         want = ik_swivel(arm, flange, parameter, SwivelReference(task.redundancy.swivel_reference))
     assert tcp.tobytes() == want_tcp.tobytes()
