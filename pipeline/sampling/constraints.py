@@ -36,3 +36,17 @@ def states_allowed(
         if task.limits.min_clearance_m is not None and clearance_m is not None:
             mask &= clearance_m >= task.limits.min_clearance_m
     return mask
+
+
+def fields_read(task: Task) -> frozenset[str]:
+    """The grid fields :func:`states_allowed` reads for ``task`` (the sampler evaluates at least these)."""
+    objective, names = task.objective, {"valid", "gravity_infeasible"}
+    for limit, name in (
+        (objective.lambda_sat_min, "lambda_sat"),
+        (objective.condition_number_max, "condition_number"),
+        (objective.stiffness_min_n_per_m, "stiffness_n_per_m"),
+        (task.limits.min_clearance_m, "clearance_m"),
+    ):
+        if limit is not None:
+            names.add(name)
+    return frozenset(names)

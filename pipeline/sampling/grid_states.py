@@ -21,6 +21,11 @@ less, so :func:`grid_states` does less, with the same values:
   decides, not the round-off.
 - **Valid branches only.** Groups with no branch inside the limits are not evaluated;
   their branches hold NaN as in :func:`~pipeline.sampling.sampler.evaluate_states`.
+- **Asked fields only.** Given ``needed``, the condition number (a kernel per Jacobian) is
+  evaluated only for it or ``singular``, ``C_x`` only for the stiffness or the deflection,
+  the clearance only for itself; a field left out holds NaN (``singular`` and the flags
+  False, ``clearance_pair`` −1). The sampler asks for the fields it stores and those the
+  task's constraints read (:func:`~pipeline.sampling.constraints.fields_read`).
 
 For the swivel angle the values equal :func:`~pipeline.sampling.sampler.evaluate_states`
 bit for bit; for E1 they equal it to round-off (``tests/sampling/test_grid_states.py``).
@@ -28,7 +33,8 @@ bit for bit; for E1 they equal it to round-off (``tests/sampling/test_grid_state
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Collection
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -75,13 +81,23 @@ class GridStates:
     clearance_pair: np.ndarray
 
 
+GRID_STATE_FIELDS = frozenset(f.name for f in fields(GridStates))
+
+
 def grid_states(
-    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
+    task: Task,
+    arrays: TaskArrays,
+    pose_index: np.ndarray,
+    tool_rotation: FloatArray,
+    parameter: FloatArray,
+    needed: Collection[str] = GRID_STATE_FIELDS,
 ) -> GridStates:
     """The grid fields at N states ``(pose_index, tool_rotation, parameter)`` given as ``(N,)`` arrays.
 
     Same arguments and values as :func:`~pipeline.sampling.sampler.evaluate_states` (per
-    branch for E1, shared by the flips for the swivel angle).
+    branch for E1, shared by the flips for the swivel angle). Only the fields in ``needed``
+    are sure to be evaluated; ``valid``, ``reachable``, ``lambda_sat``, ``saturating_joint``
+    and ``gravity_infeasible`` always are. The others hold their empty value (module docstring).
     """
     robot, tool = serial_arm(task.robot), task.tool
     pose_index = np.asarray(pose_index, dtype=np.int64)
@@ -107,11 +123,12 @@ def grid_states(
     tau_w = joint_torques_per_wrench(jac, wrench_base[state])[:, None, :] * axis_signs
     tau_max = np.asarray(robot.tau_max_nm)
     cap = force_capacity_from_torques(tau_w, tau_g, -tau_max, tau_max)
-    cond = condition_number(jac)
+    want_cond = "condition_number" in needed or "singular" in needed
+    cond = condition_number(jac) if want_cond else np.full(state.size, np.nan)
     stiffness_q = robot.joint_stiffness_nm_per_rad
-    stiffness = np.full(cond.shape, np.nan)
-    shift = np.full(cond.shape, np.nan)
-    if stiffness_q is not None:
+    stiffness = np.full(state.size, np.nan)
+    shift = np.full(state.size, np.nan)
+    if stiffness_q is not None and ("stiffness_n_per_m" in needed or "deflection_m" in needed):
         compliance = cartesian_compliance(jac, np.asarray(stiffness_q))
         stiffness = directional_stiffness(compliance, eta[state])
         shift = np.linalg.norm(deflection(compliance, wrench_base[state])[..., :3], axis=-1)
@@ -124,20 +141,27 @@ def grid_states(
         np.copyto(out, fill, where=~finite)
         return out
 
-    cond_full = scatter(cond[:, None], np.nan)
-    singular = sol.wrist_singular | sol.shoulder_singular[..., None] | sol.elbow_singular[..., None]
-    clearance, clearance_pair = state_clearance(task, q, sol.valid & finite)
-    nan = np.where(finite, 1.0, np.nan)
+    empty = np.broadcast_to(np.float64(np.nan), finite.shape)
+    cond_full = scatter(cond[:, None], np.nan) if want_cond else empty
+    singular = np.zeros_like(finite)
+    if "singular" in needed:
+        flags = sol.wrist_singular | sol.shoulder_singular[..., None] | sol.elbow_singular[..., None]
+        singular = (flags | (cond_full > SINGULAR_CONDITION_NUMBER)) & finite
+    clearance, clearance_pair = empty, np.broadcast_to(np.int64(-1), finite.shape)
+    if "clearance_m" in needed or "clearance_pair" in needed:
+        clearance, clearance_pair = state_clearance(task, q, sol.valid & finite)
+        clearance, clearance_pair = clearance * np.where(finite, 1.0, np.nan), np.where(finite, clearance_pair, -1)
+    want_compliance = "stiffness_n_per_m" in needed or "deflection_m" in needed
     return GridStates(
         valid=sol.valid & finite,
         reachable=sol.reachable,
-        singular=(singular | (cond_full > SINGULAR_CONDITION_NUMBER)) & finite,
+        singular=singular,
         lambda_sat=scatter(cap.lambda_sat, np.nan),
         saturating_joint=scatter(cap.saturating_joint, -1, np.int8),
         gravity_infeasible=scatter(cap.gravity_infeasible, False, bool),
-        stiffness_n_per_m=scatter(stiffness[:, None], np.nan),
+        stiffness_n_per_m=scatter(stiffness[:, None], np.nan) if want_compliance else empty,
         condition_number=cond_full,
-        deflection_m=scatter(shift[:, None], np.nan),
-        clearance_m=clearance * nan,
-        clearance_pair=np.where(finite, clearance_pair, -1),
+        deflection_m=scatter(shift[:, None], np.nan) if want_compliance else empty,
+        clearance_m=clearance,
+        clearance_pair=clearance_pair,
     )

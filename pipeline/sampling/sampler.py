@@ -37,7 +37,7 @@ from pipeline.kinematics.ik_srs import IKSolutions, ik_e1_of_poses, ik_swivel_of
 from pipeline.kinematics.swivel_reference import SwivelReference
 from pipeline.robots import serial_arm
 from pipeline.robots.planar3 import PlanarArm
-from pipeline.sampling.constraints import states_allowed
+from pipeline.sampling.constraints import fields_read, states_allowed
 from pipeline.sampling.grid import SampledGrid
 from pipeline.sampling.planar import sample_planar_task
 from pipeline.sampling.reach import reach_message
@@ -307,12 +307,13 @@ def sample_task(
     unmodelled = cell_model(task) is None
     names = [n for n in _GRID_FIELDS if not (unmodelled and n in ("clearance_m", "clearance_pair"))]
     stored = [n for n in names if keep is None or n in keep or n in _ALWAYS_STORED]
+    needed = frozenset(stored) | fields_read(task)  # the fields left out are evaluated again where read
     flat: dict[str, np.ndarray] = {"allowed": np.empty((total, N_BRANCHES), dtype=bool)}
     lazy: dict[str, np.dtype[Any]] = {}
     for start in range(0, total, CHUNK_STATES):
         rows = slice(start, min(total, start + CHUNK_STATES))
         p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
-        ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx])
+        ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx], needed)
         in_column = arrays.drill[p_idx] | (a_idx == a0)
         valid = ev.valid & in_column[:, None]
         flat["allowed"][rows] = states_allowed(

@@ -10,12 +10,14 @@ import numpy as np
 import pytest
 
 from pipeline.kinematics.branches import flip
-from pipeline.sampling.grid_states import grid_states
-from pipeline.sampling.sampler import evaluate_states, solve_states, task_arrays
+from pipeline.sampling.constraints import fields_read
+from pipeline.sampling.grid_states import GRID_STATE_FIELDS, grid_states
+from pipeline.sampling.sampler import evaluate_states, sample_task, solve_states, task_arrays
 from pipeline.tasks.task import Task, load_task
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 FLAGS = ("valid", "reachable", "singular", "gravity_infeasible")
+ALWAYS = {"valid", "reachable", "lambda_sat", "saturating_joint", "gravity_infeasible"}  # whatever is asked
 
 
 def _states(task: Task, count: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -88,3 +90,59 @@ def test_states_with_no_valid_branch_are_all_nan(contact: Task) -> None:
         assert np.isnan(getattr(out, name)[~out.valid]).all(), name
         assert not np.isnan(getattr(out, name)[out.valid]).any(), name
     assert (out.saturating_joint[~out.valid] == -1).all() and math.isfinite(float(np.nanmax(out.lambda_sat)))
+
+
+@pytest.mark.parametrize("name", ["contact", "holes"])
+def test_asked_fields_equal_the_full_evaluation_and_the_others_are_empty(name: str) -> None:
+    task = load_task(TASKS / f"{name}.yaml")
+    arrays = task_arrays(task)
+    pose, tool, parameter = _states(task, 1500, seed=43)
+    full = grid_states(task, arrays, pose, tool, parameter)
+    empty = {"singular": False, "clearance_pair": -1}
+    # Fields evaluated together: C_x gives both the stiffness and the deflection; singular needs κ.
+    companions = {"stiffness_n_per_m": {"deflection_m"}, "deflection_m": {"stiffness_n_per_m"}}
+    companions["singular"] = {"condition_number"}
+    for needed in ({"lambda_sat"}, {"condition_number"}, {"singular"}, {"stiffness_n_per_m"}, {"deflection_m"}):
+        part = grid_states(task, arrays, pose, tool, parameter, needed | {"valid"})
+        evaluated = needed | ALWAYS | companions.get(next(iter(needed)), set())
+        for field in GRID_STATE_FIELDS:
+            ours, want = getattr(part, field), getattr(full, field)
+            assert ours.dtype == want.dtype, (needed, field)
+            if field in evaluated:
+                assert ours.tobytes() == want.tobytes(), (needed, field)
+            else:
+                assert np.array_equal(ours, np.full(want.shape, empty.get(field, np.nan)), equal_nan=True), field
+
+
+@pytest.fixture(scope="module")
+def short_contact(contact: Task) -> Task:
+    return dataclasses.replace(contact, poses=contact.poses[:4])
+
+
+@pytest.mark.parametrize(
+    ("limit", "field"),
+    [
+        (None, None),
+        ("lambda_sat_min", "lambda_sat"),
+        ("condition_number_max", "condition_number"),
+        ("stiffness_min_n_per_m", "stiffness_n_per_m"),
+    ],
+)
+def test_sampling_only_the_kept_fields_keeps_their_values_and_the_allowed_states(
+    short_contact: Task, limit: str | None, field: str | None
+) -> None:
+    # The sampler evaluates the stored fields and those the constraints read: the grid it keeps
+    # and the states it allows are those of the full evaluation, bit for bit.
+    task = short_contact
+    if limit is not None and field is not None:
+        median = float(np.nanmedian(np.asarray(getattr(sample_task(task), field))))
+        task = dataclasses.replace(task, objective=dataclasses.replace(task.objective, **{limit: median}))
+    assert fields_read(task) == {"valid", "gravity_infeasible"} | ({field} if field else set())
+    full = sample_task(task)
+    kept = sample_task(task, keep={"condition_number"})
+    assert kept.allowed.tobytes() == full.allowed.tobytes()
+    assert kept.allowed.sum() > 0 and (limit is None or kept.allowed.sum() < 0.7 * full.valid.sum())
+    for name in ("valid", "reachable", "condition_number"):
+        assert np.asarray(getattr(kept, name)).tobytes() == np.asarray(getattr(full, name)).tobytes(), name
+    for name in ("lambda_sat", "stiffness_n_per_m", "deflection_m", "singular"):  # evaluated again where read
+        assert np.asarray(getattr(kept, name)).tobytes() == np.asarray(getattr(full, name)).tobytes(), name
