@@ -132,41 +132,6 @@ def quarter_turn_columns(rotations: FloatArray) -> IntArray:
 PARALLEL_FROM = 2048  # configurations from which a batch is spread over numba's threads (smaller: one thread)
 
 
-def body_groups(bodies: RobotBodies, origins: tuple[FloatArray, FloatArray]) -> tuple[IntArray, IntArray, FloatArray]:
-    """Bodies grouped two frames at a time (frames 2g and 2g + 1), each group with a ball that holds its
-    capsules at every configuration: centred on the z axis of frame 2g + 1 (the joint axis that turns the
-    second frame against the first, so the distance of a point of either frame to the centre does not
-    change with that joint), at the height that makes the radius least.
-
-    Returns ``group_body (G, K)`` (body indices, −1 padded), ``group_frame (G,)`` and ``group_sphere (G, 2)``:
-    the centre's height on that axis and the radius (m).
-    """
-    joint_rot, joint_pos = origins
-    n = joint_rot.shape[0]
-    members = [group for group in (np.flatnonzero(bodies.frame // 2 == g) for g in range(n // 2 + 1)) if group.size]
-    group_body = np.full((len(members), max(group.size for group in members)), -1, dtype=np.int64)
-    group_frame = np.empty(len(members), dtype=np.int64)
-    group_sphere = np.empty((len(members), 2))
-    for g, group in enumerate(members):
-        frame = min(2 * (int(bodies.frame[group[0]]) // 2) + 1, n)
-        points, radii = [], []
-        for b in group:
-            ends = np.stack([bodies.a[b], bodies.b[b]])
-            if bodies.frame[b] != frame:  # the frame before: into this frame's coordinates at q = 0
-                ends = (ends - joint_pos[frame - 1]) @ joint_rot[frame - 1]
-            points.append(ends)
-            radii.append(np.full(2, bodies.radius[b]))
-        p, r = np.concatenate(points), np.concatenate(radii)
-        heights = np.linspace(p[:, 2].min(), p[:, 2].max(), 2001)
-        reach = (np.hypot(np.hypot(p[:, 0], p[:, 1]), p[:, 2] - heights[:, None]) + r).max(axis=1)
-        best = int(np.argmin(reach))
-        group_body[g, : group.size] = group
-        group_frame[g] = frame
-        # The radius gets room for rounding: the kernel compares it with float64 gaps.
-        group_sphere[g] = heights[best], reach[best] * (1 + 1e-12) + 1e-12
-    return group_body, group_frame, group_sphere
-
-
 class BatchClearance:
     """Conservative clearance of an arm with its tool in an environment, compiled and batched over configurations."""
 
@@ -191,11 +156,6 @@ class BatchClearance:
         self._chain = (np.array(arm.origin_rotations(), dtype=float), np.array(arm.origin_translations(), dtype=float))
         o = self.obstacles
         n_bodies = len(bodies.names)
-        pair_index = np.full((len(obstacles), n_bodies), -1, dtype=np.int64)
-        pair_index[env_obstacle, env_body] = n_self + np.arange(len(env_body))
-        # Self pairs nearest in the chain first: they are the ones most often close.
-        i, j = bodies.self_pairs.reshape(-1, 2).T
-        self_order = np.argsort(bodies.frame[j] - bodies.frame[i], kind="stable").astype(np.int64)
         chain = (
             *self._chain,
             quarter_turn_columns(self._chain[0]),
@@ -205,12 +165,7 @@ class BatchClearance:
             np.ascontiguousarray(pairs, dtype=np.int64),
             n_self,
         )
-        obstacle = (o.kind, o.rot, o.origin, o.size, o.ball)
-        # Half-spaces and spheres first: their values are closed forms, which lower the threshold cheaply.
-        obst_order = np.argsort(o.kind, kind="stable").astype(np.int64)
-        groups = body_groups(bodies, self._chain)
-        self._clearance_model = (*chain, self_order, pair_index, obst_order, *groups, *obstacle)
-        self._values_model = (*chain, *obstacle)
+        self._model = (*chain, o.kind, o.rot, o.origin, o.size, o.ball)
         self._no_values = np.empty((0, len(names)))
         self._unplaced = np.empty((0, n_bodies, 2, 3))
 
@@ -237,9 +192,9 @@ class BatchClearance:
                 import numba  # loaded with the kernels
 
                 numba.set_num_threads(threads or numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
-                spread(flat, *self._clearance_model, distance, pair)
+                spread(flat, *self._model, distance, pair)
             else:
-                _kernels()[1](0, n, flat, *self._clearance_model, distance, pair)
+                _kernels()[1](0, n, flat, *self._model, distance, pair)
         return Clearance(distance.reshape(lead), pair.reshape(lead))
 
     def pair_distances(self, q: FloatArray) -> FloatArray:
@@ -247,7 +202,7 @@ class BatchClearance:
         flat = self._configurations(q)
         values = np.empty((flat.shape[0], len(self.pairs.names)))
         if flat.shape[0]:
-            _kernels()[2](flat, *self._values_model, values, self._unplaced)
+            _kernels()[2](flat, *self._model, values, self._unplaced)
         return values
 
     def segments(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -256,5 +211,5 @@ class BatchClearance:
         n, m = flat.shape[0], len(self.bodies.names)
         placed = np.empty((n, m, 2, 3))
         if n:
-            _kernels()[2](flat, *self._values_model, self._no_values, placed)
+            _kernels()[2](flat, *self._model, self._no_values, placed)
         return placed[:, :, 0], placed[:, :, 1]
