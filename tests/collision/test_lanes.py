@@ -38,7 +38,9 @@ def test_lane_capsules_and_spheres_equal_the_scalar_primitives_to_rounding() -> 
         assert abs(lane - scalar) <= 1e-14 * (1.0 + abs(scalar)), k
         centre = p2[k]
         scalar = primitives.point_segment(*centre, *a, *(b - a)) - 0.2
-        assert abs(lanes.sphere(block, k, 0, *centre, 0.2) - scalar) <= 1e-14 * (1.0 + abs(scalar)), k
+        assert abs(lanes.sphere(block, k, 0, centre[0], centre[1], centre[2], 0.2) - scalar) <= 1e-14 * (
+            1.0 + abs(scalar)
+        ), k
 
 
 def test_lane_fields_equal_the_scalar_signed_distances() -> None:
