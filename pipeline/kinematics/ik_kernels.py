@@ -115,26 +115,30 @@ def wrist_arguments(  # pragma: no cover - compiled
     where it is within ``degenerate`` of it the caller splits a evenly and redoes b and c).
     """
     m = np.empty((3, 3))
-    angles = np.empty(4)
+    cos_t, sin_t = np.empty(4), np.empty(4)
     for s in range(rows.shape[0]):
         p = rows[s]
+        # The turn by −q3 = −E1 is shared by the four solutions, the one by q4 by the two of a bit1.
+        cos_t[2], sin_t[2] = math.cos(-e1[s]), math.sin(-e1[s])
         for b1 in range(2):
+            q4 = elbow[p] * (1.0 if b1 == 0 else -1.0)
+            cos_t[3], sin_t[3] = math.cos(q4), math.sin(q4)
             for b0 in range(2):
                 sign0 = 1.0 if b0 == 0 else -1.0
                 q2 = _wrap(phi[s, b1] + sign0 * gamma[s, b1])
                 q1 = 0.0 if rho[p] <= degenerate else _wrap(sw_angle[p] - q1_angle[s, b1, b0])
-                q4 = elbow[p] * (1.0 if b1 == 0 else -1.0)
                 arm_q[s, b1, b0, 0] = q1
                 arm_q[s, b1, b0, 1] = q2
                 arm_q[s, b1, b0, 2] = e1[s]
                 arm_q[s, b1, b0, 3] = q4
-                angles[0], angles[1], angles[2], angles[3] = -q1, -q2, -e1[s], q4
+                cos_t[0], sin_t[0] = math.cos(-q1), math.sin(-q1)
+                cos_t[1], sin_t[1] = math.cos(-q2), math.sin(-q2)
                 for r in range(3):
                     for k in range(3):
                         m[r, k] = rotation[p, r, k]
                 for t in range(4):
                     i, j = _PLANES[t]
-                    c, sn = math.cos(angles[t]), math.sin(angles[t])
+                    c, sn = cos_t[t], sin_t[t]
                     for k in range(3):
                         a, other = m[i, k], m[j, k]
                         m[i, k] = c * a - sn * other
