@@ -50,7 +50,7 @@ from pipeline.indices import (
 from pipeline.kinematics.branches import N_BRANCHES, branch_gravity_torques, branch_signs, flip
 from pipeline.kinematics.forward import chain_frames, tcp_jacobians
 from pipeline.robots import serial_arm
-from pipeline.sampling.sampler import SINGULAR_CONDITION_NUMBER, TaskArrays, solve_states, wrench_and_direction
+from pipeline.sampling.sampler import SINGULAR_CONDITION_NUMBER, TaskArrays, solve_targets, wrench_and_direction
 from pipeline.tasks.task import Parameterisation, Task
 from pipeline.types import FloatArray
 
@@ -101,10 +101,11 @@ def grid_states(
     """
     robot, tool = serial_arm(task.robot), task.tool
     pose_index = np.asarray(pose_index, dtype=np.int64)
-    sol, tcp = solve_states(task, arrays, pose_index, tool_rotation, parameter)
-    q = sol.q
+    solved = solve_targets(task, arrays, pose_index, tool_rotation, parameter)
+    sol, q = solved.solutions, solved.solutions.q
     n_states = q.shape[0]
-    wrench_base, eta = wrench_and_direction(arrays, pose_index, tcp)
+    # The wrench and stiffness direction once per TCP target (row by row, so the same values).
+    target_wrench, target_eta = wrench_and_direction(arrays, solved.target_pose, solved.target_tcp)
     finite: np.ndarray = np.all(np.isfinite(q), axis=-1)
     groups = _SWIVEL_GROUPS if task.redundancy.parameterisation is Parameterisation.SWIVEL else _E1_GROUPS
     # One configuration per (state, group) with a branch inside the limits: the group's
@@ -120,7 +121,8 @@ def grid_states(
     axis_signs = signs.joint_axes[list(flips)]
     columns = groups[group]  # (M, flips): the branch of each flip
     jac = tcp_jacobians(robot, tool, reference, frames)
-    tau_w = joint_torques_per_wrench(jac, wrench_base[state])[:, None, :] * axis_signs
+    wrench_base, eta = target_wrench[solved.target[state]], target_eta[solved.target[state]]
+    tau_w = joint_torques_per_wrench(jac, wrench_base)[:, None, :] * axis_signs
     tau_max = np.asarray(robot.tau_max_nm)
     cap = force_capacity_from_torques(tau_w, tau_g, -tau_max, tau_max)
     want_cond = "condition_number" in needed or "singular" in needed
@@ -130,8 +132,8 @@ def grid_states(
     shift = np.full(state.size, np.nan)
     if stiffness_q is not None and ("stiffness_n_per_m" in needed or "deflection_m" in needed):
         compliance = cartesian_compliance(jac, np.asarray(stiffness_q))
-        stiffness = directional_stiffness(compliance, eta[state])
-        shift = np.linalg.norm(deflection(compliance, wrench_base[state])[..., :3], axis=-1)
+        stiffness = directional_stiffness(compliance, eta)
+        shift = np.linalg.norm(deflection(compliance, wrench_base)[..., :3], axis=-1)
 
     rows = state[:, None]
 

@@ -141,14 +141,20 @@ def _shared_branch_geometry(
     return tau_g, tau_w, cond, compliance
 
 
-def solve_states(
-    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
-) -> tuple[IKSolutions, FloatArray]:
-    """The closed-form IK of N states ``(N,)`` and their TCP targets ``(N, 4, 4)`` (base frame).
+@dataclass(frozen=True)
+class SolvedStates:
+    """The IK of N states and their distinct TCP targets (one per (pose, tool rotation) that occurs)."""
 
-    The one place states are solved, so that joint angles recomputed later
-    (:mod:`pipeline.sampling.joint_angles`) equal the sampled ones bit for bit.
-    """
+    solutions: IKSolutions  # leading shape (N,)
+    target: np.ndarray  # (N,) int: each state's target
+    target_pose: np.ndarray  # (T,) int: each target's pose
+    target_tcp: FloatArray  # (T, 4, 4) TCP targets (base frame)
+
+
+def solve_targets(
+    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
+) -> SolvedStates:
+    """:func:`solve_states` with the TCP targets given once per distinct (pose, tool rotation)."""
     pose_index = np.asarray(pose_index, dtype=np.int64)
     rotation = np.where(arrays.drill[pose_index], np.asarray(tool_rotation, dtype=float), 0.0)
     pose_index, rotation = np.broadcast_arrays(pose_index, rotation)
@@ -157,16 +163,30 @@ def solve_states(
     key = np.stack([pose_index.ravel(), np.ascontiguousarray(rotation).ravel().view(np.int64)], axis=1)
     _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
     inverse = inverse.reshape(pose_index.shape)
-    tcp_once = arrays.tcp[pose_index.ravel()[first]] @ homogeneous(axis_rotation("z", rotation.ravel()[first]))
+    target_pose = pose_index.ravel()[first]
+    tcp_once = arrays.tcp[target_pose] @ homogeneous(axis_rotation("z", rotation.ravel()[first]))
     flange = tcp_once @ np.linalg.inv(task.tool.tcp_matrix)
     parameter = np.asarray(parameter, dtype=float)
-    tcp = tcp_once[inverse]
     if task.redundancy.parameterisation is Parameterisation.E1:
-        return ik_e1_of_poses(serial_arm(task.robot), flange, inverse, parameter), tcp
-    reference = SwivelReference(task.redundancy.swivel_reference)
-    motion = self_motions(serial_arm(task.robot), flange, reference)
-    lead = np.broadcast_shapes(pose_index.shape, parameter.shape)
-    return ik_swivel_of_motions(motion_rows(motion, inverse), parameter, lead), tcp
+        sol = ik_e1_of_poses(serial_arm(task.robot), flange, inverse, parameter)
+    else:
+        reference = SwivelReference(task.redundancy.swivel_reference)
+        motion = self_motions(serial_arm(task.robot), flange, reference)
+        lead = np.broadcast_shapes(pose_index.shape, parameter.shape)
+        sol = ik_swivel_of_motions(motion_rows(motion, inverse), parameter, lead)
+    return SolvedStates(solutions=sol, target=inverse, target_pose=target_pose, target_tcp=tcp_once)
+
+
+def solve_states(
+    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
+) -> tuple[IKSolutions, FloatArray]:
+    """The closed-form IK of N states ``(N,)`` and their TCP targets ``(N, 4, 4)`` (base frame).
+
+    The one place states are solved, so that joint angles recomputed later
+    (:mod:`pipeline.sampling.joint_angles`) equal the sampled ones bit for bit.
+    """
+    solved = solve_targets(task, arrays, pose_index, tool_rotation, parameter)
+    return solved.solutions, solved.target_tcp[solved.target]
 
 
 def wrench_and_direction(arrays: TaskArrays, pose_index: np.ndarray, tcp: FloatArray) -> tuple[FloatArray, FloatArray]:
