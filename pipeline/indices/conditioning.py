@@ -85,7 +85,7 @@ def condition_number(jacobian: FloatArray) -> FloatArray:
     Jacobians, against ``0.9 ε κ²`` for :func:`singular_values`), with the same SVD fallback
     beyond ``GRAM_CONDITION_LIMIT``. NaN for a Jacobian with a non-finite entry.
     """
-    from pipeline.indices.gram_kernels import gram_extreme_eigenvalues  # loads numba on first use
+    from pipeline.indices import gram_kernels  # loads numba on first use
 
     jacobian = np.asarray(jacobian, dtype=float)
     if jacobian.ndim < 2 or jacobian.shape[-2] > jacobian.shape[-1]:
@@ -93,7 +93,10 @@ def condition_number(jacobian: FloatArray) -> FloatArray:
     lead = jacobian.shape[:-2]
     flat = np.ascontiguousarray(jacobian.reshape((-1,) + jacobian.shape[-2:]))
     least, largest = np.empty(flat.shape[0]), np.empty(flat.shape[0])
-    gram_extreme_eigenvalues(flat, least, largest)
+    six_by_seven = flat.shape[1:] == (6, 7)
+    (gram_kernels.gram_extreme_eigenvalues_6x7 if six_by_seven else gram_kernels.gram_extreme_eigenvalues)(
+        flat, least, largest
+    )
     sigma_max, sigma_min = np.sqrt(np.maximum(largest, 0.0)), np.sqrt(np.maximum(least, 0.0))
     ill = least < largest / GRAM_CONDITION_LIMIT**2
     if np.any(ill):

@@ -29,9 +29,8 @@ _MAX_SWEEPS = 60
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _gram(jac: np.ndarray, s: int, a: np.ndarray) -> bool:
-    """``a = J Jᵀ`` of ``jac[s]`` (both triangles); False when ``J`` has a non-finite entry."""
-    m, n = jac.shape[1], jac.shape[2]
+def _gram(jac: np.ndarray, s: int, a: np.ndarray, m: int, n: int) -> bool:
+    """``a = J Jᵀ`` of ``jac[s]`` (``m × n``; both triangles); False when ``J`` has a non-finite entry."""
     for i in range(m):
         for k in range(n):
             if not math.isfinite(jac[s, i, k]):
@@ -47,10 +46,9 @@ def _gram(jac: np.ndarray, s: int, a: np.ndarray) -> bool:
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _tridiagonalise(a: np.ndarray, d: np.ndarray, e: np.ndarray, v: np.ndarray, w: np.ndarray) -> None:
+def _tridiagonalise(a: np.ndarray, d: np.ndarray, e: np.ndarray, v: np.ndarray, w: np.ndarray, m: int) -> None:
     """Householder reduction of the symmetric ``a (m, m)`` (overwritten) to its diagonal ``d (m)``
     and off-diagonal ``e (m)`` (``e[i]`` couples rows ``i`` and ``i + 1``; ``e[m − 1] = 0``)."""
-    m = a.shape[0]
     for k in range(m - 2):
         # Reflect a[k+1:, k] onto its first coordinate: H = I − β v vᵀ.
         norm2 = 0.0
@@ -92,10 +90,9 @@ def _tridiagonalise(a: np.ndarray, d: np.ndarray, e: np.ndarray, v: np.ndarray, 
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _tridiagonal_eigenvalues(d: np.ndarray, e: np.ndarray) -> bool:
-    """Every eigenvalue of the symmetric tridiagonal ``(d, e)`` into ``d`` (unordered) by implicit QL
-    with Wilkinson's shift; ``e`` is destroyed. False if an eigenvalue did not converge."""
-    m = d.shape[0]
+def _tridiagonal_eigenvalues(d: np.ndarray, e: np.ndarray, m: int) -> bool:
+    """Every eigenvalue of the symmetric tridiagonal ``(d, e)`` (order ``m``) into ``d`` (unordered) by
+    implicit QL with Wilkinson's shift; ``e`` is destroyed. False if an eigenvalue did not converge."""
     for low in range(m):
         sweeps = 0
         while True:
@@ -142,23 +139,21 @@ def _tridiagonal_eigenvalues(d: np.ndarray, e: np.ndarray) -> bool:
     return True
 
 
-@numba.njit(cache=True, nogil=True)
-def gram_extreme_eigenvalues(jac: np.ndarray, least: np.ndarray, largest: np.ndarray) -> None:  # pragma: no cover
-    """The least and largest eigenvalue of ``J Jᵀ`` for every ``J`` in ``jac (N, m, n)`` into
-    ``least (N)`` and ``largest (N)`` (units of J squared; NaN for a non-finite J or no convergence)."""
-    count, m = jac.shape[0], jac.shape[1]
+@numba.njit(cache=True, nogil=True, inline="always")
+def _extreme_eigenvalues(jac: np.ndarray, least: np.ndarray, largest: np.ndarray, m: int, n: int) -> None:
+    """The kernels' loop over ``jac (N, m, n)``; inlined, so that constant ``m`` and ``n`` unroll it."""
     a = np.empty((m, m))
     d = np.empty(m)
     e = np.empty(m)
     v = np.empty(m)
     w = np.empty(m)
-    for s in range(count):
-        if not _gram(jac, s, a):
+    for s in range(jac.shape[0]):
+        if not _gram(jac, s, a, m, n):
             least[s] = np.nan
             largest[s] = np.nan
             continue
-        _tridiagonalise(a, d, e, v, w)
-        if not _tridiagonal_eigenvalues(d, e):
+        _tridiagonalise(a, d, e, v, w, m)
+        if not _tridiagonal_eigenvalues(d, e, m):
             least[s] = np.nan
             largest[s] = np.nan
             continue
@@ -168,3 +163,17 @@ def gram_extreme_eigenvalues(jac: np.ndarray, least: np.ndarray, largest: np.nda
             hi = max(hi, d[i])
         least[s] = lo
         largest[s] = hi
+
+
+@numba.njit(cache=True, nogil=True)
+def gram_extreme_eigenvalues(jac: np.ndarray, least: np.ndarray, largest: np.ndarray) -> None:  # pragma: no cover
+    """The least and largest eigenvalue of ``J Jᵀ`` for every ``J`` in ``jac (N, m, n)`` into
+    ``least (N)`` and ``largest (N)`` (units of J squared; NaN for a non-finite J or no convergence)."""
+    _extreme_eigenvalues(jac, least, largest, jac.shape[1], jac.shape[2])
+
+
+@numba.njit(cache=True, nogil=True)
+def gram_extreme_eigenvalues_6x7(jac: np.ndarray, least: np.ndarray, largest: np.ndarray) -> None:  # pragma: no cover
+    """:func:`gram_extreme_eigenvalues` for ``jac (N, 6, 7)`` (the iiwa's TCP Jacobians), its loops unrolled
+    by the compiler: the same operations in the same order, so the same values bit for bit."""
+    _extreme_eigenvalues(jac, least, largest, 6, 7)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.indices import GRAM_CONDITION_LIMIT, condition_number, conditioning
-from pipeline.indices.gram_kernels import gram_extreme_eigenvalues
+from pipeline.indices.gram_kernels import gram_extreme_eigenvalues, gram_extreme_eigenvalues_6x7
 from pipeline.robots import Tool, get_robot
 from tests.indices.pinocchio_reference import random_q, reference
 
@@ -28,6 +28,19 @@ def test_extreme_eigenvalues_match_eigvalsh(shape: tuple[int, int]) -> None:
     # Both are backward stable: a few ε λ_max absolute.
     assert np.all(np.abs(least - eigen[:, 0]) <= 32 * EPS * eigen[:, -1])
     assert np.all(np.abs(largest - eigen[:, -1]) <= 32 * EPS * eigen[:, -1])
+
+
+def test_the_unrolled_6x7_kernel_equals_the_generic_one_bit_for_bit() -> None:
+    rng = np.random.default_rng(89)
+    jac = rng.normal(size=(20_000, 6, 7)) * rng.uniform(1e-3, 10.0, size=(20_000, 1, 1))
+    jac[:50, 5] = jac[:50, 4]  # rank-deficient
+    jac[50:60] = 0.0
+    jac[60, 2, 3], jac[61, 0, 0] = np.nan, np.inf
+    least, largest = extremes(jac)
+    unrolled = np.empty(jac.shape[0]), np.empty(jac.shape[0])
+    gram_extreme_eigenvalues_6x7(jac, *unrolled)
+    assert unrolled[0].tobytes() == least.tobytes() and unrolled[1].tobytes() == largest.tobytes()
+    assert np.isnan(unrolled[0][60:62]).all() and np.isfinite(unrolled[0][62:]).all()
 
 
 def test_structured_matrices() -> None:
