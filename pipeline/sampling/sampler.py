@@ -17,6 +17,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from pipeline.collision.cell import cell_model, state_clearance
 from pipeline.exceptions import UnreachablePoseError
@@ -330,29 +331,32 @@ def sample_task(
     needed = frozenset(stored) | fields_read(task)  # the fields left out are evaluated again where read
     flat: dict[str, np.ndarray] = {"allowed": np.empty((total, N_BRANCHES), dtype=bool)}
     lazy: dict[str, np.dtype[Any]] = {}
-    for start in range(0, total, CHUNK_STATES):
-        rows = slice(start, min(total, start + CHUNK_STATES))
-        p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
-        ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx], needed)
-        in_column = arrays.drill[p_idx] | (a_idx == a0)
-        valid = ev.valid & in_column[:, None]
-        flat["allowed"][rows] = states_allowed(
-            task, valid, ev.gravity_infeasible, ev.lambda_sat, ev.condition_number, ev.stiffness_n_per_m,
-            ev.clearance_m,
-        )  # fmt: skip
-        for name in names:
-            value = getattr(ev, name)
-            dtype = np.dtype(np.int8) if name == "saturating_joint" else value.dtype  # −1 … 6
-            if name not in stored:
-                lazy[name] = dtype
-                continue
-            if name not in flat:
-                flat[name] = np.empty((total,) + value.shape[1:], dtype=dtype)
-            if name in ("valid", "reachable"):
-                value = value & (in_column if value.ndim == 1 else in_column[:, None])
-            flat[name][rows] = value
-        if progress is not None:
-            progress(rows.stop, total)
+    # The products here are of small matrices: BLAS threads bring no speed, and their spin-waiting
+    # takes a core from the sampler on a shared machine (their number does not change the values).
+    with threadpool_limits(limits=1, user_api="blas"):
+        for start in range(0, total, CHUNK_STATES):
+            rows = slice(start, min(total, start + CHUNK_STATES))
+            p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
+            ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx], needed)
+            in_column = arrays.drill[p_idx] | (a_idx == a0)
+            valid = ev.valid & in_column[:, None]
+            flat["allowed"][rows] = states_allowed(
+                task, valid, ev.gravity_infeasible, ev.lambda_sat, ev.condition_number, ev.stiffness_n_per_m,
+                ev.clearance_m,
+            )  # fmt: skip
+            for name in names:
+                value = getattr(ev, name)
+                dtype = np.dtype(np.int8) if name == "saturating_joint" else value.dtype  # −1 … 6
+                if name not in stored:
+                    lazy[name] = dtype
+                    continue
+                if name not in flat:
+                    flat[name] = np.empty((total,) + value.shape[1:], dtype=dtype)
+                if name in ("valid", "reachable"):
+                    value = value & (in_column if value.ndim == 1 else in_column[:, None])
+                flat[name][rows] = value
+            if progress is not None:
+                progress(rows.stop, total)
     grid: dict[str, Any] = {name: value.reshape((n_p, n_a, n_b) + value.shape[1:]) for name, value in flat.items()}
     for name, dtype in lazy.items():
         grid[name] = SolvedIndex(task, arrays, params, rotations, name, dtype)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from threadpoolctl import threadpool_limits
 
 from pipeline.kinematics.branches import flip
 from pipeline.sampling.constraints import fields_read
@@ -146,3 +147,15 @@ def test_sampling_only_the_kept_fields_keeps_their_values_and_the_allowed_states
         assert np.asarray(getattr(kept, name)).tobytes() == np.asarray(getattr(full, name)).tobytes(), name
     for name in ("lambda_sat", "stiffness_n_per_m", "deflection_m", "singular"):  # evaluated again where read
         assert np.asarray(getattr(kept, name)).tobytes() == np.asarray(getattr(full, name)).tobytes(), name
+
+
+def test_values_do_not_depend_on_the_number_of_blas_threads(contact: Task) -> None:
+    # The sampler holds BLAS to one thread; fields evaluated again where read run with any number.
+    arrays = task_arrays(contact)
+    pose, tool, e1 = _states(contact, 4096, seed=44)
+    with threadpool_limits(limits=2, user_api="blas"):
+        two = grid_states(contact, arrays, pose, tool, e1)
+    with threadpool_limits(limits=1, user_api="blas"):
+        one = grid_states(contact, arrays, pose, tool, e1)
+    for field in GRID_STATE_FIELDS:
+        assert getattr(one, field).tobytes() == getattr(two, field).tobytes(), field
