@@ -209,9 +209,10 @@ def _bottleneck_layers(
     yield previous
     for pose in range(1, problem.n_poses):
         rule = transitions.rules[pose - 1]
-        candidate = best_predecessor(previous, rule, transitions.layer(pose), transitions.edges[rule])
+        score = scores(pose)
+        candidate = best_predecessor(previous, rule, transitions.layer(pose), transitions.edges[rule], cap=score)
         current = buffers[pose % 2]
-        np.minimum(scores(pose), candidate, out=current[:states].reshape(problem.state_shape))
+        np.minimum(score, candidate, out=current[:states].reshape(problem.state_shape))
         previous = current
         if progress is not None:
             progress(pose + 1, problem.n_poses)
@@ -234,8 +235,9 @@ def _least_motion_path(
     motion[0, :states] = penalty(0).reshape(-1)
     for pose in range(1, poses):
         rule = transitions.rules[pose - 1]
-        least = least_motion(motion[pose - 1], rule, transitions.layer(pose), transitions.edges[rule])
-        np.add(least, penalty(pose), out=motion[pose, :states].reshape(problem.state_shape))
+        added = penalty(pose)
+        least = least_motion(motion[pose - 1], rule, transitions.layer(pose), transitions.edges[rule], added == 0.0)
+        np.add(least, added, out=motion[pose, :states].reshape(problem.state_shape))
         if progress is not None:
             progress(pose, 2 * poses - 1)
     flat = np.empty(poses, dtype=np.int64)

@@ -22,6 +22,8 @@ _COLUMNS_PER_CHUNK = 64
 # threads costs more than a smaller call saves (a 1,000-pose 1-D DP: 15.4 s on two threads, 2.9 s
 # on one, load 3-4).
 PARALLEL_WORK = 1 << 17
+# Row codes of mixed targets (:func:`mixed_bits`).
+EMPTY_ROW, WHOLE_ROW, PARTIAL_ROW = 0, 1, 2
 
 
 def use_threads(work: int) -> None:
@@ -234,11 +236,11 @@ def _target_bits(  # pragma: no cover - compiled
     per_branch: bool,
     limit: float,
     packed: np.ndarray,
-    code: np.ndarray,
+    codes: np.ndarray,
     failing: np.ndarray,
     counts: np.ndarray,
 ) -> None:
-    """The bits of one mixed target (see :func:`mixed_bits`), with the row scratch arrays given."""
+    """The row codes and bits of one mixed target (see :func:`mixed_bits`), with the scratch arrays given."""
     _, rotations, parameters, branches, joints = q.shape
     row_edges = parameter_offsets.size * branch_offsets.size
     sources = branch_offsets.size
@@ -247,25 +249,31 @@ def _target_bits(  # pragma: no cover - compiled
     k = target % branches
     for i in range(tool_offsets.size):
         source_a = a + tool_offsets[i]
+        code = codes[i * sources : (i + 1) * sources]
+        code[:] = EMPTY_ROW  # off the grid: no edge of the row passes
         if source_a < 0 or source_a >= rotations:
             continue
+        partial = False
         for s in range(sources):
             source_k = branch_offsets[s] if per_branch else k
-            code[s], counts[s] = 1, 0
+            code[s], counts[s] = WHOLE_ROW, 0
             for j in range(joints):
                 value = q[layer + 1, a, b, k, j]
                 high, low = row_high[layer, source_a, b, source_k, j], row_low[layer, source_a, b, source_k, j]
                 if value - high > limit or low - value > limit or high == -np.inf:
-                    code[s] = 0  # every edge of the row fails this joint (or the row has no source)
+                    code[s] = EMPTY_ROW  # every edge of the row fails this joint (or the row has no source)
                     break
                 if not (high - value <= limit and value - low <= limit):
                     failing[s, counts[s]] = j
                     counts[s] += 1
-                    code[s] = 2
+                    code[s] = PARTIAL_ROW
+            partial = partial or code[s] == PARTIAL_ROW
+        if not partial:
+            continue  # whole rows: their bits stay clear
         source_b = (b + parameter_offsets[0]) % parameters
         for d in range(parameter_offsets.size):  # the offsets ascend by one: no division per edge
             for s in range(sources):
-                if code[s] == 0:
+                if code[s] != PARTIAL_ROW:
                     continue
                 source_k = branch_offsets[s] if per_branch else k
                 if not ok[layer, source_a, source_b, source_k]:
@@ -298,18 +306,21 @@ def mixed_bits(  # pragma: no cover - compiled
     per_branch: bool,
     limit: float,
     packed: np.ndarray,
+    codes: np.ndarray,
 ) -> None:
-    """The passing bits ``packed`` ``(M, ⌈E/8⌉)`` of the window edges of mixed ``targets``.
+    """The row ``codes`` ``(M, T·S)`` and passing bits ``packed`` ``(M, ⌈E/8⌉)`` of the window edges of
+    mixed ``targets``.
 
     ``q`` ``(m + 1, A, B, K, n)``, ``ok`` ``(m + 1, A, B, K)``, the parameter-window extrema
-    ``row_*`` ``(m, A, B, K, n)`` of the sources. One tool offset and source branch (a row)
-    at a time: in float64 its extrema prove that every edge passes, or none does, or name
-    the joints that can fail, the only ones then checked edge by edge.
+    ``row_*`` ``(m, A, B, K, n)`` of the sources. One tool offset and source branch (a row,
+    ``i·S + s``) at a time: in float64 its extrema prove that every edge passes (code
+    :data:`WHOLE_ROW`: at every source taking part), or none does (:data:`EMPTY_ROW`, also
+    off the grid), or name the joints that can fail (:data:`PARTIAL_ROW`), the only ones
+    then checked edge by edge; only partial rows get bits.
     """
     sources, joints = branch_offsets.size, q.shape[4]
     chunks = -(-targets.size // _TARGETS_PER_CHUNK)
     for chunk in numba.prange(chunks):
-        code = np.zeros(sources, dtype=np.int64)  # per row: 0 every edge fails, 1 all pass, 2 check `failing`
         failing = np.zeros((sources, joints), dtype=np.int64)
         counts = np.zeros(sources, dtype=np.int64)
         for m in range(chunk * _TARGETS_PER_CHUNK, min(targets.size, (chunk + 1) * _TARGETS_PER_CHUNK)):
@@ -326,7 +337,7 @@ def mixed_bits(  # pragma: no cover - compiled
                 per_branch,
                 limit,
                 packed[m],
-                code,
+                codes[m],
                 failing,
                 counts,
             )

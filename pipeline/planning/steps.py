@@ -26,13 +26,21 @@ from pipeline.planning.modes import Rule
 from pipeline.planning.transitions import JointStepLayer
 from pipeline.planning.window_edges import WindowEdges
 from pipeline.planning.windows import window_max, window_min_linear
-from pipeline.types import FloatArray
+from pipeline.types import BoolArray, FloatArray
 
 
-def best_predecessor(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges) -> FloatArray:
-    """For every state ``(A, B, K)``, the largest previous value over its allowed predecessors."""
+def best_predecessor(
+    previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges, cap: FloatArray | None = None
+) -> FloatArray:
+    """For every state ``(A, B, K)``, the largest previous value over its allowed predecessors.
+
+    With ``cap`` ``(A, B, K)``, a state's value is needed only up to its cap: where it reaches
+    the cap, the result may be any value that does (the bottleneck pass takes the minimum
+    with the state's own score).
+    """
     previous = previous_ext[: edges.sentinel].reshape(edges.problem.state_shape)
-    window = window_max(window_max(previous, rule.parameter_radius, 1, True), rule.tool_radius, 0, False)
+    row_window = window_max(previous, rule.parameter_radius, 1, True)
+    window = window_max(row_window, rule.tool_radius, 0, False)
     if rule.branch_any:
         if layer.all_ok is None:
             best = np.broadcast_to(window.max(axis=2, keepdims=True), previous.shape)
@@ -43,15 +51,22 @@ def best_predecessor(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer
     if layer.mixed.size:
         if not best.flags.writeable or np.may_share_memory(best, previous_ext):
             best = best.copy()  # never write into the caller's previous values
-        best.reshape(-1)[layer.mixed] = layer.extreme(previous_ext, edges, minimise=False)
+        bound = None if cap is None else cap.reshape(-1)[layer.mixed]
+        best.reshape(-1)[layer.mixed] = layer.extreme(previous_ext, row_window, edges, minimise=False, bound=bound)
     return best
 
 
-def least_motion(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges) -> FloatArray:
-    """For every state ``(A, B, K)``, the least previous + transition motion over its allowed predecessors."""
+def least_motion(
+    previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, edges: WindowEdges, needed: BoolArray | None = None
+) -> FloatArray:
+    """For every state ``(A, B, K)``, the least previous + transition motion over its allowed predecessors.
+
+    With ``needed`` ``(A, B, K)``, the states where it is False may get inf instead (the
+    least-motion pass adds an infinite penalty there).
+    """
     previous = previous_ext[: edges.sentinel].reshape(edges.problem.state_shape)
-    value = window_min_linear(previous, rule.parameter_radius, 1, True, edges.beta_step)
-    value = window_min_linear(value, rule.tool_radius, 0, False, edges.tool_step)
+    row_window = window_min_linear(previous, rule.parameter_radius, 1, True, edges.beta_step)
+    value = window_min_linear(row_window, rule.tool_radius, 0, False, edges.tool_step)
     if rule.branch_any:
         candidates = value[:, :, None, :] + edges.branch_change
         if layer.all_ok is not None:
@@ -60,7 +75,8 @@ def least_motion(previous_ext: FloatArray, rule: Rule, layer: JointStepLayer, ed
     if layer.mixed.size:
         if not value.flags.writeable or np.may_share_memory(value, previous_ext):
             value = value.copy()  # never write into the caller's previous values
-        value.reshape(-1)[layer.mixed] = layer.extreme(previous_ext, edges, minimise=True)
+        bound = None if needed is None else np.where(needed.reshape(-1)[layer.mixed], -np.inf, np.inf)
+        value.reshape(-1)[layer.mixed] = layer.extreme(previous_ext, row_window, edges, minimise=True, bound=bound)
     return value
 
 

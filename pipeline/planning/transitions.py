@@ -59,30 +59,61 @@ class JointStepLayer:
     limit) every edge of its window passes; with ``all_ok`` ``(A, B, K, K')`` (rules
     across branches: target branch, then source branch) the window of a pair passes
     wholly where True and not at all where False. Invalid targets are never resolved.
-    ``packed`` ``(M, ⌈E/8⌉)`` holds one bit per window edge of each mixed target
-    (:func:`numpy.packbits` order): set where the edge passes (on the grid, source
-    taking part, joint step within the limit).
+    A mixed target's window is made of rows, one per tool offset and source branch
+    (``i·S + s``): ``codes`` ``(M, T·S)`` says of each whether no edge passes, every edge
+    from a source taking part (``source_ok`` ``(A, B, K)``, the previous pose's) passes, or
+    some do; ``packed`` ``(M, ⌈E/8⌉)`` holds one bit per window edge of the partial rows
+    (:func:`numpy.packbits` order): set where the edge passes (on the grid, source taking
+    part, joint step within the limit).
     """
 
     all_ok: BoolArray | None
     mixed: IntArray
     packed: NDArray[np.uint8]
+    codes: NDArray[np.uint8]
+    source_ok: BoolArray | None
 
-    def extreme(self, previous_ext: FloatArray, edges: WindowEdges, *, minimise: bool) -> FloatArray:
+    def extreme(
+        self,
+        previous_ext: FloatArray,
+        row_window: FloatArray,
+        edges: WindowEdges,
+        *,
+        minimise: bool,
+        bound: FloatArray | None = None,
+    ) -> FloatArray:
         """Per mixed target, the largest previous value over its passing edges (−inf: none), or with
-        ``minimise`` the least previous motion + edge motion (inf: none); see
+        ``minimise`` the least previous motion + edge motion (inf: none), needed up to ``bound``; see
         :func:`~pipeline.planning.mixed_edges.mixed_extreme`."""
-        return mixed_extreme(previous_ext, self.mixed, self.packed, edges, minimise=minimise)
+        return mixed_extreme(
+            previous_ext, row_window, self.mixed, self.packed, self.codes, edges, minimise=minimise, bound=bound
+        )
+
+    def passing_of(self, edges: WindowEdges, row: int) -> BoolArray:
+        """Which of the ``E`` window edges of the mixed target ``mixed[row]`` pass."""
+        from pipeline.planning.screen_kernels import WHOLE_ROW
+
+        passing = np.unpackbits(self.packed[row], count=edges.count).astype(bool)
+        whole = self.codes[row].reshape(edges.tool_offsets.size, 1, edges.branch_offsets.size) == WHOLE_ROW
+        if self.source_ok is not None and whole.any():
+            sources, inside = edges.sources(self.mixed[row : row + 1])
+            taking_part = inside[:, 0] & self.source_ok.reshape(-1)[np.where(inside[:, 0], sources[:, 0], 0)]
+            passing |= (
+                np.broadcast_to(whole, (whole.shape[0], edges.parameter_offsets.size, whole.shape[2])).reshape(-1)
+                & taking_part
+            )
+        return passing
 
     def masked_sources_of(self, edges: WindowEdges, row: int) -> IntArray:
         """The sources (E,) of the mixed target ``mixed[row]``, failing edges at the sentinel ``n_states``."""
         sources, _ = edges.sources(self.mixed[row : row + 1])
-        passing = np.unpackbits(self.packed[row], count=edges.count).astype(bool)
-        out: IntArray = np.where(passing, sources[:, 0], edges.sentinel)
+        out: IntArray = np.where(self.passing_of(edges, row), sources[:, 0], edges.sentinel)
         return out
 
 
-UNCHECKED = JointStepLayer(None, np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=np.uint8))
+UNCHECKED = JointStepLayer(
+    None, np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=np.uint8), np.zeros((0, 0), dtype=np.uint8), None
+)
 
 
 def _float32_at_most(value: float) -> np.float32:
@@ -148,6 +179,7 @@ def classify(
     )
     layer_of, targets = np.divmod(np.flatnonzero(mixed), states)
     packed = np.zeros((targets.size, -(-edges.count // 8)), dtype=np.uint8)
+    codes = np.empty((targets.size, edges.tool_offsets.size * edges.branch_offsets.size), dtype=np.uint8)
     screen_kernels.use_threads(targets.size * edges.count)
     screen_kernels.mixed_bits(
         q,
@@ -162,10 +194,11 @@ def classify(
         rule.branch_any,
         float(rule.joint_limit_rad),
         packed,
+        codes,
     )
     bounds = np.searchsorted(layer_of, np.arange(count + 1))
     layers = []
     for i, (lo, hi) in enumerate(itertools.pairwise(bounds)):
         pairs = all_ok[i] if rule.branch_any else None
-        layers.append(JointStepLayer(pairs, targets[lo:hi], packed[lo:hi]))
+        layers.append(JointStepLayer(pairs, targets[lo:hi], packed[lo:hi], codes[lo:hi], ok[i]))
     return layers

@@ -40,6 +40,8 @@ class WindowEdges:
         self.da, self.db, self.dk = (g.ravel() for g in grid)
         zero = np.zeros_like(self.da)
         self.offset_motion = problem.motion_rad(np.stack([self.da, self.db, zero], axis=-1), np.zeros(3, np.int64))
+        # The motion of each tool offset alone (rad), added to a whole row's least motion.
+        self.tool_motion = np.abs(self.tool_offsets) * problem.tool_rotation_spacing_rad
         # Lookup tables (E, A) and (E, B) by target a and b: source a (clipped onto the grid)
         # and its on-grid flag, source b.
         tool = self.da[:, None] + np.arange(rotations)

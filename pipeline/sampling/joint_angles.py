@@ -7,14 +7,16 @@ planned states. :class:`GridJointAngles` recomputes any block of poses from the
 closed-form IK (:func:`pipeline.sampling.sampler.solve_states`, the sampler's own
 code path, so the angles equal the sampled ones bit for bit — tested) at a cost of
 about one IK solution per state and read. A grid whose angles take at most
-:data:`KEPT_BYTES` keeps every pose it has solved, so that the planner's dynamic
-programmes (the plan and the best constant read every pose) solve each pose once.
+:data:`KEPT_BYTES` keeps every pose it has solved, whole (a read of one tool rotation
+solves them all), so that the planner's dynamic programmes (the plan and the best
+constant read every pose) solve each pose once.
 
 Angles are in rad, KUKA controller convention, NaN where the IK has no solution.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -73,14 +75,18 @@ class GridJointAngles:
         q = self._solve(*(g.ravel() for g in grid))
         return q.reshape((poses.size,) + self.shape[1:])
 
+    def _keep(self, poses: Iterable[int]) -> None:
+        """Solve and keep the ``poses`` not kept yet."""
+        missing = [p for p in poses if p not in self._kept]
+        if missing:
+            self._kept.update(zip(missing, self._poses(np.array(missing, dtype=np.int64)), strict=True))
+
     def block(self, start: int, stop: int) -> FloatArray:
         """Angles of poses ``start … stop − 1``, shape ``(m, A, B, K, n)``."""
         poses = np.arange(start, max(start, min(stop, self.shape[0])))
         if self.nbytes > KEPT_BYTES:
             return self._poses(poses)
-        missing = [p for p in poses.tolist() if p not in self._kept]
-        if missing:
-            self._kept.update(zip(missing, self._poses(np.array(missing, dtype=np.int64)), strict=True))
+        self._keep(poses.tolist())
         if poses.size == 0:
             return np.empty((0,) + self.shape[1:])
         return np.stack([self._kept[p] for p in poses.tolist()])
@@ -99,7 +105,10 @@ class GridJointAngles:
     def rotation_block(self, start: int, stop: int, rotation: int) -> FloatArray:
         """Angles of poses ``start … stop − 1`` at tool rotation index ``rotation``, ``(m, 1, B, K, n)``."""
         stop = min(stop, self.shape[0])
-        if stop > start and all(p in self._kept for p in range(start, stop)):
+        if self.nbytes <= KEPT_BYTES and stop > start:
+            # Kept grids solve whole poses once: the column problem of the best constant reads
+            # every tool rotation of them, and the plan every state.
+            self._keep(range(start, stop))
             return np.stack([self._kept[p][rotation : rotation + 1] for p in range(start, stop)])
         poses, parameters = np.meshgrid(np.arange(start, max(start, stop)), np.arange(self.shape[2]), indexing="ij")
         q = self._solve(poses.ravel(), np.full(poses.size, rotation, dtype=np.int64), parameters.ravel())
