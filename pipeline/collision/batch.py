@@ -165,7 +165,17 @@ class BatchClearance:
             np.ascontiguousarray(pairs, dtype=np.int64),
             n_self,
         )
-        self._model = (*chain, o.kind, o.rot, o.origin, o.size, o.ball)
+        self._values_model = (*chain, o.kind, o.rot, o.origin, o.size, o.ball)
+        # Closed-form pairs in the order the kernel values them: self pairs nearest in the chain first (most
+        # often the nearest), then half-spaces, then spheres.
+        i, j = bodies.self_pairs.reshape(-1, 2).T
+        kinds = o.kind[env_obstacle]
+        closed = np.concatenate([
+            np.argsort(bodies.frame[j] - bodies.frame[i], kind="stable"),
+            n_self + np.flatnonzero(kinds == codes.HALFSPACE),
+            n_self + np.flatnonzero(kinds == codes.SPHERE),
+        ]).astype(np.int64)  # fmt: skip
+        self._clearance_model = (*self._values_model, closed)
         self._no_values = np.empty((0, len(names)))
         self._unplaced = np.empty((0, n_bodies, 2, 3))
 
@@ -192,9 +202,9 @@ class BatchClearance:
                 import numba  # loaded with the kernels
 
                 numba.set_num_threads(threads or numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
-                spread(flat, *self._model, distance, pair)
+                spread(flat, *self._clearance_model, distance, pair)
             else:
-                _kernels()[1](0, n, flat, *self._model, distance, pair)
+                _kernels()[1](0, n, flat, *self._clearance_model, distance, pair)
         return Clearance(distance.reshape(lead), pair.reshape(lead))
 
     def pair_distances(self, q: FloatArray) -> FloatArray:
@@ -202,7 +212,7 @@ class BatchClearance:
         flat = self._configurations(q)
         values = np.empty((flat.shape[0], len(self.pairs.names)))
         if flat.shape[0]:
-            _kernels()[2](flat, *self._model, values, self._unplaced)
+            _kernels()[2](flat, *self._values_model, values, self._unplaced)
         return values
 
     def segments(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -211,5 +221,5 @@ class BatchClearance:
         n, m = flat.shape[0], len(self.bodies.names)
         placed = np.empty((n, m, 2, 3))
         if n:
-            _kernels()[2](flat, *self._model, self._no_values, placed)
+            _kernels()[2](flat, *self._values_model, self._no_values, placed)
         return placed[:, :, 0], placed[:, :, 1]

@@ -33,16 +33,20 @@ forms; capsule–box (and a mesh's box) the exact segment–box distance less ``
 capsule–cylinder exact or, on a rim, a certified lower bound within
 :data:`~pipeline.collision.codes.TANGENT_TOL_M` (see the primitives).
 
-:func:`clearance_rows` takes each block in two passes. The lane pass values every
-closed-form pair of every configuration of the block (no pruning: on SIMD registers
-that is cheaper than deciding which to skip) and bounds every capsule–solid pair by
-its midpoint's signed distance ``f`` to the solid: its value lies in ``[f − ℓ − r,
-f − r]`` (the solid's distance is 1-Lipschitz and the segment is within ``ℓ`` of its
-midpoint; no upper bound for a mesh's box). The configuration pass then values, in
-increasing order of the lower bound, only the capsule–solid pairs whose lower bound is
-at most the threshold ``T`` (the least value or upper bound so far, falling as pairs are
-valued) until it exceeds ``T``: a pair skipped has a value above ``T``, which ends at or
-above the result, so the minimum is the minimum over every pair's value, bit for bit.
+:func:`clearance_rows` takes each block in two passes. The lane pass values the
+closed-form pairs in every lane of the block (the self pairs nearest in the chain first,
+then half-spaces, then spheres), skipping a capsule or sphere pair only when its bounding
+spheres are beyond the least value so far in every lane (on SIMD registers, valuing a
+pair in all lanes is cheaper than deciding lane by lane which to skip). It bounds every
+capsule–solid pair whose bounding spheres are within the threshold in some lane by its
+midpoint's signed distance ``f`` to the solid: its value lies in ``[f − ℓ − r, f − r]``
+(the solid's distance is 1-Lipschitz and the segment is within ``ℓ`` of its midpoint; no
+upper bound for a mesh's box). The configuration pass then values, in increasing order of
+the lower bound, only the capsule–solid pairs whose lower bound is at most the threshold
+``T`` (the least value or upper bound so far, falling as pairs are valued) until it
+exceeds ``T``. A pair skipped has a value above ``T``, which ends at or above the result
+(every skipping test has room for rounding), so the minimum is the minimum over every
+pair's value, bit for bit.
 """
 
 from __future__ import annotations
@@ -56,7 +60,17 @@ import numpy as np
 
 from pipeline.collision import codes, lanes, primitives
 from pipeline.collision.codes import CYLINDER, HALFSPACE, MESH, SPHERE
-from pipeline.collision.lanes import LANES, ROWS, block_frames, box_field, capsules, cylinder_field, half_space, sphere
+from pipeline.collision.lanes import (
+    LANES,
+    MID,
+    ROWS,
+    block_frames,
+    box_field,
+    capsules,
+    cylinder_field,
+    half_space,
+    sphere,
+)
 from pipeline.collision.primitives import inlined, local_point, segment_box, segment_cylinder
 from pipeline.types import FloatArray, IntArray
 
@@ -80,19 +94,58 @@ def _parallel(function: _F) -> _F:
 
 
 @inlined
+def _beyond(gap2: float, limit: float) -> bool:
+    """Whether a gap whose square is ``gap2`` exceeds ``limit`` (m), with room for rounding: only then may
+    a pair be skipped."""
+    return limit < 0.0 or gap2 > limit * limit * (1.0 + 1e-9) + 1e-18
+
+
+@inlined
+def _bodies_near(block: FloatArray, i: int, j: int, reach: float, count: int, threshold: FloatArray) -> bool:
+    """Whether in some lane ``c`` the midpoints of bodies ``i`` and ``j`` are within ``threshold[c] + reach``
+    (``reach``: the sum of their bounding spheres' radii); else the pair's value exceeds the threshold in
+    every lane of the block."""
+    p, o = block[i], block[j]
+    near = 0
+    for c in range(count):
+        dx, dy, dz = p[MID, c] - o[MID, c], p[MID + 1, c] - o[MID + 1, c], p[MID + 2, c] - o[MID + 2, c]
+        near += 0 if _beyond(dx * dx + dy * dy + dz * dz, threshold[c] + reach) else 1
+    return near > 0
+
+
+@inlined
+def _point_near(
+    block: FloatArray, i: int, x: float, y: float, z: float, reach: float, count: int, threshold: FloatArray
+) -> bool:
+    """Whether in some lane ``c`` body ``i``'s midpoint is within ``threshold[c] + reach`` of ``(x, y, z)``
+    (the centre of a ball holding an obstacle; ``reach``: the body's and the ball's radii)."""
+    p = block[i]
+    near = 0
+    for c in range(count):
+        dx, dy, dz = p[MID, c] - x, p[MID + 1, c] - y, p[MID + 2, c] - z
+        near += 0 if _beyond(dx * dx + dy * dy + dz * dz, threshold[c] + reach) else 1
+    return near > 0
+
+
+@inlined
 def _closed_forms(
-    pairs: IntArray, n_self: int, body_size: FloatArray, obst_kind: IntArray, obst_size: FloatArray,
-    obst_ball: FloatArray, block: FloatArray, count: int, best: FloatArray, arg: IntArray,
+    order: IntArray, prune: bool, pairs: IntArray, n_self: int, body_size: FloatArray, obst_kind: IntArray,
+    obst_size: FloatArray, obst_ball: FloatArray, block: FloatArray, count: int, best: FloatArray, arg: IntArray,
 ) -> None:  # fmt: skip
     """The least value ``best`` and its pair ``arg`` (per lane) over the capsule–capsule, –half-space and
-    –sphere pairs (in increasing order of pair: the first of equal values)."""
+    –sphere pairs ``order`` (taken in that order: the first of equal values). With ``prune``, a capsule or
+    sphere pair whose bounding spheres are beyond ``best`` in every lane of the block is skipped (its value
+    exceeds ``best``)."""
     for c in range(count):
         best[c], arg[c] = math.inf, -1
-    for k in range(pairs.shape[0]):
+    for t in range(order.shape[0]):
+        k = order[t]
         i, j = pairs[k, 0], pairs[k, 1]
         r = body_size[i, 0]
         if k < n_self:
             rj = body_size[j, 0]
+            if prune and not _bodies_near(block, i, j, body_size[i, 2] + body_size[j, 2], count, best):
+                continue
             for c in range(count):
                 value = capsules(block, i, j, c, r, rj)
                 better = value < best[c]
@@ -105,6 +158,8 @@ def _closed_forms(
                 best[c], arg[c] = (value, k) if better else (best[c], arg[c])
         elif obst_kind[j] == SPHERE:
             cx, cy, cz, radii = obst_ball[j, 0], obst_ball[j, 1], obst_ball[j, 2], obst_ball[j, 3] + r
+            if prune and not _point_near(block, i, cx, cy, cz, body_size[i, 2] + obst_ball[j, 3], count, best):
+                continue
             for c in range(count):
                 value = sphere(block, i, c, cx, cy, cz, radii)
                 better = value < best[c]
@@ -180,11 +235,13 @@ def clearance_rows(
     start: int, stop: int, q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, joint_col: IntArray,
     body_frame: IntArray, body_ends: FloatArray, body_size: FloatArray, pairs: IntArray, n_self: int,
     obst_kind: IntArray, obst_rot: FloatArray, obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray,
-    distance: FloatArray, pair: IntArray,
+    closed_order: IntArray, distance: FloatArray, pair: IntArray,
 ) -> None:  # fmt: skip
     """The smallest pair value ``distance`` and its pair ``pair`` of configurations ``q[start:stop]`` (two
-    passes per block, see the module); NaN / −1 for a non-finite ``q``. Each configuration's result is
-    its own: it does not depend on the block, chunk or thread it was computed in."""
+    passes per block, see the module); NaN / −1 for a non-finite ``q``. ``closed_order`` lists the
+    closed-form pairs in the order they are valued (the ones most often nearest first, so that the
+    threshold falls early). Each configuration's result is its own: it does not depend on the block,
+    chunk or thread it was computed in."""
     n, m = joint_rot.shape[0], body_frame.shape[0]
     solids = _solid_pairs(pairs, n_self, obst_kind)
     block, frames = np.empty((m, ROWS, LANES)), np.empty((2, 12, LANES))
@@ -197,13 +254,23 @@ def clearance_rows(
         count = min(LANES, stop - first)
         block_frames(q, first, count, joint_rot, joint_pos, joint_col, body_frame, body_ends, sines, cosines, frames,
                      block, finite)  # fmt: skip
-        _closed_forms(pairs, n_self, body_size, obst_kind, obst_size, obst_ball, block, count, best, arg)
+        _closed_forms(closed_order, True, pairs, n_self, body_size, obst_kind, obst_size, obst_ball, block, count,
+                      best, arg)  # fmt: skip
         for c in range(count):
             threshold[c], least[c] = best[c], math.inf
         for s in range(solids.shape[0]):
             k = solids[s]
-            _solid_bounds(pairs[k, 0], pairs[k, 1], body_size, obst_kind, obst_rot, obst_origin, obst_size, block,
-                          count, low[s], up[s])  # fmt: skip
+            i, o = pairs[k, 0], pairs[k, 1]
+            # A ball holding the solid: a mesh's box may reach beyond the ball of its hull, so its box's own.
+            bx, by, bz, reach = obst_ball[o, 0], obst_ball[o, 1], obst_ball[o, 2], obst_ball[o, 3]
+            if obst_kind[o] == MESH:
+                bx, by, bz = obst_origin[o, 0], obst_origin[o, 1], obst_origin[o, 2]
+                reach = math.sqrt(obst_size[o, 0] ** 2 + obst_size[o, 1] ** 2 + obst_size[o, 2] ** 2)
+            if not _point_near(block, i, bx, by, bz, body_size[i, 2] + reach, count, threshold):
+                for c in range(count):
+                    low[s, c] = math.inf  # beyond the threshold in every lane: not a candidate
+                continue
+            _solid_bounds(i, o, body_size, obst_kind, obst_rot, obst_origin, obst_size, block, count, low[s], up[s])
             for c in range(count):
                 threshold[c], least[c] = min(threshold[c], up[s, c]), min(least[c], low[s, c])
         for c in range(count):
@@ -240,8 +307,8 @@ def clearance_rows(
 def clearance(
     q: FloatArray, joint_rot: FloatArray, joint_pos: FloatArray, joint_col: IntArray, body_frame: IntArray,
     body_ends: FloatArray, body_size: FloatArray, pairs: IntArray, n_self: int, obst_kind: IntArray,
-    obst_rot: FloatArray, obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray, distance: FloatArray,
-    pair: IntArray,
+    obst_rot: FloatArray, obst_origin: FloatArray, obst_size: FloatArray, obst_ball: FloatArray,
+    closed_order: IntArray, distance: FloatArray, pair: IntArray,
 ) -> None:  # fmt: skip
     """The smallest pair value ``distance (N,)`` and its pair ``pair (N,)`` of configurations ``q (N, n)``,
     :data:`CHUNK` configurations at a time on numba's threads (``numba.set_num_threads``); see
@@ -249,7 +316,8 @@ def clearance(
     for c in numba.prange((q.shape[0] + CHUNK - 1) // CHUNK):
         end = min(q.shape[0], (c + 1) * CHUNK)
         clearance_rows(c * CHUNK, end, q, joint_rot, joint_pos, joint_col, body_frame, body_ends, body_size, pairs,
-                       n_self, obst_kind, obst_rot, obst_origin, obst_size, obst_ball, distance, pair)  # fmt: skip
+                       n_self, obst_kind, obst_rot, obst_origin, obst_size, obst_ball, closed_order, distance,
+                       pair)  # fmt: skip
 
 
 @_kernel
@@ -266,7 +334,7 @@ def pair_values(
     block, frames = np.empty((m, ROWS, LANES)), np.empty((2, 12, LANES))
     sines, cosines, finite = np.empty(n * LANES), np.empty(n * LANES), np.empty(LANES, dtype=np.bool_)
     best, arg, ts = np.empty(LANES), np.empty(LANES, dtype=np.int64), np.empty(8)
-    low, up = np.empty(LANES), np.empty(LANES)
+    low, up, alone = np.empty(LANES), np.empty(LANES), np.zeros(1, dtype=np.int64)
     for first in range(0, q.shape[0], LANES):
         count = min(LANES, q.shape[0] - first)
         block_frames(q, first, count, joint_rot, joint_pos, joint_col, body_frame, body_ends, sines, cosines, frames,
@@ -275,8 +343,8 @@ def pair_values(
             one = pairs[k : k + 1]  # the pair alone, numbered 0
             i, j = pairs[k, 0], pairs[k, 1]
             if k < n_self or obst_kind[j] <= SPHERE:
-                _closed_forms(one, 1 if k < n_self else 0, body_size, obst_kind, obst_size, obst_ball, block, count,
-                              best, arg)  # fmt: skip
+                _closed_forms(alone, False, one, 1 if k < n_self else 0, body_size, obst_kind, obst_size, obst_ball,
+                              block, count, best, arg)  # fmt: skip
                 for c in range(count):
                     values[first + c, k] = best[c] if finite[c] else math.nan
             else:

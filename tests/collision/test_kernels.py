@@ -155,7 +155,7 @@ def test_threads_and_chunks_do_not_change_the_result() -> None:
     batch = BatchClearance(arm, TOOL, random_cell(2))
     count = 3 * kernels.CHUNK + 5
     q = np.ascontiguousarray(np.random.default_rng(21).uniform(-1.0, 1.0, (count, 7)) * np.asarray(arm.q_max_rad))
-    model = batch._model
+    model = batch._clearance_model
     spread = np.empty(count), np.empty(count, dtype=np.int64)
     kernels.clearance(q, *model, *spread)
     one = np.empty(count), np.empty(count, dtype=np.int64)
