@@ -64,13 +64,20 @@ class Baselines:
         return self.refined.worst_value if self.refined is not None else self.grid_optimum.worst_value
 
 
-def plan_mode(problem: PathProblem, mode: Mode, progress: Stages | None = None) -> GridPlan:
+def plan_mode(
+    problem: PathProblem, mode: Mode, progress: Stages | None = None, within: GridPlan | None = None
+) -> GridPlan:
     """The grid plan of ``problem`` under ``mode``: a held mode as a restriction of the grid (and
-    explained on it when infeasible)."""
+    explained on it when infeasible).
+
+    ``within``: a feasible plan under a mode that ``mode`` includes; the states below its worst
+    value are left out of the search (the plan is the same, found faster).
+    """
+    at_least = within.worst_value if within is not None and within.feasible and mode.includes(within.mode) else None
     if mode.holds_parameter:
-        plan = solve_held(problem, mode, progress)
+        plan = solve_held(problem, mode, progress, at_least)
         return plan if plan is not None else explain_held(problem, mode, progress)
-    return solve(problem, mode, progress=progress)
+    return solve(problem, mode, progress=progress, at_least=at_least)
 
 
 def _prefixed(progress: Stages | None, plan: str) -> Stages | None:
@@ -105,9 +112,15 @@ def compare_baselines(
         else standard_tool_rotation_index
     )
     standard = plan_mode(problem, Mode.fixed(standard_parameter_index, tool_index), _prefixed(progress, "standard"))
-    best_constant = plan_mode(problem, Mode.constant(), _prefixed(progress, "best constant"))
+    best_constant = plan_mode(problem, Mode.constant(), _prefixed(progress, "best constant"), standard)
     mode = Mode.varying() if mode is None else mode
-    grid_optimum = best_constant if mode == Mode.constant() else plan_mode(problem, mode, _prefixed(progress, "plan"))
+    grid_optimum = (
+        best_constant
+        if mode == Mode.constant()
+        else plan_mode(
+            problem, mode, _prefixed(progress, "plan"), best_constant if mode.includes(best_constant.mode) else standard
+        )
+    )
     refined = None
     if evaluate is not None and grid_optimum.feasible:
         report = stage(progress, "refinement")

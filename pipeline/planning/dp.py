@@ -57,6 +57,9 @@ class _Transitions:
     problem: PathProblem
     valid: BoolArray
     rules: tuple[Rule, ...]  # rules[p - 1] governs the transition into pose p
+    # The states taking part as sources in the classification (default: ``valid``); more than
+    # ``valid`` when states are left out of the search only (``solve``'s ``at_least``).
+    sources: BoolArray | None = None
 
     def __post_init__(self) -> None:
         self.edges = {rule: WindowEdges(self.problem, rule) for rule in set(self.rules)}
@@ -84,7 +87,11 @@ class _Transitions:
             else:
                 q = problem.q_block(pose - 1, end)
             self.last = (end - 1, q[-1:].copy())
-        chunk = classify(problem, pose, self.valid[pose - 1 : end], rule, self.edges[rule], q)
+        if self.sources is None:
+            chunk = classify(problem, pose, self.valid[pose - 1 : end], rule, self.edges[rule], q)
+        else:
+            targets = self.valid[pose:end]
+            chunk = classify(problem, pose, self.sources[pose - 1 : end], rule, self.edges[rule], q, targets)
         self.layers[pose:end] = chunk
         return chunk[0]
 
@@ -129,12 +136,20 @@ def plan_valid(problem: PathProblem, mode: Mode, restrict: BoolArray | None = No
     return valid
 
 
+def reaching(problem: PathProblem, value: float) -> BoolArray:
+    """States ``(P, A, B, K)`` whose value reaches ``value`` (≥ it for a maximised index, ≤ for a minimised one)."""
+    with np.errstate(invalid="ignore"):
+        out: BoolArray = problem.values >= value if problem.maximise else problem.values <= value
+    return out
+
+
 def solve(
     problem: PathProblem,
     mode: Mode | None = None,
     *,
     restrict: BoolArray | None = None,
     progress: Stages | None = None,
+    at_least: float | None = None,
 ) -> GridPlan:
     """The bottleneck-optimal, least-motion path of ``problem`` under ``mode``.
 
@@ -142,18 +157,45 @@ def solve(
     would). An infeasible problem returns a plan with status ``infeasible`` and an
     explanation; it does not raise. ``progress`` reports the poses done of the
     ``bottleneck pass`` and of the ``least-motion pass`` (with its backtracking).
+
+    ``at_least``: a worst value (index units) that some plan under ``mode`` is known to
+    reach, such as a plan's under a mode this one :meth:`~Mode.includes`. The optimal
+    plans use only states whose value reaches the optimum, so the states that do not
+    reach ``at_least`` are left out of the search: the plan is the same, ties included
+    (they still take part as sources of the joint-step screening, so the least-motion
+    pass computes the same values in the same order). Should no plan reach it after
+    all, the problem is solved again without it.
     """
     mode = Mode.varying() if mode is None else mode
+    if at_least is not None:
+        bounded = _solve(problem, mode, restrict, progress, at_least)
+        if bounded is not None:
+            return bounded
+    plan = _solve(problem, mode, restrict, progress, None)
+    assert plan is not None
+    return plan
+
+
+def _solve(
+    problem: PathProblem, mode: Mode, restrict: BoolArray | None, progress: Stages | None, at_least: float | None
+) -> GridPlan | None:
+    """:func:`solve`'s plan, the states not reaching ``at_least`` left out (``None``: infeasible then)."""
     start = time.perf_counter()
-    valid = plan_valid(problem, mode, restrict)
+    sources = plan_valid(problem, mode, restrict)
+    valid = sources if at_least is None else sources & reaching(problem, at_least)
     scores = _Scores(problem, valid)
     transitions = _Transitions(
-        problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
+        problem,
+        valid,
+        tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses)),
+        None if at_least is None else sources,
     )
     for best in _bottleneck_layers(transitions, scores, stage(progress, "bottleneck pass")):
         if best.max() == -np.inf:
             break  # −inf propagates: no later pose is reached either, so their transitions are not classified
     if best.max() == -np.inf:
+        if at_least is not None:
+            return None
         # −inf propagates, so only now look for the first pose that nothing reaches.
         base = problem.valid if restrict is None else problem.valid & restrict
         blocked, reachable = _first_unreached(problem, _bottleneck_layers(transitions, _Scores(problem, valid)))

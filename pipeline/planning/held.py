@@ -59,45 +59,70 @@ def _allowed_rotations(problem: PathProblem, mode: Mode) -> IntArray:
     return np.arange(rotations, dtype=np.int64)
 
 
-def _candidate_columns(problem: PathProblem, mode: Mode, rotations: IntArray) -> BoolArray:
-    """Columns ``(B, K)`` valid at some allowed tool rotation of every pose."""
+def _candidate_columns(problem: PathProblem, valid: BoolArray, mode: Mode, rotations: IntArray) -> BoolArray:
+    """Columns ``(B, K)`` ``valid`` at some allowed tool rotation of every pose."""
     parameters, branches = problem.state_shape[1:]
     candidate = np.ones((parameters, branches), dtype=bool)
     if mode.parameter_index is not None:
         candidate[np.arange(parameters) != mode.parameter_index] = False
     for pose in range(problem.n_poses):
-        candidate &= problem.valid[pose, rotations].any(axis=0)
+        candidate &= valid[pose, rotations].any(axis=0)
     return candidate
 
 
-def solve_held(problem: PathProblem, mode: Mode, progress: Stages | None = None) -> GridPlan | None:
+def solve_held(
+    problem: PathProblem, mode: Mode, progress: Stages | None = None, at_least: float | None = None
+) -> GridPlan | None:
     """The plan of ``problem`` under the held ``mode``, or ``None`` when it is infeasible.
 
     ``progress`` reports the ``columns`` check or the passes of the column problem.
+    ``at_least``: a worst value some plan under ``mode`` is known to reach (as for
+    :func:`~pipeline.planning.dp.solve`): the states that do not reach it are left out,
+    so fewer columns are candidates; should none remain feasible, they are checked again
+    without it.
     """
     if not mode.holds_parameter:
         raise ValueError("solve_held plans the constant and fixed modes only")
     mode.state_mask(problem)  # validates the mode's indices
     start = time.perf_counter()
-    rotations = _allowed_rotations(problem, mode)
-    candidate = _candidate_columns(problem, mode, rotations)
-    columns_b, columns_k = np.nonzero(candidate)
-    if columns_b.size == 0:
-        return None
-    if rotations.size == 1:
-        path = _fixed_rotation_path(problem, int(rotations[0]), columns_b, columns_k, stage(progress, "columns"))
-    else:
-        path = _column_problem_path(problem, columns_b, columns_k, progress)
+    path = None
+    if at_least is not None:
+        from pipeline.planning.dp import reaching  # dp imports this module
+
+        path = _held_path(problem, problem.valid & reaching(problem, at_least), mode, progress, at_least)
+    if path is None:
+        path = _held_path(problem, problem.valid, mode, progress, None)
     if path is None:
         return None
     elapsed = time.perf_counter() - start
     return GridPlan.from_path(problem, mode, path, Timings(elapsed, 0.0, elapsed))
 
 
-def _fixed_rotation_path(
-    problem: PathProblem, rotation: int, columns_b: IntArray, columns_k: IntArray, progress: Progress | None
+def _held_path(
+    problem: PathProblem, valid: BoolArray, mode: Mode, progress: Stages | None, at_least: float | None
 ) -> IntArray | None:
-    """The best column at one tool rotation (smallest flat index among the best), as a path."""
+    """The held plan's path ``(P, 3)`` through the states ``valid`` ``(P, A, B, K)`` (those reaching
+    ``at_least`` when given), or ``None`` when no column is feasible."""
+    rotations = _allowed_rotations(problem, mode)
+    candidate = _candidate_columns(problem, valid, mode, rotations)
+    columns_b, columns_k = np.nonzero(candidate)
+    if columns_b.size == 0:
+        return None
+    if rotations.size == 1:
+        progress_columns = stage(progress, "columns")
+        return _fixed_rotation_path(problem, valid, int(rotations[0]), columns_b, columns_k, progress_columns)
+    return _column_problem_path(problem, columns_b, columns_k, progress, at_least)
+
+
+def _fixed_rotation_path(
+    problem: PathProblem,
+    states: BoolArray,
+    rotation: int,
+    columns_b: IntArray,
+    columns_k: IntArray,
+    progress: Progress | None,
+) -> IntArray | None:
+    """The best column through ``states`` at one tool rotation (smallest flat index among the best), as a path."""
     poses, count = problem.n_poses, columns_b.size
     sign = 1.0 if problem.maximise else -1.0
     worst = np.full(count, np.inf)
@@ -107,7 +132,7 @@ def _fixed_rotation_path(
     check = np.isfinite(limit)
     for start in range(0, poses, chunk - 1):
         stop = min(poses, start + chunk)
-        valid = problem.valid[start:stop, rotation][:, columns_b, columns_k]
+        valid = states[start:stop, rotation][:, columns_b, columns_k]
         values = problem.values[start:stop, rotation][:, columns_b, columns_k]
         feasible &= valid.all(axis=0)
         worst = np.minimum(worst, np.where(valid, sign * values, -np.inf).min(axis=0))
@@ -199,15 +224,17 @@ class _ColumnAngles:
         return np.asarray(self)[key]
 
 
-def _columns(problem: PathProblem, columns_b: IntArray, columns_k: IntArray, rotation: int | None) -> PathProblem:
+def _columns(
+    problem: PathProblem, valid: BoolArray, columns_b: IntArray, columns_k: IntArray, rotation: int | None
+) -> PathProblem:
     """The columns ``(b, k)`` of ``problem`` (at one tool ``rotation``, or all) as a ``(P, A, 1, C)`` problem
-    whose branches are the columns, held."""
+    whose branches are the columns, held, their states ``valid`` ``(P, A, B, K)``."""
     rotations = slice(None) if rotation is None else slice(rotation, rotation + 1)
     values = problem.values[:, rotations][:, :, columns_b, columns_k]
     return dataclasses.replace(
         problem,
         values=values[:, :, None],
-        valid=problem.valid[:, rotations][:, :, columns_b, columns_k][:, :, None],
+        valid=valid[:, rotations][:, :, columns_b, columns_k][:, :, None],
         q=_ColumnAngles(problem, columns_b, columns_k, rotation=rotation),
         parameter_rad=np.zeros(1),
         tool_rotation_rad=problem.tool_rotation_rad[rotations],
@@ -216,12 +243,14 @@ def _columns(problem: PathProblem, columns_b: IntArray, columns_k: IntArray, rot
 
 
 def _column_problem_path(
-    problem: PathProblem, columns_b: IntArray, columns_k: IntArray, progress: Stages | None
+    problem: PathProblem, columns_b: IntArray, columns_k: IntArray, progress: Stages | None, at_least: float | None
 ) -> IntArray | None:
-    """The constant-mode plan over the candidate columns, solved as a ``(P, A, 1, C)`` problem."""
+    """The constant-mode plan over the candidate columns, solved as a ``(P, A, 1, C)`` problem (the states
+    not reaching ``at_least`` left out of its search, as :func:`~pipeline.planning.dp.solve` does)."""
     from pipeline.planning.dp import solve  # dp imports this module
 
-    plan = solve(_columns(problem, columns_b, columns_k, None), Mode.constant(), progress=progress)
+    columns = _columns(problem, problem.valid, columns_b, columns_k, None)
+    plan = solve(columns, Mode.constant(), progress=progress, at_least=at_least)
     if not plan.feasible:
         return None
     column = plan.path[:, 2]
@@ -293,7 +322,7 @@ def explain_held(problem: PathProblem, mode: Mode, progress: Stages | None = Non
         )
         reached = None if column_reached is None else column_reached[None, None, :]
     else:
-        restricted = _columns(problem, columns_b, columns_k, mode.tool_rotation_index)
+        restricted = _columns(problem, problem.valid, columns_b, columns_k, mode.tool_rotation_index)
         pose, reached = first_unreached(restricted, Mode.constant(), progress)
     reachable = None
     if reached is not None:

@@ -62,6 +62,17 @@ class Mode:
         """Parameter held at ``parameter_index``; one branch, chosen optimally."""
         return cls(ModeKind.FIXED, int(parameter_index), tool_rotation_index)
 
+    def includes(self, other: Mode) -> bool:
+        """True when every plan under ``other`` is also a plan under this mode (``fixed`` ⊂ ``constant`` ⊂
+        ``varying``, a held tool rotation within a free one)."""
+        if self.tool_rotation_index is not None and other.tool_rotation_index != self.tool_rotation_index:
+            return False
+        if self.kind is ModeKind.VARYING:
+            return True
+        if self.kind is ModeKind.CONSTANT:
+            return other.kind is not ModeKind.VARYING
+        return other.kind is ModeKind.FIXED and other.parameter_index == self.parameter_index
+
     @property
     def holds_parameter(self) -> bool:
         """True when ``b`` and ``k`` stay the same along the whole path."""

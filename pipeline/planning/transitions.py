@@ -128,7 +128,13 @@ def screening_margin(problem: PathProblem) -> float:
 
 
 def classify(
-    problem: PathProblem, pose: int, ok: BoolArray, rule: Rule, edges: WindowEdges, q: FloatArray | None = None
+    problem: PathProblem,
+    pose: int,
+    ok: BoolArray,
+    rule: Rule,
+    edges: WindowEdges,
+    q: FloatArray | None = None,
+    targets_ok: BoolArray | None = None,
 ) -> list[JointStepLayer]:
     """Joint-step structure of the transitions into poses ``pose … pose + m − 1``.
 
@@ -137,6 +143,8 @@ def classify(
     (invalid states never may; narrower masks, such as the reachable states, may be
     used). ``edges`` belongs to ``rule``. ``q`` ``(m + 1, A, B, K, n)``: the joint angles
     (rad) of those poses when the caller has them (default: ``problem.q_block``).
+    ``targets_ok`` ``(m, A, B, K)``: fewer targets to resolve (default: ``ok[1:]``), the
+    sources and so every resolved target's verdict, codes and bits unchanged.
     """
     count = ok.shape[0] - 1
     if not rule.checks_joints:
@@ -166,7 +174,7 @@ def classify(
     all_ok = np.zeros(mixed.shape + (branches if rule.branch_any else 0,), dtype=np.bool_)
     screen_kernels.classify_targets(
         q[1:],
-        ok[1:],
+        ok[1:] if targets_ok is None else np.ascontiguousarray(targets_ok, dtype=np.bool_),
         row_high,
         row_low,
         min(rule.tool_radius, rotations - 1),

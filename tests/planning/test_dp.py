@@ -76,13 +76,18 @@ def test_matches_edgewise_reference_on_larger_instances(seed: int) -> None:
         segment_break=np.arange(poses) == 6,
         branch_change_cost_rad=0.7,
     )
+    plans = {}
     for mode in (Mode.varying(), Mode.constant()):
-        plan = solve(problem, mode)
+        plan = plans[mode] = solve(problem, mode)
         reference = solve_edgewise(problem, mode)
         assert plan.feasible == reference.feasible
         if plan.feasible:
             assert plan.worst_value == reference.worst_value
             assert abs(plan.total_motion_rad - reference.total_motion_rad) <= MOTION_TOLERANCE_RAD
+    if plans[Mode.constant()].feasible:  # the best constant's worst value leaves the plan as it is
+        bounded = solve(problem, Mode.varying(), at_least=plans[Mode.constant()].worst_value)
+        assert np.array_equal(bounded.path, plans[Mode.varying()].path)
+        assert bounded.total_motion_rad == plans[Mode.varying()].total_motion_rad
 
 
 def test_joint_steps_at_the_limit_are_decided_in_float64() -> None:
@@ -228,3 +233,24 @@ def test_an_unreached_pose_ends_the_bottleneck_pass(monkeypatch: pytest.MonkeyPa
     assert plan.status is Status.INFEASIBLE and plan.explanation is not None
     assert plan.explanation.pose_index == 3 and not plan.explanation.transition
     assert max(classified) <= 3
+
+
+@pytest.mark.parametrize("seed", range(150))
+def test_a_known_worst_value_leaves_the_plan_unchanged(seed: int) -> None:
+    """States below a contained mode's worst value are left out of both passes: the same plan, ties
+    included; a value no plan reaches is dropped and the problem solved again."""
+    problem = random_problem(seed, max_poses=6, max_rotations=3, max_branches=3)
+    for outer in modes_for(problem, seed):
+        for inner in modes_for(problem, seed):
+            if inner == outer or not outer.includes(inner):
+                continue
+            within = solve(problem, inner)
+            if not within.feasible:
+                continue
+            whole = solve(problem, outer)
+            bounded = solve(problem, outer, at_least=within.worst_value)
+            assert np.array_equal(bounded.path, whole.path)
+            assert bounded.worst_value == whole.worst_value
+            assert bounded.total_motion_rad == whole.total_motion_rad
+            beyond = whole.worst_value + (1.0 if problem.maximise else -1.0)
+            assert np.array_equal(solve(problem, outer, at_least=beyond).path, whole.path)

@@ -79,7 +79,7 @@ def test_column_sweep_finds_the_first_unreached_pose_of_the_column_problem(
     columns_b, columns_k = np.repeat(np.arange(parameters), branches), np.tile(np.arange(branches), parameters)
     if seed % 2:
         monkeypatch.setattr(held, "_COLUMN_STATES_PER_CHUNK", 1)  # one pose per chunk
-    restricted = held._columns(problem, columns_b, columns_k, rotation)
+    restricted = held._columns(problem, problem.valid, columns_b, columns_k, rotation)
     try:
         expected_pose, expected = first_unreached(restricted, Mode.constant())
     except ValueError:
@@ -115,3 +115,23 @@ def test_column_sweep_decides_steps_at_the_limit_in_float64() -> None:
     pose, reached = held._first_unreached_column(problem, 0, np.array([0, 1]), np.array([0, 0]), None)
     assert pose == 2 and reached is not None and reached.tolist() == [True, False]
     assert first_unreached(problem, Mode.constant())[0] == 2
+
+
+@pytest.mark.parametrize("seed", range(120))
+def test_a_known_worst_value_leaves_the_held_plan_unchanged(seed: int) -> None:
+    """States below the standard scenario's worst value are left out: the same plan, ties included."""
+    problem = random_problem(seed, max_poses=6, max_rotations=3, max_branches=3)
+    rng = np.random.default_rng(seed)
+    fixed = Mode.fixed(int(rng.integers(problem.state_shape[1])), int(rng.integers(problem.state_shape[0])))
+    within = solve(problem, fixed)
+    if not within.feasible:
+        return
+    for mode in (Mode.constant(), Mode.fixed(fixed.parameter_index)):
+        whole = solve_held(problem, mode)
+        bounded = solve_held(problem, mode, at_least=within.worst_value)
+        assert whole is not None and bounded is not None
+        assert np.array_equal(bounded.path, whole.path)
+        assert bounded.total_motion_rad == whole.total_motion_rad
+    beyond = within.worst_value + (10.0 if problem.maximise else -10.0)  # no plan reaches it: checked again
+    again = solve_held(problem, Mode.constant(), at_least=beyond)
+    assert again is not None and np.array_equal(again.path, solve_held(problem, Mode.constant()).path)

@@ -13,6 +13,7 @@ from pipeline.planning import Mode, ModeKind
 from pipeline.planning.modes import Rule, transition_rule
 
 from .planning_instances import modes_for, random_problem
+from .planning_oracle import enumerate_paths
 from .transition_oracle import allowed, in_window, joint_step_ok, states
 
 
@@ -66,3 +67,23 @@ def test_rule_and_mask_give_the_defined_transitions(seed: int) -> None:
             if rule.checks_joints:
                 ours &= joint_step_ok(problem, pose, rule)
             np.testing.assert_array_equal(ours, allowed(problem, mode, pose), err_msg=f"{mode} pose {pose}")
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_a_mode_includes_every_plan_of_the_modes_it_says_it_includes(seed: int) -> None:
+    problem = random_problem(seed, max_poses=3, max_rotations=2, max_parameters=3, max_branches=2)
+    modes = modes_for(problem, seed)
+    for outer in modes:
+        for inner in modes:
+            if not outer.includes(inner):
+                continue
+            paths = {tuple(map(tuple, p)) for p in enumerate_paths(problem, outer).paths}
+            assert all(tuple(map(tuple, p)) in paths for p in enumerate_paths(problem, inner).paths)
+
+
+def test_inclusion_follows_the_modes_holds() -> None:
+    assert Mode.varying().includes(Mode.constant()) and Mode.varying().includes(Mode.fixed(2, 1))
+    assert Mode.constant().includes(Mode.fixed(2)) and not Mode.constant().includes(Mode.varying())
+    assert Mode.fixed(2).includes(Mode.fixed(2, 1)) and not Mode.fixed(2).includes(Mode.fixed(3))
+    assert not Mode.fixed(2, 1).includes(Mode.fixed(2)) and not Mode.varying(1).includes(Mode.constant())
+    assert Mode.varying(1).includes(Mode.constant(1))
