@@ -17,6 +17,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from pipeline.collision.cell import cell_model, state_clearance
 from pipeline.exceptions import UnreachablePoseError
@@ -141,14 +142,20 @@ def _shared_branch_geometry(
     return tau_g, tau_w, cond, compliance
 
 
-def solve_states(
-    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
-) -> tuple[IKSolutions, FloatArray]:
-    """The closed-form IK of N states ``(N,)`` and their TCP targets ``(N, 4, 4)`` (base frame).
+@dataclass(frozen=True)
+class SolvedStates:
+    """The IK of N states and their distinct TCP targets (one per (pose, tool rotation) that occurs)."""
 
-    The one place states are solved, so that joint angles recomputed later
-    (:mod:`pipeline.sampling.joint_angles`) equal the sampled ones bit for bit.
-    """
+    solutions: IKSolutions  # leading shape (N,)
+    target: np.ndarray  # (N,) int: each state's target
+    target_pose: np.ndarray  # (T,) int: each target's pose
+    target_tcp: FloatArray  # (T, 4, 4) TCP targets (base frame)
+
+
+def solve_targets(
+    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
+) -> SolvedStates:
+    """:func:`solve_states` with the TCP targets given once per distinct (pose, tool rotation)."""
     pose_index = np.asarray(pose_index, dtype=np.int64)
     rotation = np.where(arrays.drill[pose_index], np.asarray(tool_rotation, dtype=float), 0.0)
     pose_index, rotation = np.broadcast_arrays(pose_index, rotation)
@@ -157,16 +164,30 @@ def solve_states(
     key = np.stack([pose_index.ravel(), np.ascontiguousarray(rotation).ravel().view(np.int64)], axis=1)
     _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
     inverse = inverse.reshape(pose_index.shape)
-    tcp_once = arrays.tcp[pose_index.ravel()[first]] @ homogeneous(axis_rotation("z", rotation.ravel()[first]))
+    target_pose = pose_index.ravel()[first]
+    tcp_once = arrays.tcp[target_pose] @ homogeneous(axis_rotation("z", rotation.ravel()[first]))
     flange = tcp_once @ np.linalg.inv(task.tool.tcp_matrix)
     parameter = np.asarray(parameter, dtype=float)
-    tcp = tcp_once[inverse]
     if task.redundancy.parameterisation is Parameterisation.E1:
-        return ik_e1_of_poses(serial_arm(task.robot), flange, inverse, parameter), tcp
-    reference = SwivelReference(task.redundancy.swivel_reference)
-    motion = self_motions(serial_arm(task.robot), flange, reference)
-    lead = np.broadcast_shapes(pose_index.shape, parameter.shape)
-    return ik_swivel_of_motions(motion_rows(motion, inverse), parameter, lead), tcp
+        sol = ik_e1_of_poses(serial_arm(task.robot), flange, inverse, parameter)
+    else:
+        reference = SwivelReference(task.redundancy.swivel_reference)
+        motion = self_motions(serial_arm(task.robot), flange, reference)
+        lead = np.broadcast_shapes(pose_index.shape, parameter.shape)
+        sol = ik_swivel_of_motions(motion_rows(motion, inverse), parameter, lead)
+    return SolvedStates(solutions=sol, target=inverse, target_pose=target_pose, target_tcp=tcp_once)
+
+
+def solve_states(
+    task: Task, arrays: TaskArrays, pose_index: np.ndarray, tool_rotation: FloatArray, parameter: FloatArray
+) -> tuple[IKSolutions, FloatArray]:
+    """The closed-form IK of N states ``(N,)`` and their TCP targets ``(N, 4, 4)`` (base frame).
+
+    The one place states are solved, so that joint angles recomputed later
+    (:mod:`pipeline.sampling.joint_angles`) equal the sampled ones bit for bit.
+    """
+    solved = solve_targets(task, arrays, pose_index, tool_rotation, parameter)
+    return solved.solutions, solved.target_tcp[solved.target]
 
 
 def wrench_and_direction(arrays: TaskArrays, pose_index: np.ndarray, tcp: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -310,29 +331,32 @@ def sample_task(
     needed = frozenset(stored) | fields_read(task)  # the fields left out are evaluated again where read
     flat: dict[str, np.ndarray] = {"allowed": np.empty((total, N_BRANCHES), dtype=bool)}
     lazy: dict[str, np.dtype[Any]] = {}
-    for start in range(0, total, CHUNK_STATES):
-        rows = slice(start, min(total, start + CHUNK_STATES))
-        p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
-        ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx], needed)
-        in_column = arrays.drill[p_idx] | (a_idx == a0)
-        valid = ev.valid & in_column[:, None]
-        flat["allowed"][rows] = states_allowed(
-            task, valid, ev.gravity_infeasible, ev.lambda_sat, ev.condition_number, ev.stiffness_n_per_m,
-            ev.clearance_m,
-        )  # fmt: skip
-        for name in names:
-            value = getattr(ev, name)
-            dtype = np.dtype(np.int8) if name == "saturating_joint" else value.dtype  # −1 … 6
-            if name not in stored:
-                lazy[name] = dtype
-                continue
-            if name not in flat:
-                flat[name] = np.empty((total,) + value.shape[1:], dtype=dtype)
-            if name in ("valid", "reachable"):
-                value = value & (in_column if value.ndim == 1 else in_column[:, None])
-            flat[name][rows] = value
-        if progress is not None:
-            progress(rows.stop, total)
+    # The products here are of small matrices: BLAS threads bring no speed, and their spin-waiting
+    # takes a core from the sampler on a shared machine (their number does not change the values).
+    with threadpool_limits(limits=1, user_api="blas"):
+        for start in range(0, total, CHUNK_STATES):
+            rows = slice(start, min(total, start + CHUNK_STATES))
+            p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
+            ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx], needed)
+            in_column = arrays.drill[p_idx] | (a_idx == a0)
+            valid = ev.valid & in_column[:, None]
+            flat["allowed"][rows] = states_allowed(
+                task, valid, ev.gravity_infeasible, ev.lambda_sat, ev.condition_number, ev.stiffness_n_per_m,
+                ev.clearance_m,
+            )  # fmt: skip
+            for name in names:
+                value = getattr(ev, name)
+                dtype = np.dtype(np.int8) if name == "saturating_joint" else value.dtype  # −1 … 6
+                if name not in stored:
+                    lazy[name] = dtype
+                    continue
+                if name not in flat:
+                    flat[name] = np.empty((total,) + value.shape[1:], dtype=dtype)
+                if name in ("valid", "reachable"):
+                    value = value & (in_column if value.ndim == 1 else in_column[:, None])
+                flat[name][rows] = value
+            if progress is not None:
+                progress(rows.stop, total)
     grid: dict[str, Any] = {name: value.reshape((n_p, n_a, n_b) + value.shape[1:]) for name, value in flat.items()}
     for name, dtype in lazy.items():
         grid[name] = SolvedIndex(task, arrays, params, rotations, name, dtype)
