@@ -122,40 +122,75 @@ def _fixed_rotation_path(
     columns_k: IntArray,
     progress: Progress | None,
 ) -> IntArray | None:
-    """The best column through ``states`` at one tool rotation (smallest flat index among the best), as a path."""
+    """The best column through ``states`` at one tool rotation (smallest flat index among the best), as a path.
+
+    The worst values need no joint angles; the joint steps are then checked column by
+    column in the order of the answer (best worst value first, then flat index), in
+    batches doubling in size, up to the first column that meets them: usually one.
+    """
     poses, count = problem.n_poses, columns_b.size
     sign = 1.0 if problem.maximise else -1.0
     worst = np.full(count, np.inf)
-    feasible = np.ones(count, dtype=bool)
-    chunk = max(2, _COLUMN_STATES_PER_CHUNK // max(count, 1))
-    limit = problem.max_joint_step_rad
-    check = np.isfinite(limit)
-    for start in range(0, poses, chunk - 1):
-        stop = min(poses, start + chunk)
-        valid = states[start:stop, rotation][:, columns_b, columns_k]
-        values = problem.values[start:stop, rotation][:, columns_b, columns_k]
-        feasible &= valid.all(axis=0)
+    whole = np.ones(count, dtype=bool)
+    chunk = max(1, _COLUMN_STATES_PER_CHUNK // max(count, 1))
+    for start in range(0, poses, chunk):
+        valid = states[start : start + chunk, rotation][:, columns_b, columns_k]
+        values = problem.values[start : start + chunk, rotation][:, columns_b, columns_k]
+        whole &= valid.all(axis=0)
         worst = np.minimum(worst, np.where(valid, sign * values, -np.inf).min(axis=0))
-        if check and stop - start > 1:
-            q = _column_angles(problem, start, stop, rotation, columns_b, columns_k)
-            step = np.abs(q[1:] - q[:-1])
-            largest = step[..., 0].copy()
-            for joint in range(1, step.shape[-1]):
-                np.maximum(largest, step[..., joint], out=largest)
-            free = problem.segment_break[start + 1 : stop, None]
-            with np.errstate(invalid="ignore"):
-                feasible &= ((largest <= limit) | free | ~(valid[1:] & valid[:-1])).all(axis=0)
-        if progress is not None:
-            progress(stop, poses)
-        if stop == poses:
-            break
-    if not feasible.any():
+    order = np.argsort(-worst, kind="stable")  # the answer's order: best worst value, then flat index
+    order = order[whole[order]]
+    if order.size == 0:
         return None
-    best = worst[feasible].max()
-    chosen = int(np.flatnonzero(feasible & (worst == best))[0])  # columns are in flat-index order
+    chosen = int(order[0])
+    if np.isfinite(problem.max_joint_step_rad):
+        done, batch = 0, 1
+        while True:
+            if done >= order.size:
+                return None
+            columns = order[done : done + batch]
+            meets = _meet_joint_steps(problem, states, rotation, columns_b[columns], columns_k[columns], progress)
+            if meets.any():
+                chosen = int(columns[int(np.argmax(meets))])
+                break
+            done, batch = done + batch, 2 * batch
+    if progress is not None:
+        progress(poses, poses)
     path = np.empty((poses, 3), dtype=np.int64)
     path[:] = (rotation, columns_b[chosen], columns_k[chosen])
     return path
+
+
+def _meet_joint_steps(
+    problem: PathProblem,
+    states: BoolArray,
+    rotation: int,
+    columns_b: IntArray,
+    columns_k: IntArray,
+    progress: Progress | None,
+) -> BoolArray:
+    """Which columns ``(C,)`` at one tool rotation meet the joint-step limit at every transition between two
+    of their ``states`` (outside segment breaks), decided in float64 as the planner's transitions are."""
+    poses, count = problem.n_poses, columns_b.size
+    meets = np.ones(count, dtype=bool)
+    chunk = max(2, _COLUMN_STATES_PER_CHUNK // max(count, 1))
+    limit = problem.max_joint_step_rad
+    for start in range(0, poses - 1, chunk - 1):
+        stop = min(poses, start + chunk)
+        valid = states[start:stop, rotation][:, columns_b, columns_k]
+        q = _column_angles(problem, start, stop, rotation, columns_b, columns_k)
+        step = np.abs(q[1:] - q[:-1])
+        largest = step[..., 0].copy()
+        for joint in range(1, step.shape[-1]):
+            np.maximum(largest, step[..., joint], out=largest)
+        free = problem.segment_break[start + 1 : stop, None]
+        with np.errstate(invalid="ignore"):
+            meets &= ((largest <= limit) | free | ~(valid[1:] & valid[:-1])).all(axis=0)
+        if progress is not None:
+            progress(stop, poses)
+        if not meets.any():
+            break
+    return meets
 
 
 def _column_angles(

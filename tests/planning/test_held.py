@@ -135,3 +135,41 @@ def test_a_known_worst_value_leaves_the_held_plan_unchanged(seed: int) -> None:
     beyond = within.worst_value + (10.0 if problem.maximise else -10.0)  # no plan reaches it: checked again
     again = solve_held(problem, Mode.constant(), at_least=beyond)
     assert again is not None and np.array_equal(again.path, solve_held(problem, Mode.constant()).path)
+
+
+@pytest.mark.parametrize("failing", [0, 1, 2, 5, 11, 12])
+def test_joint_steps_are_checked_in_the_answer_s_order_until_a_column_meets_them(failing: int) -> None:
+    """The ``failing`` best columns jump beyond the joint-step limit: the next one is the plan (none when
+    every column jumps), as on the whole grid."""
+    poses, parameters, branches = 5, 6, 2
+    rng = np.random.default_rng(failing)
+    columns = parameters * branches
+    worst = rng.permutation(columns).astype(float)  # distinct worst values per column
+    values = np.broadcast_to(worst.reshape(1, 1, parameters, branches) + 1.0, (poses, 1, parameters, branches)).copy()
+    values[2, 0] = worst.reshape(parameters, branches)  # each column's worst at pose 2
+    q = np.zeros((poses, 1, parameters, branches, 3))
+    best_first = np.argsort(-worst, kind="stable")
+    jumping = np.zeros(columns, dtype=bool)
+    jumping[best_first[:failing]] = True
+    q[3, 0, ..., 1] = np.where(jumping, 0.5, 0.05).reshape(parameters, branches)
+    problem = PathProblem(
+        values=values,
+        maximise=True,
+        valid=np.ones(values.shape, dtype=bool),
+        q=q,
+        parameter_rad=-np.pi + 2 * np.pi * np.arange(parameters) / parameters,
+        tool_rotation_rad=np.zeros(1),
+        max_parameter_step_rad=0.0,
+        max_tool_rotation_step_rad=0.0,
+        max_joint_step_rad=0.1,
+        allow_branch_change=False,
+        segment_break=np.zeros(poses, dtype=bool),
+    )
+    plan = solve_held(problem, Mode.constant())
+    whole = solve(problem, Mode.constant())
+    if failing == columns:
+        assert plan is None and not whole.feasible
+        return
+    assert plan is not None and np.array_equal(plan.path, whole.path)
+    expected = best_first[failing]
+    assert (plan.path[0, 1], plan.path[0, 2]) == divmod(int(expected), branches)
