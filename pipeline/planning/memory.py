@@ -9,9 +9,10 @@ A run holds, beyond the loaded libraries (:data:`RUNTIME_BYTES`):
   the transients of the stages that read them block by block. The other indices and
   the joint angles are evaluated again where they are read
   (:mod:`pipeline.sampling.grid_index`, :mod:`pipeline.sampling.joint_angles`). An
-  objective with an unbounded stand-in (λ_sat) keeps a second copy of its value and of
-  the heat map (:data:`STAND_IN_BYTES_PER_STATE`); a task with a cell keeps the clearance
-  and its pair (:data:`CLEARANCE_BYTES_PER_STATE`);
+  objective with an unbounded stand-in (λ_sat) keeps one bit per state for where it
+  stands in and a heat map of its own (not a view of the problem's values)
+  (:data:`STAND_IN_BYTES_PER_STATE`); a task with a cell keeps the clearance and its
+  pair (:data:`CLEARANCE_BYTES_PER_STATE`);
 - the sampler's working set while it evaluates one chunk of states
   (:data:`IN_FLIGHT_BYTES_PER_STATE` for each of up to ``CHUNK_STATES × 8``);
 - the dynamic programme's joint-step screening of one transition: for each state of a
@@ -48,8 +49,10 @@ RUNTIME_BYTES = 430 * MIB  # interpreter, numpy, numba, Pinocchio, coal, cvxpy, 
 # with the indices stored once and the heat map still copied: 40.5 bytes per state beyond the runtime and
 # the sampler's chunk; 48 leaves room for the refinement and the recording of other paths.
 HELD_BYTES_PER_STATE = 48
-STAND_IN_BYTES_PER_STATE = 16  # the grid's own float64 value and a float64 heat map (not a view of the problem's)
-CLEARANCE_BYTES_PER_STATE = 16  # float64 distance and int64 pair
+# a float64 heat map (not a view of the problem's values) and a bit per state; measured: the λ_sat objective
+# at 10,000 poses (E1 every 2°, varying) peaks at 926 MiB, the condition number's run_long at 892 MiB
+STAND_IN_BYTES_PER_STATE = 9
+CLEARANCE_BYTES_PER_STATE = 10  # float64 distance and int16 pair
 IN_FLIGHT_BYTES_PER_STATE = 2_200
 BYTES_PER_WINDOW_EDGE = 9  # a bool and an int64 per (edge, target)
 

@@ -325,7 +325,10 @@ def sample_task(
     from pipeline.sampling.grid_states import grid_states
 
     # Without a cell the clearance is NaN (pair −1) everywhere: one broadcast value, not two grids.
-    unmodelled = cell_model(task) is None
+    model = cell_model(task)
+    unmodelled = model is None
+    # the nearest pair, −1 … pairs − 1: two bytes a state for any cell of fewer than 32,767 pairs
+    pair_dtype = np.dtype(np.int16 if model is None or len(model.pair_names) < 2**15 - 1 else np.int64)
     names = [n for n in _GRID_FIELDS if not (unmodelled and n in ("clearance_m", "clearance_pair"))]
     stored = [n for n in names if keep is None or n in keep or n in _ALWAYS_STORED]
     needed = frozenset(stored) | fields_read(task)  # the fields left out are evaluated again where read
@@ -347,6 +350,7 @@ def sample_task(
             for name in names:
                 value = getattr(ev, name)
                 dtype = np.dtype(np.int8) if name == "saturating_joint" else value.dtype  # −1 … 6
+                dtype = pair_dtype if name == "clearance_pair" else dtype
                 if name not in stored:
                     lazy[name] = dtype
                     continue

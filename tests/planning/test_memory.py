@@ -84,15 +84,37 @@ def _peak_rss_mib(task_file: Path, out: Path) -> float:
     return float(figures["peak_rss_mib"])
 
 
-def _check_estimate(task_file: Path, out: Path) -> None:
+def _check_estimate(task_file: Path, out: Path) -> float:
+    """The peak (MiB) of ``plan run`` on ``task_file``, checked against the estimate."""
     measured = _peak_rss_mib(task_file, out)
     estimated = estimate_run_memory(load_task(task_file)).total_bytes / MIB
     # never below the real peak, and not so far above it that a run that fits is refused
     assert measured <= estimated <= 2.0 * measured + 200, (measured, estimated)
+    return measured
 
 
-def test_the_estimate_bounds_the_peak_memory_of_a_101_pose_path(tmp_path: Path) -> None:
-    _check_estimate(path_task(tmp_path, "contact", 101, parameterisation="e1", step_deg=2.0), tmp_path / "run")
+def test_the_estimate_bounds_the_peak_memory_of_a_1000_pose_path(tmp_path: Path) -> None:
+    # λ_sat varying: the objective with an unbounded stand-in, held once with a bit per state
+    _check_estimate(path_task(tmp_path, "contact", 1000, parameterisation="e1", step_deg=2.0), tmp_path / "run")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("kind", "parameterisation", "objective", "mode"),
+    [
+        ("contact", "e1", "lambda_sat", "varying"),
+        ("contact", "e1", "condition_number", "constant-e1"),
+        ("mill", "swivel", "stiffness", "varying"),
+    ],
+)
+def test_a_10000_pose_path_peaks_below_1_gib(
+    tmp_path: Path, kind: str, parameterisation: str, objective: str, mode: str
+) -> None:
+    # 14.4 million states (E1 or β every 2°, 8 branches); measured 926, 892 and 919 MiB
+    task_file = path_task(
+        tmp_path, kind, 10_000, parameterisation=parameterisation, step_deg=2.0, objective=objective, mode=mode
+    )
+    assert _check_estimate(task_file, tmp_path / "run") <= 1024
 
 
 @pytest.mark.slow

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pipeline.collision.cell import cell_model
 from pipeline.planning.from_task import states_allowed
 from pipeline.sampling.grid import SampledGrid
 from pipeline.sampling.grid_index import SolvedIndex
@@ -77,3 +78,15 @@ def test_constraints_are_applied_while_sampling() -> None:
         expected &= (full.lambda_sat >= lam) & (full.stiffness_n_per_m >= stiffness)
     assert 0 < expected.sum() < (full.valid & ~full.gravity_infeasible).sum()
     np.testing.assert_array_equal(compact.allowed, expected)
+
+
+def test_the_nearest_pair_is_stored_in_two_bytes_a_state(grids: tuple[Task, SampledGrid, SampledGrid]) -> None:
+    task, full, compact = grids
+    model = cell_model(task)
+    for grid in (full, compact):
+        pairs = np.asarray(grid.clearance_pair)
+        if model is None:
+            assert (pairs == -1).all()
+            continue
+        assert pairs.dtype == np.int16 and pairs.min() >= -1 and pairs.max() < len(model.pair_names)
+        assert (pairs >= 0).any()
