@@ -11,6 +11,7 @@ object, without building, sorting and encoding the object at every pose.
 
 from __future__ import annotations
 
+import operator
 import re
 from collections.abc import Sequence
 from typing import Any
@@ -38,10 +39,14 @@ class JsonTemplate:
         parts = _SLOT.split(canonical_bytes(skeleton).decode("utf-8"))
         self._format = "%s".join(part.replace("%", "%%") for part in parts[0::2])
         self._order = [int(index) for index in parts[1::2]]
+        # the slots' texts in the order of the text, picked at once (an itemgetter of one index gives no tuple)
+        self._pick = operator.itemgetter(*self._order) if len(self._order) > 1 else None
 
     def fill(self, texts: Sequence[str]) -> bytes:
         """The message's bytes with slot ``i`` written as ``texts[i]``."""
-        return (self._format % tuple(texts[i] for i in self._order)).encode("utf-8")
+        picked: tuple[str, ...] = tuple(texts[i] for i in self._order) if self._pick is None else self._pick(texts)
+        text: str = self._format % picked
+        return text.encode("utf-8")
 
 
 def float_texts(values: np.ndarray) -> list[str]:

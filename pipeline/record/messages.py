@@ -70,6 +70,7 @@ class _Numbers:
         self._constant = constant_columns(self._values)
         self._slots = np.cumsum(~self._constant) - 1 + _FIRST_NUMBER
         self._variable = np.ascontiguousarray(self._values[:, ~self._constant])
+        self._texts: tuple[int, list[str]] = (-1, [])  # the last pose's number texts (channels share them)
 
     def at(self, column: int) -> float | str:
         """Column ``column`` in the skeleton: its value when constant, else its slot."""
@@ -80,15 +81,18 @@ class _Numbers:
     def columns(self, start: int, stop: int) -> list[float | str]:
         return [self.at(column) for column in range(start, stop)]
 
+    def texts(self, p: int) -> list[str]:
+        """Pose ``p``'s slot texts: its stamp (sec, nsec), index and varying numbers. Written once per pose
+        for every channel of these numbers (they are asked for pose by pose)."""
+        if self._texts[0] != p:
+            sec, nsec = divmod(p * POSE_PERIOD_NS, 1_000_000_000)
+            self._texts = (p, [str(sec), str(nsec), str(p), *float_texts(self._variable[p])])
+        return self._texts[1]
+
     def messages(self, skeleton: Any) -> PoseMessage:
         """Pose ``p``'s bytes of ``skeleton`` (stamp slots ``_SEC``/``_NSEC``, ``_POSE`` the index)."""
-        template, variable = JsonTemplate(skeleton), self._variable
-
-        def message(p: int) -> bytes:
-            sec, nsec = divmod(p * POSE_PERIOD_NS, 1_000_000_000)
-            return template.fill([str(sec), str(nsec), str(p), *float_texts(variable[p])])
-
-        return message
+        template = JsonTemplate(skeleton)
+        return lambda p: template.fill(self.texts(p))
 
 
 _STAMP = {"nsec": _NSEC, "sec": _SEC}
