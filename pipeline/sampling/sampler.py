@@ -142,6 +142,18 @@ def _shared_branch_geometry(
     return tau_g, tau_w, cond, compliance
 
 
+def _distinct_rows(pose: np.ndarray, rotation_bits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique`` of the keys ``(pose, rotation_bits)`` ``(N,)``: the first occurrence of each distinct key
+    (in sorted key order) and each row's key. Sampled states come in runs of one key, so only the
+    runs' keys are sorted; the result is the same."""
+    change = (pose[1:] != pose[:-1]) | (rotation_bits[1:] != rotation_bits[:-1])
+    starts = np.concatenate([[0], np.flatnonzero(change) + 1]) if pose.size else np.zeros(0, dtype=np.int64)
+    key = np.stack([pose[starts], rotation_bits[starts]], axis=1)
+    _, first_run, run_key = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    run = np.cumsum(np.concatenate([[0], change.astype(np.int64)])) if pose.size else starts
+    return starts[first_run], run_key.reshape(-1)[run]
+
+
 @dataclass(frozen=True)
 class SolvedStates:
     """The IK of N states and their distinct TCP targets (one per (pose, tool rotation) that occurs)."""
@@ -161,8 +173,7 @@ def solve_targets(
     pose_index, rotation = np.broadcast_arrays(pose_index, rotation)
     # The TCP targets (and for β the self-motions) of each distinct (pose, rotation) once, the
     # rotation told apart by its bits: per target the same arithmetic, so the same values.
-    key = np.stack([pose_index.ravel(), np.ascontiguousarray(rotation).ravel().view(np.int64)], axis=1)
-    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    first, inverse = _distinct_rows(pose_index.ravel(), np.ascontiguousarray(rotation).ravel().view(np.int64))
     inverse = inverse.reshape(pose_index.shape)
     target_pose = pose_index.ravel()[first]
     tcp_once = arrays.tcp[target_pose] @ homogeneous(axis_rotation("z", rotation.ravel()[first]))

@@ -223,3 +223,17 @@ def test_solve_states_equals_the_ik_of_every_state_on_its_own(name: str) -> None
         np.testing.assert_array_equal(getattr(sol, field), getattr(want, field))
     empty, empty_tcp = sampling.solve_states(task, arrays, pose_index[:0], rotation[:0], parameter[:0])
     assert empty.q.shape == (0, 8, 7) and empty_tcp.shape == (0, 4, 4)
+
+
+def test_distinct_targets_are_those_of_np_unique() -> None:
+    # solve_states finds the distinct (pose, rotation) keys from their runs; first occurrences and
+    # each row's key must be np.unique's, in any order of the rows, ±0 kept apart.
+    rng = np.random.default_rng(61)
+    for trial in range(200):
+        n = int(rng.integers(0, 60))
+        pose = rng.integers(0, 4, n)
+        pose = np.sort(pose) if trial % 2 else pose
+        bits = rng.choice(np.array([0.0, -0.0, 0.5, 1.0]), n).view(np.int64)
+        _, first, inverse = np.unique(np.stack([pose, bits], axis=1), axis=0, return_index=True, return_inverse=True)
+        ours = sampling._distinct_rows(pose, bits)
+        assert np.array_equal(ours[0], first) and np.array_equal(ours[1], inverse.reshape(-1))
