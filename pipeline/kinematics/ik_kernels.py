@@ -203,3 +203,98 @@ def assemble_e1(  # pragma: no cover - compiled
                         for j in range(7):
                             q[s, b, j] = np.nan
                     wrist_singular[s, b] = exists and sin6[s, b1, b0] < singular_sin
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _zyz_arguments(m: np.ndarray, out: np.ndarray, side: int, s: int) -> float:
+    """The (y, x) arguments of the ZYZ angles of ``m (3, 3)`` into ``out[side, :, :, s]``; returns
+    ``hypot(m₀₂, m₁₂)`` (|sin| of the middle angle)."""
+    m02, m12 = m[0, 2], m[1, 2]
+    norm = math.hypot(m02, m12)
+    safe = norm if norm > 0.0 else 1.0
+    ca, sa = m02 / safe, m12 / safe
+    out[side, 0, 0, s] = m12
+    out[side, 0, 1, s] = m02
+    out[side, 1, 0, s] = ca * m02 + sa * m12
+    out[side, 1, 1, s] = m[2, 2]
+    out[side, 2, 0, s] = ca * m[1, 0] - sa * m[0, 0]
+    out[side, 2, 1, s] = ca * m[1, 1] - sa * m[0, 1]
+    return norm
+
+
+@numba.njit(cache=True, nogil=True)
+def swivel_arguments(  # pragma: no cover - compiled
+    rows: np.ndarray,
+    beta: np.ndarray,
+    shoulder: np.ndarray,
+    wrist: np.ndarray,
+    matrices: np.ndarray,
+    sines: np.ndarray,
+    zyz_args: np.ndarray,
+) -> None:
+    """Pass 1 of :func:`pipeline.kinematics.ik_srs.ik_swivel`: for states ``s`` of pose ``rows[s]`` at swivel
+    angle ``beta[s]`` (rad), the shoulder and wrist rotations ``K₀ + K₁ cos β + K₂ sin β`` from the
+    self-motion coefficients ``shoulder, wrist (P, 3, 3, 3)`` (term, row, column).
+
+    Out: ``matrices (2, N, 3, 3)`` (shoulder, wrist), ``sines (2, N)`` (|sin q2|, |sin q6|) and
+    ``zyz_args (2, 3, 2, N)``: (y, x) of the ZYZ angles (q1, q2, q3) and (q5, q6, q7).
+    """
+    m = np.empty((3, 3))
+    for s in range(rows.shape[0]):
+        p = rows[s]
+        c, sn = math.cos(beta[s]), math.sin(beta[s])
+        for side in range(2):
+            k = shoulder if side == 0 else wrist
+            for i in range(3):
+                for j in range(3):
+                    m[i, j] = k[p, 0, i, j] + k[p, 1, i, j] * c + k[p, 2, i, j] * sn
+                    matrices[side, s, i, j] = m[i, j]
+            sines[side, s] = _zyz_arguments(m, zyz_args, side, s)
+
+
+@numba.njit(cache=True, nogil=True)
+def assemble_swivel(  # pragma: no cover - compiled
+    rows: np.ndarray,
+    reachable: np.ndarray,
+    elbow: np.ndarray,
+    angles: np.ndarray,
+    sin6: np.ndarray,
+    q_max: np.ndarray,
+    singular_sin: float,
+    q: np.ndarray,
+    valid: np.ndarray,
+    wrist_singular: np.ndarray,
+) -> None:
+    """Pass 2: the 8 branches ``b = bit0 + 2·bit1 + 4·bit2`` of every state by the shoulder (bit0), elbow
+    (bit1) and wrist (bit2) flips of branch 0.
+
+    ``reachable``, ``elbow`` (|q4|, rad) per pose; ``angles (2, 3, N)`` (rad: q1, q2, q3 and q5, q6, q7 of
+    branch 0); ``sin6 (N,)``; ``q_max (7,)`` (rad). Out: ``q (N, 8, 7)`` (rad, NaN where not valid),
+    ``valid (N, 8)`` (reachable and every joint in its range) and ``wrist_singular (N,)``.
+    """
+    base = np.empty(7)
+    flipped = np.empty(7)
+    for s in range(rows.shape[0]):
+        p = rows[s]
+        reach = reachable[p]
+        base[0], base[1], base[2] = angles[0, 0, s], angles[0, 1, s], angles[0, 2, s]
+        base[3] = elbow[p]
+        base[4], base[5], base[6] = angles[1, 0, s], angles[1, 1, s], angles[1, 2, s]
+        for j in (0, 2, 4, 6):
+            flipped[j] = _flip(base[j])
+        for j in (1, 3, 5):
+            flipped[j] = -base[j]
+        for b in range(8):
+            b0, b1, b2 = b & 1, (b >> 1) & 1, (b >> 2) & 1
+            # Which joints the set bits flip: shoulder (1, 2, 3), elbow (3, 4, 5), wrist (5, 6, 7).
+            turned = (b0, b0, b0 ^ b1, b1, b1 ^ b2, b2, b2)
+            inside = reach
+            for j in range(7):
+                value = flipped[j] if turned[j] else base[j]
+                q[s, b, j] = value
+                inside = inside and abs(value) <= q_max[j]
+            valid[s, b] = inside
+            if not inside:
+                for j in range(7):
+                    q[s, b, j] = np.nan
+        wrist_singular[s] = reach and sin6[s] < singular_sin

@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from types import EllipsisType
 
 import numpy as np
 
@@ -392,55 +391,13 @@ def _within_limits(base: _BaseBranch, reachable: BoolArray, q_max: tuple[float, 
     return out
 
 
-def _assemble(base: _BaseBranch, out: FloatArray) -> None:
-    """Write the ``(..., 8, 7)`` joint angles of the 8 branches into ``out`` by the flip rules."""
-    f1, f3, f5, f7 = base.flipped()
-    for b in range(N_BRANCHES):
-        b0, b1, b2 = _branch_bits(b)
-        out[..., b, 0] = f1 if b0 else base.q1
-        out[..., b, 1] = -base.q2 if b0 else base.q2
-        out[..., b, 2] = f3 if b0 ^ b1 else base.q3
-        out[..., b, 3] = -base.q4 if b1 else base.q4
-        out[..., b, 4] = f5 if b1 ^ b2 else base.q5
-        out[..., b, 5] = -base.q6 if b2 else base.q6
-        out[..., b, 6] = f7 if b2 else base.q7
-
-
 def swivel_within_limits(motion: SelfMotion, beta: FloatArray) -> BoolArray:
     """``(..., 8)``: whether branch b of :func:`ik_swivel` is valid at ``beta`` (rad, broadcast with the poses)."""
     base = _base_branch(motion, np.asarray(beta, dtype=float))
     return _within_limits(base, np.broadcast_to(motion.reachable, base.q1.shape), motion.q_max)
 
 
-def _motion_slice(motion: SelfMotion, lead: tuple[int, ...], rows: slice | EllipsisType) -> SelfMotion:
-    """``motion`` broadcast to ``lead`` and cut to ``rows`` of its first axis (views, no copies)."""
-
-    def cut(a: np.ndarray, tail: int) -> np.ndarray:
-        return np.broadcast_to(a, lead + a.shape[a.ndim - tail :])[rows]
-
-    return SelfMotion(
-        reachable=cut(motion.reachable, 0),
-        elbow=cut(motion.elbow, 0),
-        shoulder=cut(motion.shoulder, 3),
-        wrist=cut(motion.wrist, 3),
-        wrist_point=cut(motion.wrist_point, 1),
-        q_max=motion.q_max,
-    )
-
-
-def motion_rows(motion: SelfMotion, rows: IntArray) -> SelfMotion:
-    """The self-motions of poses ``rows`` (indices into ``motion``'s single leading axis, any shape)."""
-    return SelfMotion(
-        reachable=motion.reachable[rows],
-        elbow=motion.elbow[rows],
-        shoulder=motion.shoulder[rows],
-        wrist=motion.wrist[rows],
-        wrist_point=motion.wrist_point[rows],
-        q_max=motion.q_max,
-    )
-
-
-# Configurations per block of ik_swivel: the block's (…, 8, 7) output stays in cache.
+# States per block of ik_swivel: the block's intermediate arrays stay small.
 _BLOCK = 16_384
 
 
@@ -451,8 +408,7 @@ def ik_swivel(
     (m, base frame).
 
     Leading shapes of the poses and of ``beta`` broadcast. Branch bits and conventions
-    are those of the module docstring. The work runs in blocks along the first
-    leading axis so that intermediate arrays stay small.
+    are those of the module docstring.
     """
     poses = _check_poses(flange_poses)
     beta = np.asarray(beta, dtype=float)
@@ -461,37 +417,60 @@ def ik_swivel(
 
 
 def ik_swivel_of_motions(motion: SelfMotion, beta: FloatArray, lead: tuple[int, ...]) -> IKSolutions:
-    """:func:`ik_swivel` from the self-motions ``motion`` of the poses (computed once for poses that recur),
-    at swivel angles ``beta`` (rad); ``lead`` is the broadcast leading shape of both."""
-    beta = np.asarray(beta, dtype=float)
-    q = np.empty(lead + (N_BRANCHES, 7))
-    valid = np.empty(lead + (N_BRANCHES,), dtype=bool)
-    wrist_singular = np.empty(lead, dtype=bool)
-    if lead:
-        per_row = math.prod(lead[1:])
-        step = max(1, _BLOCK // max(per_row, 1))
-        blocks: list[slice | EllipsisType] = [slice(start, start + step) for start in range(0, lead[0], step)]
-    else:
-        blocks = [...]
-    beta_full = np.broadcast_to(beta, lead)
-    for rows in blocks:
-        part = _motion_slice(motion, lead, rows)
-        base = _base_branch(part, beta_full[rows])
-        block_valid = _within_limits(base, part.reachable, motion.q_max)
-        block_q = q[rows]
-        _assemble(base, block_q)
-        np.copyto(block_q, np.nan, where=~block_valid[..., None])
-        valid[rows] = block_valid
-        wrist_singular[rows] = part.reachable & (base.sin6 < SINGULAR_SIN)
-    horizontal = np.hypot(motion.wrist_point[..., 0], motion.wrist_point[..., 1])
+    """:func:`ik_swivel` from the self-motions ``motion`` of the poses at swivel angles ``beta`` (rad);
+    ``lead`` is the broadcast leading shape of both."""
+    pose_lead = motion.reachable.shape
+    rows = np.broadcast_to(np.arange(math.prod(pose_lead)).reshape(pose_lead), lead)
+    return ik_swivel_of_rows(motion, rows, np.broadcast_to(np.asarray(beta, dtype=float), lead))
+
+
+def ik_swivel_of_rows(motion: SelfMotion, rows: IntArray, beta: FloatArray) -> IKSolutions:
+    """:func:`ik_swivel` of the poses ``rows`` of ``motion`` (indices into its flattened poses, each
+    distinct pose's self-motion computed once) at swivel angles ``beta`` (rad, broadcast with ``rows``).
+
+    Two compiled passes (:mod:`pipeline.kinematics.ik_kernels`) with numpy's arc tangents
+    between them, in blocks of states; the values are those of the numpy formulation
+    (:func:`_base_branch`, :func:`_within_limits` and the flip rules) bit for bit (tested).
+    """
+    from pipeline.kinematics import ik_kernels as kernels  # loads numba on first use
+
+    rows, beta = np.broadcast_arrays(np.asarray(rows, dtype=np.int64), np.asarray(beta, dtype=float))
+    lead = rows.shape
+    rows, beta = np.ascontiguousarray(rows).ravel(), np.ascontiguousarray(beta).ravel()
+    poses = motion.reachable.size
+    shoulder = np.ascontiguousarray(motion.shoulder).reshape(poses, 3, 3, 3)
+    wrist = np.ascontiguousarray(motion.wrist).reshape(poses, 3, 3, 3)
+    reachable, elbow = motion.reachable.ravel(), np.ascontiguousarray(motion.elbow).ravel()
+    count = rows.size
+    q = np.empty((count, N_BRANCHES, 7))
+    valid = np.empty((count, N_BRANCHES), dtype=bool)
+    wrist_singular = np.empty(count, dtype=bool)
+    q_max = np.asarray(motion.q_max)
+    for start in range(0, count, _BLOCK):
+        block = slice(start, min(count, start + _BLOCK))
+        size = block.stop - block.start
+        matrices, sines, zyz_args = np.empty((2, size, 3, 3)), np.empty((2, size)), np.empty((2, 3, 2, size))
+        kernels.swivel_arguments(rows[block], beta[block], shoulder, wrist, matrices, sines, zyz_args)
+        angles = np.arctan2(zyz_args[:, :, 0], zyz_args[:, :, 1])  # (side, angle, state)
+        degenerate = sines <= DEGENERATE
+        if degenerate.any():
+            for side in range(2):
+                _split_degenerate(matrices[side][degenerate[side]], angles[side], degenerate[side])
+        kernels.assemble_swivel(
+            rows[block], reachable, elbow, angles, sines[1], q_max, SINGULAR_SIN,
+            q[block], valid[block], wrist_singular[block],
+        )  # fmt: skip
+    horizontal = np.hypot(motion.wrist_point[..., 0], motion.wrist_point[..., 1]).ravel()
+    shoulder_singular = (reachable & (horizontal < SHOULDER_SINGULAR_M))[rows]
+    elbow_singular = (reachable & (np.sin(elbow) < SINGULAR_SIN))[rows]
     return IKSolutions(
-        q=q,
-        reachable=np.broadcast_to(motion.reachable, lead).copy(),
-        within_limits=valid,
-        valid=valid.copy(),
-        wrist_singular=np.repeat(wrist_singular[..., None], N_BRANCHES, axis=-1),
-        shoulder_singular=np.broadcast_to(motion.reachable & (horizontal < SHOULDER_SINGULAR_M), lead).copy(),
-        elbow_singular=np.broadcast_to(motion.reachable & (np.sin(motion.elbow) < SINGULAR_SIN), lead).copy(),
+        q=q.reshape(lead + (N_BRANCHES, 7)),
+        reachable=reachable[rows].reshape(lead),
+        within_limits=valid.reshape(lead + (N_BRANCHES,)),
+        valid=valid.reshape(lead + (N_BRANCHES,)).copy(),
+        wrist_singular=np.repeat(wrist_singular.reshape(lead)[..., None], N_BRANCHES, axis=-1),
+        shoulder_singular=shoulder_singular.reshape(lead),
+        elbow_singular=elbow_singular.reshape(lead),
     )
 
 
@@ -553,7 +532,7 @@ def ik_e1_of_poses(arm: SerialArm, flange_poses: FloatArray, rows: IntArray, e1:
     wrist_q = np.arctan2(zyz_args[:, 0], zyz_args[:, 1])  # (a, b, c) = (q5, q6, q7)
     degenerate = sin6 <= DEGENERATE
     if degenerate.any():
-        _split_degenerate_wrists(wrist_m[degenerate], wrist_q, degenerate)
+        _split_degenerate(wrist_m[degenerate], wrist_q, degenerate)
     q = np.empty((count, N_BRANCHES, 7))
     valid = np.empty((count, N_BRANCHES), dtype=bool)
     wrist_singular = np.empty((count, N_BRANCHES), dtype=bool)
@@ -576,11 +555,11 @@ def ik_e1_of_poses(arm: SerialArm, flange_poses: FloatArray, rows: IntArray, e1:
     )
 
 
-def _split_degenerate_wrists(m: FloatArray, wrist_q: FloatArray, degenerate: BoolArray) -> None:
-    """The ZYZ angles of the wrist rotations ``m (D, 3, 3)`` whose third column is on the z axis, by the even
-    split of :func:`_zyz`, written into ``wrist_q[:, degenerate]``."""
-    q5, q6, q7 = _zyz(m[:, 0, 0], m[:, 1, 0], m[:, 0, 1], m[:, 1, 1], m[:, 0, 2], m[:, 1, 2], m[:, 2, 2])
-    wrist_q[0][degenerate], wrist_q[1][degenerate], wrist_q[2][degenerate] = q5, q6, q7
+def _split_degenerate(m: FloatArray, angles: FloatArray, degenerate: BoolArray) -> None:
+    """The ZYZ angles of the rotations ``m (D, 3, 3)`` whose third column is on the z axis, by the even
+    split of :func:`_zyz`, written into ``angles[:, degenerate]`` (``angles (3, ...)``)."""
+    a, b, c = _zyz(m[:, 0, 0], m[:, 1, 0], m[:, 0, 1], m[:, 1, 1], m[:, 0, 2], m[:, 1, 2], m[:, 2, 2])
+    angles[0][degenerate], angles[1][degenerate], angles[2][degenerate] = a, b, c
 
 
 def _check_q(q: FloatArray) -> FloatArray:

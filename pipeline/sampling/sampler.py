@@ -34,7 +34,7 @@ from pipeline.indices import (
 from pipeline.kinematics.branches import N_BRANCHES, branch_gravity_torques, branch_signs, flip
 from pipeline.kinematics.forward import chain_frames, tcp_jacobians
 from pipeline.kinematics.gravity import gravity_torques
-from pipeline.kinematics.ik_srs import IKSolutions, ik_e1_of_poses, ik_swivel_of_motions, motion_rows, self_motions
+from pipeline.kinematics.ik_srs import IKSolutions, ik_e1_of_poses, ik_swivel_of_rows, self_motions
 from pipeline.kinematics.swivel_reference import SwivelReference
 from pipeline.robots import serial_arm
 from pipeline.robots.planar3 import PlanarArm
@@ -184,8 +184,7 @@ def solve_targets(
     else:
         reference = SwivelReference(task.redundancy.swivel_reference)
         motion = self_motions(serial_arm(task.robot), flange, reference)
-        lead = np.broadcast_shapes(pose_index.shape, parameter.shape)
-        sol = ik_swivel_of_motions(motion_rows(motion, inverse), parameter, lead)
+        sol = ik_swivel_of_rows(motion, inverse, parameter)
     return SolvedStates(solutions=sol, target=inverse, target_pose=target_pose, target_tcp=tcp_once)
 
 

@@ -144,3 +144,83 @@ def test_e1_broadcasts_poses_against_angles() -> None:
     ours = ik_e1(ARM, poses, e1)
     assert ours.q.shape == (3, 5, 8, 7) and ours.reachable.shape == (3, 5)
     _assert_same(ours, numpy_ik_e1(ARM, poses, e1))
+
+
+def numpy_ik_swivel(motion: ik_srs.SelfMotion, beta: np.ndarray) -> IKSolutions:
+    """The swivel IK as whole-array numpy operations (the formulation the kernels follow)."""
+    lead = np.broadcast_shapes(motion.reachable.shape, beta.shape)
+    full = ik_srs.SelfMotion(
+        reachable=np.broadcast_to(motion.reachable, lead),
+        elbow=np.broadcast_to(motion.elbow, lead),
+        shoulder=np.broadcast_to(motion.shoulder, lead + (3, 3, 3)),
+        wrist=np.broadcast_to(motion.wrist, lead + (3, 3, 3)),
+        wrist_point=np.broadcast_to(motion.wrist_point, lead + (3,)),
+        q_max=motion.q_max,
+    )
+    base = ik_srs._base_branch(full, np.broadcast_to(beta, lead))
+    valid = ik_srs._within_limits(base, full.reachable, motion.q_max)
+    f1, f3, f5, f7 = base.flipped()
+    q = np.empty(lead + (8, 7))
+    for b in range(8):
+        b0, b1, b2 = b & 1, (b >> 1) & 1, (b >> 2) & 1
+        q[..., b, 0] = f1 if b0 else base.q1
+        q[..., b, 1] = -base.q2 if b0 else base.q2
+        q[..., b, 2] = f3 if b0 ^ b1 else base.q3
+        q[..., b, 3] = -base.q4 if b1 else base.q4
+        q[..., b, 4] = f5 if b1 ^ b2 else base.q5
+        q[..., b, 5] = -base.q6 if b2 else base.q6
+        q[..., b, 6] = f7 if b2 else base.q7
+    np.copyto(q, np.nan, where=~valid[..., None])
+    horizontal = np.hypot(full.wrist_point[..., 0], full.wrist_point[..., 1])
+    wrist_singular = full.reachable & (base.sin6 < ik_srs.SINGULAR_SIN)
+    return IKSolutions(
+        q=q,
+        reachable=full.reachable,
+        within_limits=valid,
+        valid=valid,
+        wrist_singular=np.repeat(wrist_singular[..., None], 8, axis=-1),
+        shoulder_singular=full.reachable & (horizontal < ik_srs.SHOULDER_SINGULAR_M),
+        elbow_singular=full.reachable & (np.sin(full.elbow) < ik_srs.SINGULAR_SIN),
+    )
+
+
+def test_swivel_kernels_equal_the_numpy_formulation_on_random_poses() -> None:
+    rng = np.random.default_rng(54)
+    q = rng.uniform(-1.0, 1.0, (300, 7)) * np.asarray(ARM.q_max_rad)
+    motion = ik_srs.self_motions(ARM, flange_poses(ARM, q))
+    beta = np.concatenate([ik_srs.swivel_angles(ARM, q), rng.uniform(-math.pi, math.pi, 600)])
+    rows = np.concatenate([np.arange(300), rng.integers(0, 300, 600)])
+    picked = ik_srs.SelfMotion(
+        reachable=motion.reachable[rows],
+        elbow=motion.elbow[rows],
+        shoulder=motion.shoulder[rows],
+        wrist=motion.wrist[rows],
+        wrist_point=motion.wrist_point[rows],
+        q_max=motion.q_max,
+    )
+    _assert_same(ik_srs.ik_swivel_of_rows(motion, rows, beta), numpy_ik_swivel(picked, beta))
+
+
+def test_swivel_kernels_equal_the_numpy_formulation_at_special_configurations() -> None:
+    # At each special configuration's own β: q2 = 0 and q6 = 0 (the ZYZ splits of both
+    # rotations), the stretched arm, the wrist point on axis 1; then unreachable and non-finite poses.
+    poses, _ = _special_poses()
+    q = np.array([[0.3, 0.5, 0.2, 1.0, -0.4, 0.0, 0.7], [0.0, 0.0, 0.0, 1.2, 0.0, 0.0, 0.0]])
+    q = np.concatenate([q, [[0.5, 0.0, 0.3, 0.0, 0.2, 0.6, -0.1], [0.0, 1e-13, 0.0, 0.9, 0.0, -1e-14, 0.0]]])
+    beta = np.concatenate([ik_srs.swivel_angles(ARM, q), [0.0, -0.0, math.pi, 1.0, -2.0, 3.0, 0.5]])
+    poses = np.concatenate([flange_poses(ARM, q), poses[: beta.size - q.shape[0]]])
+    poses[-3:] = _special_poses()[0][-3:]
+    motion = ik_srs.self_motions(ARM, poses)
+    ours = ik_srs.ik_swivel(ARM, poses, beta)
+    _assert_same(ours, numpy_ik_swivel(motion, beta))
+    assert ours.wrist_singular[0].all() and ours.shoulder_singular[2] and ours.elbow_singular[2]
+
+
+def test_swivel_broadcasts_poses_against_angles() -> None:
+    rng = np.random.default_rng(55)
+    q = rng.uniform(-1.0, 1.0, (4, 1, 7)) * np.asarray(ARM.q_max_rad)
+    poses = flange_poses(ARM, q)
+    beta = rng.uniform(-math.pi, math.pi, (1, 6))
+    ours = ik_srs.ik_swivel(ARM, poses, beta)
+    assert ours.q.shape == (4, 6, 8, 7) and ours.wrist_singular.shape == (4, 6, 8)
+    _assert_same(ours, numpy_ik_swivel(ik_srs.self_motions(ARM, poses), beta))
