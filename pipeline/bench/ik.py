@@ -7,7 +7,8 @@ configurations within the joint limits, so every pose is reachable).
 360 swivel angles × 8 branches (2.88 M solutions, those outside the joint limits
 included since both versions compute them). Baseline: the same function called for
 one pose and one β at a time (8 solutions per call) on a few hundred of them; its
-rate extrapolates to the full problem.
+rate extrapolates to the full problem. ``ik_e1`` — the same for
+:func:`pipeline.kinematics.ik_srs.ik_e1` at 360 values of E1.
 
 ``beta_arcs`` — ours: :func:`pipeline.kinematics.redundancy_arcs.beta_arc_table` over many poses
 in one call (exact arcs of all 8 branches). Baseline: ssik's self-motion charts
@@ -30,7 +31,7 @@ import numpy as np
 
 from pipeline.bench import BenchResult, benchmark, measure
 from pipeline.kinematics.forward import flange_poses
-from pipeline.kinematics.ik_srs import ik_swivel
+from pipeline.kinematics.ik_srs import ik_e1, ik_swivel
 from pipeline.kinematics.redundancy_arcs import beta_arc_table
 from pipeline.robots import SerialArm, get_robot
 from pipeline.types import FloatArray
@@ -83,41 +84,52 @@ def ssik_manipulator(arm: SerialArm) -> Any:
     return ssik.Manipulator.from_transforms(transforms, limits=limits)
 
 
-@benchmark("ik")
-def bench_ik(quick: bool) -> BenchResult:
-    """Closed-form IK solutions per second, batched against one (pose, β) at a time."""
+def _ik_result(name: str, solve: Callable[[SerialArm, FloatArray, FloatArray], object], quick: bool) -> BenchResult:
+    """IK solutions per second of ``solve(arm, poses, parameter)`` batched against one (pose, value) at a time."""
     arm = get_robot("iiwa14")
-    n_poses, n_beta, n_loop = IK_QUICK if quick else IK_FULL
+    n_poses, n_values, n_loop = IK_QUICK if quick else IK_FULL
     poses = random_flange_poses(arm, n_poses, SEED)
-    beta = np.linspace(-math.pi, math.pi, n_beta, endpoint=False)
+    values = np.linspace(-math.pi, math.pi, n_values, endpoint=False)
     repeats = 1 if quick else REPEATS
     rng = np.random.default_rng(SEED + 1)
     pick_pose = rng.integers(0, n_poses, n_loop)
-    pick_beta = rng.uniform(-math.pi, math.pi, n_loop)
+    pick_value = rng.uniform(-math.pi, math.pi, n_loop)
 
     def batched() -> None:
-        ik_swivel(arm, poses[:, None], beta)
+        solve(arm, poses[:, None], values)
 
     def one_at_a_time() -> None:
-        for p, b in zip(pick_pose, pick_beta, strict=True):
-            ik_swivel(arm, poses[p], b)
+        for p, b in zip(pick_pose, pick_value, strict=True):
+            solve(arm, poses[p], np.asarray(b))
 
-    ik_swivel(arm, poses[:1, None], beta)  # warm-up: geometry cache
+    solve(arm, poses[:1, None], values)  # warm-up: geometry cache, compiled kernels
     seconds = best_seconds(batched, repeats)
     loop_seconds = best_seconds(one_at_a_time, repeats)
-    solutions = n_poses * n_beta * 8
+    parameter = "β" if name == "ik" else "E1"
     return BenchResult(
-        name="ik",
+        name=name,
         unit="IK solutions",
-        per_second=solutions / seconds,
+        per_second=n_poses * n_values * 8 / seconds,
         baseline_per_second=n_loop * 8 / loop_seconds,
         peak_mib=traced_peak_mib(batched),
         description=(
-            "iiwa 14 closed-form swivel IK, all 8 branches: one batched call against the same "
-            "function one (pose, β) at a time"
+            f"iiwa 14 closed-form {'swivel' if name == 'ik' else 'E1'} IK, all 8 branches: one batched call "
+            f"against the same function one (pose, {parameter}) at a time"
         ),
-        extra={"poses": n_poses, "betas": n_beta, "branches": 8, "baseline_calls": n_loop},
+        extra={"poses": n_poses, "values": n_values, "branches": 8, "baseline_calls": n_loop},
     )
+
+
+@benchmark("ik")
+def bench_ik(quick: bool) -> BenchResult:
+    """Closed-form swivel IK solutions per second, batched against one (pose, β) at a time."""
+    return _ik_result("ik", ik_swivel, quick)
+
+
+@benchmark("ik_e1")
+def bench_ik_e1(quick: bool) -> BenchResult:
+    """Closed-form E1 IK solutions per second, batched against one (pose, E1) at a time."""
+    return _ik_result("ik_e1", ik_e1, quick)
 
 
 def _dense_sweep_arcs(arm: SerialArm, pose: FloatArray) -> int:

@@ -397,7 +397,7 @@ def swivel_within_limits(motion: SelfMotion, beta: FloatArray) -> BoolArray:
     return _within_limits(base, np.broadcast_to(motion.reachable, base.q1.shape), motion.q_max)
 
 
-# States per block of ik_swivel: the block's intermediate arrays stay small.
+# States per block of ik_swivel and ik_e1: the blocks' intermediate arrays stay small.
 _BLOCK = 16_384
 
 
@@ -502,7 +502,8 @@ def ik_e1_of_poses(arm: SerialArm, flange_poses: FloatArray, rows: IntArray, e1:
     pose's wrist geometry computed once) at ``e1`` (rad, broadcast with ``rows``).
 
     Three compiled passes (:mod:`pipeline.kinematics.ik_kernels`) with numpy's arc tangents
-    between them; the values are those of the numpy formulation bit for bit (tested).
+    between them, in blocks of states; the values are those of the numpy formulation bit for
+    bit (tested).
     """
     from pipeline.kinematics import ik_kernels as kernels  # loads numba on first use
 
@@ -515,31 +516,36 @@ def ik_e1_of_poses(arm: SerialArm, flange_poses: FloatArray, rows: IntArray, e1:
     sw_x, sw_y, sw_z = (np.ascontiguousarray(wg.shoulder_wrist[:, i]) for i in range(3))
     rho = np.hypot(sw_x, sw_y)
     count = rows.size
-    phi_args, gamma_args, q1_args = np.empty((2, count, 2)), np.empty((2, count, 2)), np.empty((2, count, 2, 2))
-    feasible = np.empty((count, 2), dtype=bool)
-    lengths = np.array([geo.d_se, geo.d_ew])
-    kernels.arm_arguments(
-        rows, e1, wg.sin4, wg.cos4, rho, sw_z, lengths, REACH_TOL_M, phi_args, gamma_args, q1_args, feasible
-    )  # fmt: skip
-    arm_q, wrist_m = np.empty((count, 2, 2, 4)), np.empty((count, 2, 2, 3, 3))
-    sin6, zyz_args = np.empty((count, 2, 2)), np.empty((3, 2, count, 2, 2))
-    rotation = np.ascontiguousarray(wg.rotation)
-    kernels.wrist_arguments(
-        rows, e1, rotation, np.arctan2(wg.sin4, wg.cos4), np.arctan2(sw_y, sw_x), rho, DEGENERATE,
-        np.arctan2(phi_args[0], phi_args[1]), np.arctan2(gamma_args[0], gamma_args[1]),
-        np.arctan2(q1_args[0], q1_args[1]), arm_q, wrist_m, sin6, zyz_args,
-    )  # fmt: skip
-    wrist_q = np.arctan2(zyz_args[:, 0], zyz_args[:, 1])  # (a, b, c) = (q5, q6, q7)
-    degenerate = sin6 <= DEGENERATE
-    if degenerate.any():
-        _split_degenerate(wrist_m[degenerate], wrist_q, degenerate)
     q = np.empty((count, N_BRANCHES, 7))
     valid = np.empty((count, N_BRANCHES), dtype=bool)
     wrist_singular = np.empty((count, N_BRANCHES), dtype=bool)
-    kernels.assemble_e1(
-        rows, wg.reachable, feasible, arm_q, wrist_q, sin6, np.asarray(geo.q_max), SINGULAR_SIN,
-        q, valid, wrist_singular,
-    )  # fmt: skip
+    lengths = np.array([geo.d_se, geo.d_ew])
+    rotation = np.ascontiguousarray(wg.rotation)
+    elbow, sw_angle = np.arctan2(wg.sin4, wg.cos4), np.arctan2(sw_y, sw_x)
+    for start in range(0, count, _BLOCK):
+        block = slice(start, min(count, start + _BLOCK))
+        size, block_rows, block_e1 = block.stop - block.start, rows[block], e1[block]
+        phi_args, gamma_args, q1_args = np.empty((2, size, 2)), np.empty((2, size, 2)), np.empty((2, size, 2, 2))
+        feasible = np.empty((size, 2), dtype=bool)
+        kernels.arm_arguments(
+            block_rows, block_e1, wg.sin4, wg.cos4, rho, sw_z, lengths, REACH_TOL_M,
+            phi_args, gamma_args, q1_args, feasible,
+        )  # fmt: skip
+        arm_q, wrist_m = np.empty((size, 2, 2, 4)), np.empty((size, 2, 2, 3, 3))
+        sin6, zyz_args = np.empty((size, 2, 2)), np.empty((3, 2, size, 2, 2))
+        kernels.wrist_arguments(
+            block_rows, block_e1, rotation, elbow, sw_angle, rho, DEGENERATE,
+            np.arctan2(phi_args[0], phi_args[1]), np.arctan2(gamma_args[0], gamma_args[1]),
+            np.arctan2(q1_args[0], q1_args[1]), arm_q, wrist_m, sin6, zyz_args,
+        )  # fmt: skip
+        wrist_q = np.arctan2(zyz_args[:, 0], zyz_args[:, 1])  # (a, b, c) = (q5, q6, q7)
+        degenerate = sin6 <= DEGENERATE
+        if degenerate.any():
+            _split_degenerate(wrist_m[degenerate], wrist_q, degenerate)
+        kernels.assemble_e1(
+            block_rows, wg.reachable, feasible, arm_q, wrist_q, sin6, np.asarray(geo.q_max), SINGULAR_SIN,
+            q[block], valid[block], wrist_singular[block],
+        )  # fmt: skip
     reachable = wg.reachable[rows]
     horizontal = np.hypot(wg.wrist_point[:, 0], wg.wrist_point[:, 1])
     shoulder = (wg.reachable & (horizontal < SHOULDER_SINGULAR_M))[rows]

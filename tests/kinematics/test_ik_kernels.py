@@ -224,3 +224,16 @@ def test_swivel_broadcasts_poses_against_angles() -> None:
     ours = ik_srs.ik_swivel(ARM, poses, beta)
     assert ours.q.shape == (4, 6, 8, 7) and ours.wrist_singular.shape == (4, 6, 8)
     _assert_same(ours, numpy_ik_swivel(ik_srs.self_motions(ARM, poses), beta))
+
+
+def test_blocks_of_states_give_the_same_solutions(monkeypatch: pytest.MonkeyPatch) -> None:
+    rng = np.random.default_rng(56)
+    q = rng.uniform(-1.0, 1.0, (40, 7)) * np.asarray(ARM.q_max_rad)
+    poses = flange_poses(ARM, q)
+    rows, values = rng.integers(0, 40, 100), rng.uniform(-math.pi, math.pi, 100)
+    whole_e1 = ik_e1_of_poses(ARM, poses, rows, values)
+    motion = ik_srs.self_motions(ARM, poses)
+    whole_swivel = ik_srs.ik_swivel_of_rows(motion, rows, values)
+    monkeypatch.setattr(ik_srs, "_BLOCK", 7)
+    _assert_same(ik_e1_of_poses(ARM, poses, rows, values), whole_e1)
+    _assert_same(ik_srs.ik_swivel_of_rows(motion, rows, values), whole_swivel)
