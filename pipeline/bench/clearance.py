@@ -11,7 +11,10 @@ the description and ``threads``), and again on one thread (``one_thread_per_seco
 from numba's cache (and start numba's threads), are not timed but reported as
 ``compile_seconds``. The three timings are taken in :data:`ROUNDS` interleaved rounds (one in
 ``--quick``), so that a slow spell of the machine falls on all of them; the figures are the
-rounds' medians and ``round_ratios`` each round's ratio.
+rounds' medians, ``round_ratios`` each round's ratio (the bound on numba's threads against
+the loop of the same round) and ``round_ratio_median`` their median. The coal loop's own
+speed varies most (up to 2× from round to round on a shared machine), hence 11 rounds
+rather than a few.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from pipeline.tasks.environment import Environment, Obstacle, ObstacleKind
 from pipeline.tasks.task import load_task
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
-ROUNDS = 5  # interleaved rounds of the clearance timings
+ROUNDS = 11  # interleaved rounds of the clearance timings
 
 
 def _at(x: float, y: float, z: float) -> np.ndarray:
@@ -95,6 +98,7 @@ def bench_clearance(quick: bool) -> BenchResult:
             rates["one_thread"].append(q.shape[0] / one.seconds)
             rates["loop"].append(loop.shape[0] / base.seconds)
     median = {name: float(np.median(values)) for name, values in rates.items()}
+    round_ratios = [ours / base for ours, base in zip(rates["threads"], rates["loop"], strict=True)]
     return BenchResult(
         name="clearance",
         unit="configurations",
@@ -112,7 +116,8 @@ def bench_clearance(quick: bool) -> BenchResult:
             "seconds": q.shape[0] / median["threads"],
             "one_thread_per_second": median["one_thread"],
             "one_thread_ratio": median["one_thread"] / median["loop"],
-            "round_ratios": [ours / base for ours, base in zip(rates["threads"], rates["loop"], strict=True)],
+            "round_ratios": round_ratios,
+            "round_ratio_median": float(np.median(round_ratios)),
             "compile_seconds": compile_seconds,
         },
     )
