@@ -33,7 +33,7 @@ import numpy as np
 from pipeline.collision.primitives import inlined
 from pipeline.types import FloatArray, IntArray
 
-LANES = 32  # configurations per block: a block's arrays stay in the core's first-level cache
+LANES = 64  # configurations per block (measured on the bench cell: 16 and 32 slower, 128 no faster, 256 slower)
 A, B, D, MID, LEN2, INV_LEN2 = 0, 3, 6, 9, 12, 13  # rows of ``lanes``: three each for the points
 ROWS = 14
 _EPS = 1e-18  # a segment whose squared length is at most this is a point (as in the primitives)
