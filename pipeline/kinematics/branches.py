@@ -140,6 +140,8 @@ def branch_gravity_torques(
     flip; all eight by default, ``(0,)`` for the reference itself), gravity along −z of
     the base. One matrix product for all of them.
     """
+    from pipeline.kinematics import gravity_kernels  # loads numba on first use
+
     mass, com = link_masses_and_coms(arm, masses, tool)
     n = arm.n_joints
     link_mass = mass[:n].copy()
@@ -159,14 +161,12 @@ def branch_gravity_torques(
     suffix_mass = lower.T @ link_mass  # M_{≥j}
     position_part = link_mass[:, None] * lower - np.diag(suffix_mass)  # (i, j)
     table = np.vstack([rotation_part, np.tile(position_part, (1, count))])
-    rows = np.concatenate(
-        [np.swapaxes(rot[..., :2, :], -3, -2).reshape(lead + (2, 3 * n)), np.swapaxes(pos[..., :2], -1, -2)],
-        axis=-1,
-    )
-    lever = (rows.reshape(-1, 4 * n) @ table).reshape(lead + (2, count, n))
-    axis_x = np.ascontiguousarray(rot[..., :, 0, 2])[..., None, :]  # contiguous: 3× faster products
-    axis_y = np.ascontiguousarray(rot[..., :, 1, 2])[..., None, :]
-    # e_z · (z_j × L_j) with z_j^(b) = s_{b,j} z_j.
-    torque_z = axis_x * lever[..., 1, :, :] - axis_y * lever[..., 0, :, :]
-    out: FloatArray = gravity_m_s2 * signs.joint_axes[picked] * torque_z
-    return out
+    flat_rot = np.ascontiguousarray(rot).reshape((-1, n, 3, 3))
+    rows = np.empty((flat_rot.shape[0], 2, 4 * n))
+    gravity_kernels.lever_rows(flat_rot, np.ascontiguousarray(pos).reshape((-1, n, 3)), rows)
+    lever = (rows.reshape(-1, 4 * n) @ table).reshape((-1, 2, count, n))
+    # e_z · (z_j × L_j) with z_j^(b) = s_{b,j} z_j, times g.
+    out = np.empty((flat_rot.shape[0], count, n))
+    gravity_kernels.lever_torques(flat_rot, lever, gravity_m_s2 * signs.joint_axes[picked], out)
+    torques: FloatArray = out.reshape(lead + (count, n))
+    return torques
