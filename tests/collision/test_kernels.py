@@ -14,7 +14,7 @@ from pipeline.geometry import rpy_matrix
 from pipeline.kinematics.forward import chain_frames
 from pipeline.robots import ROBOTS
 from pipeline.robots.model import SerialArm
-from pipeline.tasks.environment import Environment
+from pipeline.tasks.environment import Environment, Obstacle, ObstacleKind
 
 from .test_batch import TOOL, random_cell
 
@@ -166,3 +166,38 @@ def test_threads_and_chunks_do_not_change_the_result() -> None:
     every = batch.pair_distances(q)
     np.testing.assert_array_equal(spread[0], every.min(axis=1))
     np.testing.assert_array_equal(every[np.arange(count), spread[1]], spread[0])
+
+
+def test_lane_skips_are_exact_near_a_mesh_box_and_in_blocks_cut_short() -> None:
+    """A wedge (a tetrahedron whose vertices' box is far larger than its hull; the nearest obstacle in most
+    configurations) beside a sphere and a tilted post, at configurations that fill whole blocks and a last
+    short one: the minimum is the minimum of every pair's value, and a slice of the batch starting inside a
+    block gets the same values and pairs as the whole."""
+    arm = ROBOTS["iiwa14"]
+    tetra = np.array([[-0.4, -0.02, 0.0], [0.4, 0.02, 0.0], [0.0, 0.3, -0.25], [0.05, -0.3, 0.25]])
+    faces = np.array([[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]])
+    pose = np.eye(4)
+    pose[:3, 3] = (0.45, 0.1, 0.6)
+    post = np.eye(4)
+    post[:3, :3] = rpy_matrix((0.4, 0.0, 0.3))
+    post[:3, 3] = (-0.3, 0.35, 0.7)
+    ball = np.eye(4)
+    ball[:3, 3] = (0.1, -0.45, 0.9)
+    cell = Environment(
+        (
+            Obstacle("table", ObstacleKind.HALFSPACE, np.eye(4), (), frozenset({"link_0"})),
+            Obstacle("wedge", ObstacleKind.MESH, pose, (), frozenset(), tetra, faces),
+            Obstacle("post", ObstacleKind.CYLINDER, post, (0.06, 0.8), frozenset()),
+            Obstacle("ball", ObstacleKind.SPHERE, ball, (0.12,), frozenset()),
+        )
+    )
+    batch = BatchClearance(arm, TOOL, cell)
+    q = np.random.default_rng(31).uniform(-1.0, 1.0, (2 * kernels.CHUNK + 37, 7)) * np.asarray(arm.q_max_rad)
+    every = batch.pair_distances(q)
+    c = batch.evaluate(q)
+    np.testing.assert_array_equal(c.distance_m, every.min(axis=1))
+    np.testing.assert_array_equal(every[np.arange(q.shape[0]), c.pair], c.distance_m)
+    assert (c.pair >= batch.pairs.n_self).any() and (c.pair < batch.pairs.n_self).any()
+    part = batch.evaluate(q[5:70])
+    np.testing.assert_array_equal(part.distance_m, c.distance_m[5:70])
+    np.testing.assert_array_equal(part.pair, c.pair[5:70])
