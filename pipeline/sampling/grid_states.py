@@ -79,9 +79,11 @@ class GridStates:
     deflection_m: FloatArray
     clearance_m: FloatArray
     clearance_pair: np.ndarray
+    q: FloatArray  # (N, 8, n) joint angles (rad, controller convention), NaN where the IK has no solution
 
 
-GRID_STATE_FIELDS = frozenset(f.name for f in fields(GridStates))
+# The index fields (the joint angles are the IK's, not a grid field).
+GRID_STATE_FIELDS = frozenset(f.name for f in fields(GridStates)) - {"q"}
 
 
 def grid_states(
@@ -166,4 +168,5 @@ def grid_states(
         deflection_m=scatter(shift[:, None], np.nan) if want_compliance else empty,
         clearance_m=clearance,
         clearance_pair=clearance_pair,
+        q=q,
     )

@@ -39,11 +39,20 @@ class GridJointAngles:
 
     Behaves as a read-only ``(P, A, B, K, n)`` float64 array for :meth:`block` (whole
     poses) and :meth:`states` (one state per row); ``np.asarray`` solves the whole grid.
+    ``solved`` ``(P, A, B, K, n)``: the angles the sampler solved, kept when the grid is
+    small enough to keep its angles (they are the ones solving would give, bit for bit).
     ``bound_rad`` bounds ``|q_i|`` at every valid state (the largest joint range: the
     IK marks a state valid only within the ranges).
     """
 
-    def __init__(self, task: Task, arrays: TaskArrays, parameter_rad: FloatArray, tool_rotation_rad: FloatArray):
+    def __init__(
+        self,
+        task: Task,
+        arrays: TaskArrays,
+        parameter_rad: FloatArray,
+        tool_rotation_rad: FloatArray,
+        solved: FloatArray | None = None,
+    ):
         self.task, self.arrays = task, arrays
         self.parameter_rad, self.tool_rotation_rad = parameter_rad, tool_rotation_rad
         self.n_joints = int(task.robot.n_joints)
@@ -52,6 +61,10 @@ class GridJointAngles:
         self.dtype = np.dtype(np.float64)
         self.bound_rad = float(np.max(serial_arm(task.robot).q_max_rad))
         self._kept: dict[int, FloatArray] = {}  # pose → (A, B, K, n), when the grid is small enough
+        if solved is not None and self.nbytes <= KEPT_BYTES:  # the sampler's angles (P, A, B, K, n)
+            if solved.shape != self.shape:
+                raise ValueError(f"solved angles must have shape {self.shape}, got {solved.shape}")
+            self._kept = {p: solved[p] for p in range(self.shape[0])}
 
     @property
     def nbytes(self) -> int:

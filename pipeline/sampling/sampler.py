@@ -330,6 +330,11 @@ def sample_task(
     stored = [n for n in names if keep is None or n in keep or n in _ALWAYS_STORED]
     needed = frozenset(stored) | fields_read(task)  # the fields left out are evaluated again where read
     flat: dict[str, np.ndarray] = {"allowed": np.empty((total, N_BRANCHES), dtype=bool)}
+    from pipeline.sampling.joint_angles import KEPT_BYTES, GridJointAngles  # it builds on this module
+
+    n_joints = int(task.robot.n_joints)
+    # A grid small enough for its joint angles to be kept keeps the ones solved here.
+    solved_q = np.empty((total, N_BRANCHES, n_joints)) if total * N_BRANCHES * n_joints * 8 <= KEPT_BYTES else None
     lazy: dict[str, np.dtype[Any]] = {}
     # The products here are of small matrices: BLAS threads bring no speed, and their spin-waiting
     # takes a core from the sampler on a shared machine (their number does not change the values).
@@ -338,6 +343,8 @@ def sample_task(
             rows = slice(start, min(total, start + CHUNK_STATES))
             p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
             ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx], needed)
+            if solved_q is not None:
+                solved_q[rows] = ev.q
             in_column = arrays.drill[p_idx] | (a_idx == a0)
             valid = ev.valid & in_column[:, None]
             flat["allowed"][rows] = states_allowed(
@@ -365,9 +372,8 @@ def sample_task(
         grid["clearance_m"] = np.broadcast_to(np.float64(np.nan), shape)
         grid["clearance_pair"] = np.broadcast_to(np.int64(-1), shape)
     _check_every_pose_feasible(task, grid["valid"], rotations)
-    from pipeline.sampling.joint_angles import GridJointAngles  # it builds on this module
-
-    q = GridJointAngles(task, arrays, params, rotations)
+    solved = None if solved_q is None else solved_q.reshape((n_p, n_a, n_b, N_BRANCHES, n_joints))
+    q = GridJointAngles(task, arrays, params, rotations, solved)
     return SampledGrid(parameter_rad=params, tool_rotation_rad=rotations, q=q, **grid)
 
 

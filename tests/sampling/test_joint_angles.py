@@ -36,12 +36,19 @@ def test_recomputed_angles_equal_the_sampled_ones(name: str, kept: bool, monkeyp
     assert np.array_equal(grid.q.states(p, a, b, k), sampled.reshape(-1, 8, 7)[np.arange(p.size), k], equal_nan=True)
     assert np.abs(sampled[grid.valid]).max() <= grid.q.bound_rad
     assert grid.q.head(2).block(0, 9).shape[0] == 2
+    # The angles the sampler kept are the ones solving gives.
+    fresh = joint_angles.GridJointAngles(task, arrays, grid.parameter_rad, grid.tool_rotation_rad)
+    assert np.array_equal(fresh.block(0, poses), sampled, equal_nan=True)
 
 
 def test_a_small_grid_solves_each_pose_once(monkeypatch: pytest.MonkeyPatch) -> None:
     task = load_task(TASKS / "holes.yaml")
     task = dataclasses.replace(task, poses=task.poses[:4])
-    q = sample_task(task).q
+    grid = sample_task(task)
+    sampled = grid.q
+    monkeypatch.setattr(sampled, "_solve", lambda *_: pytest.fail("the sampler's angles are kept"))
+    assert sampled.block(0, 4).shape[0] == 4 and sampled.rotation_block(1, 3, 0).shape[0] == 2
+    q = joint_angles.GridJointAngles(task, task_arrays(task), grid.parameter_rad, grid.tool_rotation_rad)
     solved: list[int] = []
     solve = q._solve
 
