@@ -186,7 +186,11 @@ def classify_targets(  # pragma: no cover - compiled
         low = np.empty((rotations if tool_radius > 0 else 0, lanes))
         layer, b = divmod(chunk * _COLUMNS_PER_CHUNK, parameters)
         for _ in range(chunk * _COLUMNS_PER_CHUNK, min(tasks, (chunk + 1) * _COLUMNS_PER_CHUNK)):
-            if tool_radius > 0:
+            targets = False  # a column without targets needs no window
+            for a in range(rotations):
+                for k in range(branches):
+                    targets = targets or target_ok[layer, a, b, k]
+            if targets and tool_radius > 0:
                 for a in range(tool_radius):
                     for c in range(lanes):
                         extended_high[a, c] = -np.inf
@@ -197,7 +201,7 @@ def classify_targets(  # pragma: no cover - compiled
                     extended_high[a + tool_radius] = row_high[layer, a, b].reshape(lanes)
                     extended_low[a + tool_radius] = row_low[layer, a, b].reshape(lanes)
                 _slide(extended_high, extended_low, width, rotations, prefix_high, prefix_low, high, low)
-            for a in range(rotations):
+            for a in range(rotations if targets else 0):
                 window_high = high[a] if tool_radius > 0 else row_high[layer, a, b].reshape(lanes)
                 window_low = low[a] if tool_radius > 0 else row_low[layer, a, b].reshape(lanes)
                 for k in range(branches):
