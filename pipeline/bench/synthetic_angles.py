@@ -44,30 +44,35 @@ class SyntheticAngles:
         """Bytes the array would take if it were stored."""
         return int(np.prod(self.shape)) * 8
 
-    def _at(self, pose: FloatArray, rotation: FloatArray, parameter: IntArray) -> FloatArray:
+    def _at(self, pose: FloatArray, rotation: FloatArray, parameter: IntArray | slice) -> FloatArray:
         """Angles at broadcast ``pose``, ``rotation`` (rad) and parameter index arrays, branches and joints last.
 
         The sine of a sum is expanded, ``sin(β + φ + d p) = sin(β + φ) cos(d p) + cos(β + φ) sin(d p)``,
         with the first factors tabulated once per (β, branch, joint): no sine per angle.
         """
         turn = self.drift * pose[..., None, None]
-        out: FloatArray = (
-            self.offset
-            + self.amplitude * (self._sine[parameter] * np.cos(turn) + self._cosine[parameter] * np.sin(turn))
-            + self.coupling * rotation[..., None, None]
-        )
+        sine = self._sine if isinstance(parameter, slice) else self._sine[parameter]
+        cosine = self._cosine if isinstance(parameter, slice) else self._cosine[parameter]
+        # offset + amplitude (sin·cos(turn) + cos·sin(turn)) + coupling·rotation, in place.
+        tool = self.coupling * rotation[..., None, None]
+        out: FloatArray = np.empty(np.broadcast_shapes(turn.shape, sine.shape, tool.shape))
+        np.multiply(sine, np.cos(turn), out=out)
+        out += cosine * np.sin(turn)
+        out *= self.amplitude
+        out += self.offset
+        out += tool
         return out
 
     def block(self, start: int, stop: int) -> FloatArray:
         """Angles of poses ``start … stop − 1``, ``(m, A, B, K, n)``."""
         pose = np.arange(start, min(stop, self.poses), dtype=float)[:, None, None]
-        return self._at(pose, self.tool_rotation_rad[None, :, None], np.arange(self.shape[2])[None, None, :])
+        return self._at(pose, self.tool_rotation_rad[None, :, None], slice(None))
 
     def rotation_block(self, start: int, stop: int, rotation: int) -> FloatArray:
         """Angles of poses ``start … stop − 1`` at tool rotation index ``rotation``, ``(m, 1, B, K, n)``."""
         pose = np.arange(start, min(stop, self.poses), dtype=float)[:, None, None]
         rotations = self.tool_rotation_rad[rotation : rotation + 1][None, :, None]
-        return self._at(pose, rotations, np.arange(self.shape[2])[None, None, :])
+        return self._at(pose, rotations, slice(None))
 
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
         """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``."""
