@@ -15,6 +15,10 @@ rounds' medians, ``round_ratios`` each round's ratio (the bound on numba's threa
 the loop of the same round) and ``round_ratio_median`` their median. The coal loop's own
 speed varies most (up to 2× from round to round on a shared machine), hence 11 rounds
 rather than a few.
+
+``run_holes_fixture``: both runs once untimed (loading what they use), then
+:data:`_FIXTURE_ROUNDS` interleaved timed rounds; ``seconds`` and ``holes_seconds`` are
+their medians, ``round_ratios`` each round's holes time over its fixture time.
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ from pipeline.tasks.task import load_task
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 ROUNDS = 11  # interleaved rounds of the clearance timings
+_FIXTURE_ROUNDS = 3  # timed rounds of the two end-to-end runs
 
 
 def _at(x: float, y: float, z: float) -> np.ndarray:
@@ -140,12 +145,17 @@ def bench_run_holes_fixture(quick: bool) -> BenchResult:
     fixture = tasks["holes_fixture"]
     BatchClearance(fixture.robot, fixture.tool, bench_cell()).evaluate(np.zeros((1, 7)))  # type: ignore[arg-type]
     compile_seconds = time.perf_counter() - start
-    seconds = {}
+    # Runs of about a second vary by a third from one to the next: a first untimed round loads what
+    # each run uses, then interleaved rounds give a median per task.
+    timed: dict[str, list[float]] = {name: [] for name in tasks}
     with single_blas_thread(), tempfile.TemporaryDirectory() as folder:
-        for name, task in tasks.items():
-            with measure(trace_memory=False) as run:
-                write_run(record_of(plan_task(task)), Path(folder) / name)
-            seconds[name] = run.seconds
+        for round_index in range(1 + _FIXTURE_ROUNDS):
+            for name, task in tasks.items():
+                with measure(trace_memory=False) as run:
+                    write_run(record_of(plan_task(task)), Path(folder) / f"{name}-{round_index}")
+                if round_index:
+                    timed[name].append(run.seconds)
+    seconds = {name: float(np.median(values)) for name, values in timed.items()}
     return BenchResult(
         name="run_holes_fixture",
         unit="runs",
@@ -153,10 +163,12 @@ def bench_run_holes_fixture(quick: bool) -> BenchResult:
         baseline_per_second=1.0 / seconds["holes"],
         peak_mib=0.0,
         description="plan run tasks/holes_fixture.yaml (collision-aware) against tasks/holes.yaml, in process, "
-        "the clearance kernels loaded before; the goal is a ratio of at least 0.5",
+        f"the clearance kernels loaded before, medians of {_FIXTURE_ROUNDS} interleaved rounds after an untimed "
+        "one; the goal is a ratio of at least 0.5",
         extra={
             "seconds": seconds["holes_fixture"],
             "holes_seconds": seconds["holes"],
+            "round_ratios": [h / f for h, f in zip(timed["holes"], timed["holes_fixture"], strict=True)],
             "compile_seconds": compile_seconds,
         },
     )
