@@ -27,6 +27,7 @@ grid, for its explanation. A chosen mode equal to ``constant`` reuses the best c
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,15 +66,17 @@ class Baselines:
 
 
 def plan_mode(
-    problem: PathProblem, mode: Mode, progress: Stages | None = None, within: GridPlan | None = None
+    problem: PathProblem, mode: Mode, progress: Stages | None = None, within: Sequence[GridPlan] = ()
 ) -> GridPlan:
     """The grid plan of ``problem`` under ``mode``: a held mode as a restriction of the grid (and
     explained on it when infeasible).
 
-    ``within``: a feasible plan under a mode that ``mode`` includes; the states below its worst
-    value are left out of the search (the plan is the same, found faster).
+    ``within``: plans already made; the best worst value of the feasible ones under a mode that
+    ``mode`` includes bounds the search (the states below it are left out: the plan is the
+    same, found faster).
     """
-    at_least = within.worst_value if within is not None and within.feasible and mode.includes(within.mode) else None
+    known = [plan.worst_value for plan in within if plan.feasible and mode.includes(plan.mode)]
+    at_least = (max(known) if problem.maximise else min(known)) if known else None
     if mode.holds_parameter:
         plan = solve_held(problem, mode, progress, at_least)
         return plan if plan is not None else explain_held(problem, mode, progress)
@@ -112,14 +115,12 @@ def compare_baselines(
         else standard_tool_rotation_index
     )
     standard = plan_mode(problem, Mode.fixed(standard_parameter_index, tool_index), _prefixed(progress, "standard"))
-    best_constant = plan_mode(problem, Mode.constant(), _prefixed(progress, "best constant"), standard)
+    best_constant = plan_mode(problem, Mode.constant(), _prefixed(progress, "best constant"), (standard,))
     mode = Mode.varying() if mode is None else mode
     grid_optimum = (
         best_constant
         if mode == Mode.constant()
-        else plan_mode(
-            problem, mode, _prefixed(progress, "plan"), best_constant if mode.includes(best_constant.mode) else standard
-        )
+        else plan_mode(problem, mode, _prefixed(progress, "plan"), (standard, best_constant))
     )
     refined = None
     if evaluate is not None and grid_optimum.feasible:

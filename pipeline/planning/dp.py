@@ -57,9 +57,9 @@ class _Transitions:
     problem: PathProblem
     valid: BoolArray
     rules: tuple[Rule, ...]  # rules[p - 1] governs the transition into pose p
-    # The states taking part as sources in the classification (default: ``valid``); more than
-    # ``valid`` when states are left out of the search only (``solve``'s ``at_least``).
-    sources: BoolArray | None = None
+    # The states taking part as sources in the classification: ``valid``, or more when states
+    # are left out of the search only (``solve``'s ``at_least``).
+    sources: BoolArray
 
     def __post_init__(self) -> None:
         self.edges = {rule: WindowEdges(self.problem, rule) for rule in set(self.rules)}
@@ -87,11 +87,7 @@ class _Transitions:
             else:
                 q = problem.q_block(pose - 1, end)
             self.last = (end - 1, q[-1:].copy())
-        if self.sources is None:
-            chunk = classify(problem, pose, self.valid[pose - 1 : end], rule, self.edges[rule], q)
-        else:
-            targets = self.valid[pose:end]
-            chunk = classify(problem, pose, self.sources[pose - 1 : end], rule, self.edges[rule], q, targets)
+        chunk = classify(problem, pose, self.sources[pose - 1 : end], rule, self.edges[rule], q, self.valid[pose:end])
         self.layers[pose:end] = chunk
         return chunk[0]
 
@@ -188,7 +184,7 @@ def _solve(
         problem,
         valid,
         tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses)),
-        None if at_least is None else sources,
+        sources,
     )
     for best in _bottleneck_layers(transitions, scores, stage(progress, "bottleneck pass")):
         if best.max() == -np.inf:
@@ -219,7 +215,7 @@ def first_unreached(problem: PathProblem, mode: Mode, progress: Stages | None = 
     """
     valid = plan_valid(problem, mode)
     transitions = _Transitions(
-        problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
+        problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses)), valid
     )
     layers = _bottleneck_layers(transitions, _Scores(problem, valid), stage(progress, "bottleneck pass"))
     return _first_unreached(problem, layers)

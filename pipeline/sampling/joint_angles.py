@@ -34,6 +34,11 @@ _STATES_PER_CALL = 4_096
 KEPT_BYTES = 192 * 2**20
 
 
+def keeps_angles(states: int, n_joints: int) -> bool:
+    """Whether a grid of ``states`` (pose, tool rotation, parameter) states keeps its angles (all 8 branches)."""
+    return states * N_BRANCHES * n_joints * 8 <= KEPT_BYTES
+
+
 class GridJointAngles:
     """The joint angles of every grid state of ``task``, solved per block of poses.
 
@@ -61,10 +66,15 @@ class GridJointAngles:
         self.dtype = np.dtype(np.float64)
         self.bound_rad = float(np.max(serial_arm(task.robot).q_max_rad))
         self._kept: dict[int, FloatArray] = {}  # pose → (A, B, K, n), when the grid is small enough
-        if solved is not None and self.nbytes <= KEPT_BYTES:  # the sampler's angles (P, A, B, K, n)
+        if solved is not None and self._keeps:  # the sampler's angles (P, A, B, K, n)
             if solved.shape != self.shape:
                 raise ValueError(f"solved angles must have shape {self.shape}, got {solved.shape}")
             self._kept = {p: solved[p] for p in range(self.shape[0])}
+
+    @property
+    def _keeps(self) -> bool:
+        """Whether this grid (or head of one) keeps the poses it has solved."""
+        return keeps_angles(int(np.prod(self.shape[:3])), self.n_joints)
 
     @property
     def nbytes(self) -> int:
@@ -97,7 +107,7 @@ class GridJointAngles:
     def block(self, start: int, stop: int) -> FloatArray:
         """Angles of poses ``start … stop − 1``, shape ``(m, A, B, K, n)``."""
         poses = np.arange(start, max(start, min(stop, self.shape[0])))
-        if self.nbytes > KEPT_BYTES:
+        if not self._keeps:
             return self._poses(poses)
         self._keep(poses.tolist())
         if poses.size == 0:
@@ -118,7 +128,7 @@ class GridJointAngles:
     def rotation_block(self, start: int, stop: int, rotation: int) -> FloatArray:
         """Angles of poses ``start … stop − 1`` at tool rotation index ``rotation``, ``(m, 1, B, K, n)``."""
         stop = min(stop, self.shape[0])
-        if self.nbytes <= KEPT_BYTES and stop > start:
+        if self._keeps and stop > start:
             # Kept grids solve whole poses once: the column problem of the best constant reads
             # every tool rotation of them, and the plan every state.
             self._keep(range(start, stop))

@@ -343,11 +343,11 @@ def sample_task(
     stored = [n for n in names if keep is None or n in keep or n in _ALWAYS_STORED]
     needed = frozenset(stored) | fields_read(task)  # the fields left out are evaluated again where read
     flat: dict[str, np.ndarray] = {"allowed": np.empty((total, N_BRANCHES), dtype=bool)}
-    from pipeline.sampling.joint_angles import KEPT_BYTES, GridJointAngles  # it builds on this module
+    from pipeline.sampling.joint_angles import GridJointAngles, keeps_angles  # it builds on this module
 
     n_joints = int(task.robot.n_joints)
     # A grid small enough for its joint angles to be kept keeps the ones solved here.
-    solved_q = np.empty((total, N_BRANCHES, n_joints)) if total * N_BRANCHES * n_joints * 8 <= KEPT_BYTES else None
+    solved_q = np.empty((total, N_BRANCHES, n_joints)) if keeps_angles(total, n_joints) else None
     lazy: dict[str, np.dtype[Any]] = {}
     # The products here are of small matrices: BLAS threads bring no speed, and their spin-waiting
     # takes a core from the sampler on a shared machine (their number does not change the values).
