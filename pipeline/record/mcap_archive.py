@@ -37,7 +37,6 @@ from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
-from mcap.writer import CompressionType, Writer
 from pydantic import BaseModel, ValidationError
 
 from pipeline.exceptions import InputError
@@ -52,6 +51,7 @@ from pipeline.record.channels import (
     schema_bytes,
 )
 from pipeline.record.heatmap_grid import grid_column
+from pipeline.record.mcap_writer import ArchiveWriter
 from pipeline.record.messages import archive_topics, encoded_messages
 from pipeline.record.output_dir import atomic_path
 from pipeline.record.run_record import HeatMap, RunRecord
@@ -106,8 +106,7 @@ def write_archive(path: Path, record: RunRecord) -> Path:
     """
     messages = encoded_messages(record)
     topics = archive_topics(record)
-    with atomic_path(Path(path)) as temporary, open(temporary, "wb") as stream:
-        writer = Writer(stream, compression=CompressionType.ZSTD, enable_data_crcs=True)
+    with atomic_path(Path(path)) as temporary, open(temporary, "wb") as stream, ArchiveWriter(stream) as writer:
         writer.start(profile="", library=f"plan {record.software_version}")
         schema_ids: dict[str, int] = {}
         channel_ids: dict[str, int] = {}
@@ -120,11 +119,9 @@ def write_archive(path: Path, record: RunRecord) -> Path:
             channel_ids[topic] = writer.register_channel(
                 topic=topic, message_encoding="json", schema_id=schema_ids[spec.schema_name]
             )
+        add = writer.add_message
         for topic, index, data in messages:  # singles at t = 0 first, then pose by pose
-            time_ns = index * POSE_PERIOD_NS
-            writer.add_message(
-                channel_id=channel_ids[topic], log_time=time_ns, publish_time=time_ns, sequence=index, data=data
-            )
+            add(channel_ids[topic], index, index * POSE_PERIOD_NS, data)
         writer.add_metadata(METADATA_NAME, archive_metadata(record))
         writer.finish()
     return Path(path)
