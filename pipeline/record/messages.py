@@ -56,6 +56,7 @@ def _vectors(values: list[list[float]], axes: str) -> list[dict[str, float]]:
     return [dict(zip(axes, value, strict=True)) for value in values]
 
 
+_BLOCK_POSES = 256  # poses whose number texts are written at once
 _SEC, _NSEC, _POSE = (slot(i) for i in range(3))  # the slots every per-pose template has
 _FIRST_NUMBER = 3
 
@@ -71,6 +72,7 @@ class _Numbers:
         self._slots = np.cumsum(~self._constant) - 1 + _FIRST_NUMBER
         self._variable = np.ascontiguousarray(self._values[:, ~self._constant])
         self._texts: tuple[int, list[str]] = (-1, [])  # the last pose's number texts (channels share them)
+        self._block: tuple[int, list[str]] = (-1, [])  # first pose of the block written, its number texts
 
     def at(self, column: int) -> float | str:
         """Column ``column`` in the skeleton: its value when constant, else its slot."""
@@ -85,8 +87,13 @@ class _Numbers:
         """Pose ``p``'s slot texts: its stamp (sec, nsec), index and varying numbers. Written once per pose
         for every channel of these numbers (they are asked for pose by pose)."""
         if self._texts[0] != p:
+            start = p - p % _BLOCK_POSES
+            if self._block[0] != start:  # the numbers of a block of poses are written at once
+                self._block = (start, float_texts(self._variable[start : start + _BLOCK_POSES]))
+            width = self._variable.shape[1]
+            first = (p - start) * width
             sec, nsec = divmod(p * POSE_PERIOD_NS, 1_000_000_000)
-            self._texts = (p, [str(sec), str(nsec), str(p), *float_texts(self._variable[p])])
+            self._texts = (p, [str(sec), str(nsec), str(p), *self._block[1][first : first + width]])
         return self._texts[1]
 
     def messages(self, skeleton: Any) -> PoseMessage:
@@ -181,9 +188,14 @@ def _tcp_path(record: RunRecord) -> dict[str, Any]:
 def _single_messages(record: RunRecord) -> dict[str, dict[str, Any]]:
     """The JSON objects of the channels with one message at time 0, by topic."""
     summary = record.typed_summary  # checks the pose rows the per-pose messages are built from, too
-    task = TaskMessage(
-        name=record.task_name, file_sha256=record.task_file_sha256, document=json_codec.json_ready(record.task_document)
-    )
+    # The task's object is written as built (checked by its model, which keeps the document as it is):
+    # dumping the model would copy the whole document and convert it once more.
+    task = {
+        "name": record.task_name,
+        "file_sha256": record.task_file_sha256,
+        "document": json_codec.json_ready(record.task_document),
+    }
+    TaskMessage.model_validate(task)
     robot = RobotMessage(
         name=record.robot_name,
         urdf=record.urdf,
@@ -194,7 +206,7 @@ def _single_messages(record: RunRecord) -> dict[str, dict[str, Any]]:
         objective=summary.objective, limits=summary.limits, tool=summary.tool, warnings=summary.warnings
     )
     singles = {
-        "/task": task.json_object(),
+        "/task": task,
         "/robot/urdf": robot.json_object(),
         "/plan/config": config.json_object(),
         "/plan/baselines": summary.baselines.json_object(),

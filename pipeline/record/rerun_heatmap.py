@@ -50,7 +50,7 @@ def branches_shown(record: RunRecord) -> list[int]:
     heatmap = record.heatmap
     if heatmap is None:
         return []
-    feasible = ~np.all(np.isnan(heatmap.values), axis=(0, 1))
+    feasible = ~np.isnan(np.fmax.reduce(heatmap.values, axis=(0, 1)))  # NaN only where every cell is NaN
     visited = np.isin(np.arange(heatmap.values.shape[2]), heatmap.path_branch)
     return [int(k) for k in np.flatnonzero(feasible | visited)]
 
@@ -68,19 +68,27 @@ def parameter_symbol(record: RunRecord) -> str:
 
 def colour_range(heatmap: HeatMap) -> tuple[float, float]:
     """The colour map's ends: the lowest and highest finite value (a unit range when flat or empty)."""
-    finite = np.isfinite(heatmap.values)  # a mask, not a copy of the finite values
-    if not finite.any():
-        return 0.0, 1.0
-    low = float(np.min(heatmap.values, where=finite, initial=np.inf))
-    high = float(np.max(heatmap.values, where=finite, initial=-np.inf))
+    values = heatmap.values
+    low, high = float(np.fmin.reduce(values, axis=None)), float(np.fmax.reduce(values, axis=None))  # NaN skipped
+    if not (math.isfinite(low) and math.isfinite(high)):  # ±inf (or no number): the finite cells alone
+        finite = np.isfinite(values)  # a mask, not a copy of the finite values
+        if not finite.any():
+            return 0.0, 1.0
+        low = float(np.min(values, where=finite, initial=np.inf))
+        high = float(np.max(values, where=finite, initial=-np.inf))
     return low, high if high > low else low + 1.0
 
 
-def _clipped(values: FloatArray, low: float, high: float) -> np.ndarray:
-    """``values`` clipped to ``[low, high]`` as float32, in one pass (no float64 copy)."""
-    out = np.empty(values.shape, dtype=np.float32)
-    np.clip(values, low, high, out=out)
-    return out
+def _clipped_cells(values: FloatArray, low: float, high: float) -> np.ndarray:
+    """The ``(P, B, K)`` cells as a ``(B, P, K)`` float32 array (C order) clipped to ``[low, high]``.
+
+    Cast first, then clipped in place to the cast ends: rounding to float32 keeps the order of
+    values, so this is the float32 of the float64 cells clipped (NaN stays NaN), without a
+    float64 copy and with the clip on contiguous float32."""
+    cells = np.empty((values.shape[1], values.shape[0], values.shape[2]), dtype=np.float32)
+    cells[...] = np.transpose(values, (1, 0, 2))
+    np.clip(cells, np.float32(low), np.float32(high), out=cells)
+    return cells
 
 
 def _degrees(values: FloatArray) -> FloatArray:
@@ -101,15 +109,16 @@ def _tool_rotation_text(record: RunRecord) -> str:
     )
 
 
-def legend_text(record: RunRecord) -> str:
-    """The markdown legend of the heat maps: axes, ranges, colours and the unit."""
+def legend_text(record: RunRecord, colours: tuple[float, float] | None = None) -> str:
+    """The markdown legend of the heat maps: axes, ranges, colours and the unit (``colours``: the
+    :func:`colour_range` of the heat map when already known)."""
     heatmap = record.heatmap
     assert heatmap is not None
     spec = spec_of_field(heatmap.index_name)
     symbol = parameter_symbol(record)
     params = _degrees(heatmap.parameter_rad)
     names = [row["name"] for row in record.summary["poses"]]
-    low, high = colour_range(heatmap)
+    low, high = colours if colours is not None else colour_range(heatmap)
     unit = f" {spec.unit}" if spec.unit else " (no unit)"
     better = "higher is better" if spec.maximise else "lower is better"
     step = f", step {params[1] - params[0]:.3g}°" if params.size > 1 else ""
@@ -163,9 +172,8 @@ def log_clearance_heatmap(rec: rr.RecordingStream, record: RunRecord) -> None:
         log_heatmap(rec, dataclasses.replace(record, heatmap=record.clearance_heatmap), CLEARANCE_ROOT)
 
 
-def _log_tensor(rec: rr.RecordingStream, entity: str, heatmap: HeatMap, symbol: str, low: float, high: float) -> None:
-    """The heat map as one (parameter × pose × branch) float32 tensor at ``entity``."""
-    tensor = _clipped(np.transpose(heatmap.values, (1, 0, 2)), low, high)
+def _log_tensor(rec: rr.RecordingStream, entity: str, tensor: np.ndarray, symbol: str, low: float, high: float) -> None:
+    """The heat map's clipped float32 cells (parameter × pose × branch) as one tensor at ``entity``."""
     dims = [f"{symbol} (deg)", "pose", "branch"]
     # shape and flat buffer given as they are: from an array, rerun would flatten (copy) it once more
     data = rr.TensorData(shape=tensor.shape, buffer=tensor.reshape(-1), dim_names=dims)
@@ -185,22 +193,22 @@ def log_heatmap(rec: rr.RecordingStream, record: RunRecord, root: str = "heatmap
         rr.AnnotationContext([(0, "feasible", (0, 0, 0, 0)), (1, "infeasible", INFEASIBLE_GREY)]),
         static=True,
     )
-    rec.log(f"{root}/legend", rr.TextDocument(legend_text(record), media_type=rr.MediaType.MARKDOWN), static=True)
+    legend = legend_text(record, (low, high))
+    rec.log(f"{root}/legend", rr.TextDocument(legend, media_type=rr.MediaType.MARKDOWN), static=True)
     symbol = parameter_symbol(record)
-    _log_tensor(rec, f"{root}/tensor", heatmap, symbol, low, high)
+    cells = _clipped_cells(heatmap.values, low, high)  # ±inf drawn at the ends of the scale
+    _log_tensor(rec, f"{root}/tensor", cells, symbol, low, high)
     count = record.pose_count
     axes = _axes(record, heatmap, width)
     for k in branches:
-        image = heatmap.values[:, :, k].T  # rows: parameter samples, columns: poses
-        if width > 1:
-            image = np.repeat(image, width, axis=1)
-        shown = _clipped(image, low, high)  # ±inf drawn at the ends of the scale
+        image = cells[:, :, k]  # rows: parameter samples, columns: poses
+        shown = np.repeat(image, width, axis=1) if width > 1 else np.ascontiguousarray(image)
         entity = f"{root}/branch_{k}"
         rec.log(
             f"{entity}/index", rr.DepthImage(shown, meter=1.0, colormap="viridis", depth_range=[low, high]), static=True
         )
         # Opaque: a translucent mask would let the NaN cells' colour-map end show through.
-        mask = rr.SegmentationImage(np.isnan(image).astype(np.uint8), opacity=1.0, draw_order=1.0)
+        mask = rr.SegmentationImage(np.isnan(shown).astype(np.uint8), opacity=1.0, draw_order=1.0)
         rec.log(f"{entity}/infeasible", mask, static=True)
         rec.log(f"{entity}/axes", axes, static=True)
         on_branch = np.flatnonzero(heatmap.path_branch == k).astype(np.int64)

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.record.rerun_heatmap import column_width, legend_text
-from pipeline.record.run_record import RunRecord
+from pipeline.record.rerun_heatmap import _clipped_cells, colour_range, column_width, legend_text
+from pipeline.record.run_record import HeatMap, RunRecord
 
 from .conftest import build_record
 from .rrd_content import column
@@ -73,3 +73,50 @@ def test_the_tensor_names_its_dimensions_and_colour_range(saved: tuple[RunRecord
     ((_, (value_range,)),) = column(path, "/heatmap/tensor", "Tensor:value_range")
     finite = heatmap.values[np.isfinite(heatmap.values)]
     np.testing.assert_allclose(value_range, [finite.min(), finite.max()], rtol=1e-6)
+
+
+def _heatmap_of(values: np.ndarray) -> HeatMap:
+    poses = values.shape[0]
+    return HeatMap(
+        index_name="lambda_sat",
+        parameter_rad=np.linspace(-math.pi, math.pi, values.shape[1], endpoint=False),
+        values=values,
+        path_parameter_index=np.zeros(poses, dtype=np.int64),
+        path_branch=np.zeros(poses, dtype=np.int64),
+    )
+
+
+@pytest.mark.parametrize("special", ["none", "inf", "-inf", "both", "all-nan", "all-inf"])
+def test_the_colour_range_is_that_of_the_finite_cells(special: str) -> None:
+    rng = np.random.default_rng(3)
+    values = rng.uniform(-2.0, 5.0, (7, 5, 8))
+    values[rng.random(values.shape) < 0.2] = np.nan
+    if special in ("inf", "both"):
+        values[1, 2, 3] = np.inf
+    if special in ("-inf", "both"):
+        values[4, 0, 1] = -np.inf
+    if special == "all-nan":
+        values[...] = np.nan
+    if special == "all-inf":
+        values[...] = np.inf
+    finite = values[np.isfinite(values)]
+    expected = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    assert colour_range(_heatmap_of(values)) == expected
+
+
+def test_the_drawn_cells_are_the_float32_of_the_clipped_values() -> None:
+    rng = np.random.default_rng(4)
+    values = rng.uniform(0.0, 1.0, (9, 6, 8))
+    low, high = 0.2, 0.7
+    # values that round to the ends in float32 from either side, NaN and both infinities
+    values[0, :4, 0] = [
+        np.nextafter(low, 0.0),
+        np.nextafter(low, 1.0),
+        np.nextafter(high, 0.0),
+        np.nextafter(high, 1.0),
+    ]
+    values[1, 0, :3] = [np.nan, np.inf, -np.inf]
+    cells = _clipped_cells(values, low, high)
+    expected = np.clip(np.transpose(values, (1, 0, 2)), low, high).astype(np.float32)
+    assert cells.flags.c_contiguous and cells.dtype == np.float32
+    np.testing.assert_array_equal(cells.view(np.uint32), expected.view(np.uint32))
