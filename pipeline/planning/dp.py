@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.exceptions import InputError
+from pipeline.planning import line_dp
 from pipeline.planning.infeasible import explain
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import PathProblem
@@ -179,13 +180,21 @@ def _solve(
     start = time.perf_counter()
     sources = plan_valid(problem, mode, restrict)
     valid = sources if at_least is None else sources & reaching(problem, at_least)
+    rules = tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
+    if line_dp.applies(problem, rules):
+        passes = line_dp.LinePasses(problem, rules, sources, valid)
+        line_bottleneck = passes.bottleneck(stage(progress, "bottleneck pass"))
+        if line_bottleneck > -np.inf:
+            bottleneck_s = time.perf_counter() - start
+            flat = passes.least_motion_path(line_bottleneck, stage(progress, "least-motion pass"))
+            path = np.stack(np.unravel_index(flat, problem.state_shape), axis=-1).astype(np.int64)
+            total = time.perf_counter() - start
+            return GridPlan.from_path(problem, mode, path, Timings(bottleneck_s, total - bottleneck_s, total))
+        if at_least is not None:
+            return None
+        # Infeasible: the general passes below find the first pose that nothing reaches.
     scores = _Scores(problem, valid)
-    transitions = _Transitions(
-        problem,
-        valid,
-        tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses)),
-        sources,
-    )
+    transitions = _Transitions(problem, valid, rules, sources)
     for best in _bottleneck_layers(transitions, scores, stage(progress, "bottleneck pass")):
         if best.max() == -np.inf:
             break  # −inf propagates: no later pose is reached either, so their transitions are not classified
