@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.record.json_rows import row_texts
+
 NULL_REASONS = "null_reasons"
 
 JsonValue = Any
@@ -195,6 +197,10 @@ def _indented(value: JsonValue, step: str, here: str, out: list[str]) -> None:
             texts = map(float.__repr__ if finite_floats else _scalar_text, value)
             out.append("[\n" + inner + (",\n" + inner).join(texts) + "\n" + here + "]")
             return
+        if kinds == {dict}:  # a table (the pose rows): written column by column
+            rows = row_texts(value, inner, step, lambda item, at: _indented_text(item, step, at))
+            out.append("[\n" + inner + (",\n" + inner).join(rows) + "\n" + here + "]")
+            return
         out.append("[\n" + inner)
         for index, item in enumerate(value):
             if index:
@@ -215,6 +221,12 @@ def _indented(value: JsonValue, step: str, here: str, out: list[str]) -> None:
         out.append("{}")
     else:
         out.append(_scalar_text(value))
+
+
+def _indented_text(value: JsonValue, step: str, here: str) -> str:
+    out: list[str] = []
+    _indented(value, step, here, out)
+    return "".join(out)
 
 
 def canonical_bytes(value: JsonValue, *, indent: int | None = None) -> bytes:

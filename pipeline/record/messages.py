@@ -25,6 +25,7 @@ from pipeline.record import json_codec
 from pipeline.record.channels import BASE_FRAME, CHANNELS, POSE_PERIOD_NS, PlanConfig, RobotMessage, TaskMessage
 from pipeline.record.heatmap_grid import axes_object, grid_messages
 from pipeline.record.json_codec import canonical_bytes
+from pipeline.record.json_rows import row_texts
 from pipeline.record.json_template import JsonTemplate, constant_columns, float_texts, slot
 from pipeline.record.run_record import RunRecord
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
@@ -127,6 +128,21 @@ def _transforms(record: RunRecord) -> PoseMessage:
     return numbers.messages({"transforms": entries})
 
 
+def _row_messages(rows: list[dict[str, Any]]) -> PoseMessage:
+    """Pose ``p``'s ``/plan/poses`` row as canonical JSON bytes, written a block of poses at a time
+    (:func:`~pipeline.record.json_rows.row_texts`; poses are asked for in path order)."""
+    block: list[Any] = [-1, []]  # first pose of the block written, its rows' texts
+
+    def message(p: int) -> bytes:
+        start = p - p % _BLOCK_POSES
+        if block[0] != start:
+            block[:] = [start, row_texts(rows[start : start + _BLOCK_POSES])]
+        text: str = block[1][p - start]
+        return text.encode("utf-8")
+
+    return message
+
+
 def _pose_messages(record: RunRecord) -> dict[str, PoseMessage]:
     """The message of every per-pose channel for pose ``p``, by topic."""
     rows = record.json_summary["poses"]
@@ -143,7 +159,7 @@ def _pose_messages(record: RunRecord) -> dict[str, PoseMessage]:
     tcp = _Numbers("tcp_poses", np.hstack([record.tcp_poses.reshape(-1, 16), record.wrench_base]))
     matrix = tcp.columns(0, 16)
     messages = {
-        "/plan/poses": lambda p: canonical_bytes(rows[p]),
+        "/plan/poses": _row_messages(rows),
         "/plan/tcp": tcp.messages(
             {
                 "pose_index": _POSE,

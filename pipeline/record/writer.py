@@ -3,12 +3,15 @@
 ``plan.rrd`` (rerun recording), ``plan.mcap`` (archive), ``summary.json`` and any
 exports (:mod:`pipeline.record.export`) are written into a staging folder that
 :func:`~pipeline.record.output_dir.run_directory` renames into place only when all
-of them are complete.
+of them are complete. The recording is made in a second thread while the other files
+are written: rerun converts and encodes it mostly in native code that releases the GIL,
+so on a second core it no longer adds to the writing time.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -62,15 +65,22 @@ def write_run(
     """
     final = Path(out) if out is not None else default_run_dir(record.task_name, outputs_root, now)
     report = progress if progress is not None else (lambda done, total: None)
+    record.typed_summary  # noqa: B018 (checked and converted once, before two threads read it)
     with run_directory(final, force=force, on_publish=on_publish) as staging:
         report(0, 4)
-        write_ready_summary(staging / SUMMARY_NAME, record)
-        report(1, 4)
-        write_archive(staging / MCAP_NAME, record)
-        report(2, 4)
-        exported = write_exports(record, staging, exports, speed)
-        report(3, 4)
-        write_recording(record, staging / RRD_NAME, viewer)
+        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="rerun-recording") as background:
+            # rerun encodes natively (without the GIL) while this thread writes the JSON and the archive
+            recording = background.submit(write_recording, record, staging / RRD_NAME, viewer)
+            try:
+                write_ready_summary(staging / SUMMARY_NAME, record)
+                report(1, 4)
+                write_archive(staging / MCAP_NAME, record)
+                report(2, 4)
+                exported = write_exports(record, staging, exports, speed)
+                report(3, 4)
+            finally:
+                wait([recording])  # the recording's files are in the staging folder until it ends
+            recording.result()  # its error, if any (a full disk: OutputError naming plan.rrd)
         report(4, 4)
     return RunFiles(
         folder=final,

@@ -1,0 +1,140 @@
+"""Canonical JSON of many objects that share their keys (the pose rows), written column by column.
+
+The pose rows of a run (``summary["poses"]``, the ``/plan/poses`` messages) are objects
+with the same keys, each field of the same kind at every pose. :func:`row_texts` writes
+the text of every row as :func:`~pipeline.record.json_codec.canonical_bytes` writes it,
+compact or indented, without walking each row: rows with the same keys in the same
+order are a group; for each field of a group the texts of all its values are written at
+once (``float.__repr__`` over the column, one finiteness check per column), and each row
+is one ``%`` of the group's format. A field that is not a column of scalars or of
+equally long lists of scalars (a ``null_reasons`` object, a list of points) is written
+per row by the general encoder. Errors are those of ``canonical_bytes``: ``ValueError``
+for a non-finite float, ``TypeError`` for a value JSON cannot hold or a key that is not
+a string.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Sequence
+from itertools import chain
+from json.encoder import encode_basestring
+from typing import Any
+
+_COMPACT = {"sort_keys": True, "allow_nan": False, "ensure_ascii": False, "separators": (",", ":")}
+
+
+def _float_text(value: float) -> str:
+    if not math.isfinite(value):
+        raise ValueError(f"Out of range float values are not JSON compliant: {value!r}")
+    return float.__repr__(value)
+
+
+_SCALAR_TEXT: dict[type, Callable[[Any], str]] = {
+    float: _float_text,
+    int: int.__repr__,
+    bool: lambda value: "true" if value else "false",
+    str: encode_basestring,
+    type(None): lambda value: "null",
+}
+
+
+def _scalar_texts(values: Sequence[Any]) -> list[str] | None:
+    """The JSON text of each value when all are scalars (``None`` when one is not)."""
+    kinds = set(map(type, values))
+    if not kinds <= _SCALAR_TEXT.keys():
+        return None
+    if kinds == {float} and math.isfinite(sum(values)):  # a column of finite floats: no call per value
+        return list(map(float.__repr__, values))
+    if len(kinds) == 1:
+        return list(map(_SCALAR_TEXT[kinds.pop()], values))
+    return [_SCALAR_TEXT[type(value)](value) for value in values]
+
+
+Nested = Callable[[Any, str], str]  # the general encoder: a value's text, its first line at indentation ``here``
+
+
+def _compact(value: Any, here: str) -> str:
+    return json.dumps(value, **_COMPACT)  # type: ignore[arg-type]
+
+
+class _Layout:
+    """Where the texts of a group go: compact (``step`` None) or indented at ``here``."""
+
+    def __init__(self, here: str, step: str | None, nested: Nested) -> None:
+        self.here, self.step, self.nested = here, step, nested
+        self.inner = here + (step or "")
+
+    def value_text(self, value: Any, depth: int) -> str:
+        """The general encoder's text of ``value`` at ``depth`` levels below the row."""
+        return self.nested(value, self.here + (self.step or "") * depth)
+
+    def row_format(self, keys: list[str], widths: list[int | None]) -> str:
+        """The ``%`` format of a row: one ``%s`` per scalar (``None`` width) or per list element."""
+        if not keys:
+            return "{}"
+        fields = []
+        for key, width in zip(keys, widths, strict=True):
+            name = encode_basestring(key).replace("%", "%%")
+            if width is None:
+                slot = "%s"
+            elif width == 0:
+                slot = "[]"
+            elif self.step is None:
+                slot = "[" + ",".join(["%s"] * width) + "]"
+            else:
+                element = self.inner + self.step
+                slot = "[\n" + element + (",\n" + element).join(["%s"] * width) + "\n" + self.inner + "]"
+            fields.append(name + (":" if self.step is None else ": ") + slot)
+        if self.step is None:
+            return "{" + ",".join(fields) + "}"
+        return "{\n" + self.inner + (",\n" + self.inner).join(fields) + "\n" + self.here + "}"
+
+
+def _group_texts(rows: Sequence[dict[str, Any]], layout: _Layout) -> list[str]:
+    """The texts of rows that have the same keys in the same order."""
+    keys = sorted(rows[0])
+    if not all(type(key) is str for key in keys):
+        return [layout.value_text(row, 0) for row in rows]
+    columns: list[list[str]] = []
+    widths: list[int | None] = []
+    for key in keys:
+        values = [row[key] for row in rows]
+        texts = _scalar_texts(values)
+        if texts is not None:
+            columns.append(texts)
+            widths.append(None)
+            continue
+        lengths = set(map(len, values)) if all(type(value) is list for value in values) else set()
+        if len(lengths) == 1:
+            (width,) = lengths
+            flat = _scalar_texts(list(chain.from_iterable(values)))
+            if flat is not None:
+                columns.extend(flat[i::width] for i in range(width))
+                widths.append(width)
+                continue
+        columns.append([layout.value_text(value, 1) for value in values])  # written whole, row by row
+        widths.append(None)
+    form = layout.row_format(keys, widths)
+    return [form % texts for texts in zip(*columns, strict=True)] if columns else [form % ()] * len(rows)
+
+
+def row_texts(
+    rows: Sequence[dict[str, Any]], here: str = "", step: str | None = None, nested: Nested = _compact
+) -> list[str]:
+    """The canonical JSON text of every row, in order: compact (``step`` None, the text of
+    ``canonical_bytes(row)``) or indented by ``step`` with the row's braces at indentation
+    ``here`` (the text ``canonical_bytes`` writes for the row inside an indented document;
+    ``nested`` then writes the fields that are not columns, as the indented encoder does)."""
+    groups: dict[tuple[Any, ...], list[int]] = {}
+    for index, row in enumerate(rows):
+        if type(row) is not dict:
+            raise TypeError(f"row {index} is a {type(row).__name__}, not a JSON object")
+        groups.setdefault(tuple(row), []).append(index)
+    layout = _Layout(here, step, nested)
+    out: list[str] = [""] * len(rows)
+    for indices in groups.values():
+        for index, text in zip(indices, _group_texts([rows[i] for i in indices], layout), strict=True):
+            out[index] = text
+    return out
