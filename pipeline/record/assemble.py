@@ -26,7 +26,7 @@ from pipeline.kinematics.swivel_reference import SwivelReference, configuration_
 from pipeline.planning.from_task import StandIns
 from pipeline.planning.result import GridPlan
 from pipeline.planning.task_plan import PlannedTask
-from pipeline.record.json_codec import Nulled
+from pipeline.record.json_codec import NULL_REASONS, Nulled
 from pipeline.record.reasons import baseline_reasons
 from pipeline.record.run_record import HeatMap, RunRecord
 from pipeline.record.summary import (
@@ -61,11 +61,26 @@ def _number(value: float) -> float | None:
 
 
 def pose_rows(task: Task, plan: Realised) -> list[PoseRow]:
-    """The ``summary.json`` pose rows of ``plan`` (SI units, deflection in µm).
+    """The ``summary.json`` pose rows of ``plan`` (SI units, deflection in µm), as models.
 
     Built from whole-path columns without per-row validation: the rows are checked against
     :class:`~pipeline.record.summary.PoseRow` with the whole summary
     (:attr:`~pipeline.record.run_record.RunRecord.typed_summary`)."""
+    return [PoseRow.model_construct(**fields) for fields in _pose_fields(task, plan)]
+
+
+def pose_objects(task: Task, plan: Realised) -> list[dict[str, Any]]:
+    """The JSON objects of :func:`pose_rows` (``row.json_object()`` of each), built without the models."""
+    rows = _pose_fields(task, plan)
+    for row in rows:
+        reasons = row.pop(NULL_REASONS)
+        if reasons:
+            row[NULL_REASONS] = dict(sorted(reasons.items()))
+    return rows
+
+
+def _pose_fields(task: Task, plan: Realised) -> list[dict[str, Any]]:
+    """The fields of every pose row (JSON values; ``null_reasons`` always present)."""
     robot = serial_arm(task.robot)
     reference = SwivelReference(task.redundancy.swivel_reference)
     q = np.asarray(plan.q, dtype=float)
@@ -107,7 +122,7 @@ def pose_rows(task: Task, plan: Realised) -> list[PoseRow]:
             singular=[singular[p]],
             null_reasons=nulls.reasons,
         )
-        rows.append(PoseRow.model_construct(**fields))
+        rows.append(fields)
     return rows
 
 
@@ -356,9 +371,15 @@ def objective_row(planned: PlannedTask) -> ObjectiveRow:
 
 def typed_summary(planned: PlannedTask) -> Summary:
     """The ``summary.json`` document of a feasible planned task, built from its models."""
-    task, maximise, realised = planned.task, planned.maximise, planned.realised
-    if realised is None:
+    if planned.realised is None:
         raise ValueError("an infeasible plan has no summary")
+    return _summary(planned, pose_rows(planned.task, planned.realised))
+
+
+def _summary(planned: PlannedTask, poses: list[PoseRow]) -> Summary:
+    """The summary with the pose rows ``poses`` (empty: the model is made without checking them)."""
+    task, maximise, realised = planned.task, planned.maximise, planned.realised
+    assert realised is not None
     spec = index_spec(task.objective.kind)
     name = spec.field
     count = len(task.poses)
@@ -380,8 +401,8 @@ def typed_summary(planned: PlannedTask) -> Summary:
     }
     clearance = clearance_row(planned)
     run_warnings = summary_warnings(planned, clearance)
-    summary = Summary(
-        poses=pose_rows(task, realised),
+    summary = (Summary if poses else Summary.model_construct)(
+        poses=poses,
         baselines=Baselines(
             standard=plans["standard"],
             best_constant=plans["best_constant"],
@@ -404,8 +425,15 @@ def typed_summary(planned: PlannedTask) -> Summary:
 
 
 def summary_of(planned: PlannedTask) -> dict[str, Any]:
-    """The ``summary.json`` object of a feasible planned task as plain JSON data (nulls with reasons)."""
-    return typed_summary(planned).json_object()
+    """The ``summary.json`` object of a feasible planned task as plain JSON data (nulls with reasons):
+    ``typed_summary(planned).json_object()``, with the pose rows written as JSON objects straight from
+    the plan's columns (a model per row, dumped and converted, would cost more than the rest of the
+    summary at 10⁴ poses; the record checks the rows against the models once, ``typed_summary``)."""
+    if planned.realised is None:
+        raise ValueError("an infeasible plan has no summary")
+    out = _summary(planned, []).json_object()
+    out["poses"] = pose_objects(planned.task, planned.realised)
+    return out
 
 
 def settings_of(planned: PlannedTask) -> dict[str, Any]:

@@ -14,7 +14,17 @@ from pipeline.geometry import quaternion_matrix
 from pipeline.indices.registry import LAMBDA_UNBOUNDED
 from pipeline.planning.from_task import StandIns
 from pipeline.planning.task_plan import plan_task
-from pipeline.record.assemble import heat_map, motion_warnings, pose_rows, record_of, saturation_warnings, series
+from pipeline.record.assemble import (
+    heat_map,
+    motion_warnings,
+    pose_rows,
+    record_of,
+    saturation_warnings,
+    series,
+    summary_of,
+    typed_summary,
+)
+from pipeline.record.json_codec import canonical_bytes
 from pipeline.record.summary import Clearance
 from pipeline.sampling.grid_index import SolvedIndex
 from pipeline.sampling.realise import Realised
@@ -190,3 +200,18 @@ def test_a_motion_warning_per_colliding_motion() -> None:
         "the joint motion from 'a' to 'b' comes 4.0 mm close (link_4 vs clamp), below the 10.0 mm limit"
     )
     assert motion_warnings(None) == []
+
+
+@pytest.mark.parametrize("name", ["holes.yaml", "holes_fixture.yaml", "zero force"])
+def test_the_summary_equals_the_one_dumped_from_its_models(name: str, tmp_path: Path) -> None:
+    # zero force: λ_sat unbounded at every pose (nulls with their reasons); holes_fixture: the clearance fields
+    path = TASKS / name
+    if name == "zero force":
+        path = tmp_path / "holes.yaml"
+        path.write_text((TASKS / "holes.yaml").read_text().replace("force_n: [0.0, 0.0, 200.0]", "force_n: [0, 0, 0]"))
+    planned = plan_task(_coarse(load_task(path), 20.0, 60.0, 3), refine=False)
+    expected = typed_summary(planned).json_object()
+    got = summary_of(planned)
+    assert got == expected
+    assert canonical_bytes(got, indent=2) == canonical_bytes(expected, indent=2)
+    assert (name == "zero force") is any("null_reasons" in row for row in got["poses"])
