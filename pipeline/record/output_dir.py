@@ -249,11 +249,10 @@ def _not_replaceable(final: Path) -> str | None:
 
 
 @contextmanager
-def signals_deferred() -> Iterator[None]:
+def _signals_deferred() -> Iterator[None]:
     """Hold SIGINT and SIGTERM back (main thread only) until the block is done: a signal
     arriving while a run is published is delivered just after, when the caller knows
-    whether the run is complete. A thread started in the block keeps them blocked, so
-    they still reach the main thread only."""
+    whether the run is complete."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -314,7 +313,7 @@ def run_directory(
                 raise OutputError(str(error).replace(str(staging), str(final))) from error
             _write_marker(staging)
             _fsync_dir(staging)
-            with signals_deferred():
+            with _signals_deferred():
                 old = None
                 if final.exists():
                     old = parent / f".{final.name}.old-{secrets.token_hex(4)}"

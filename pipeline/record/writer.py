@@ -11,15 +11,15 @@ so on a second core it no longer adds to the writing time.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor, wait
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
 from pipeline.record.export import DEFAULT_SPEED, Exporter, write_exports
 from pipeline.record.mcap_archive import write_archive
-from pipeline.record.output_dir import DEFAULT_OUTPUTS, default_run_dir, run_directory, signals_deferred
-from pipeline.record.rerun_recording import ViewerSink, write_recording
+from pipeline.record.output_dir import DEFAULT_OUTPUTS, atomic_write_bytes, default_run_dir, run_directory
+from pipeline.record.rerun_recording import ViewerSink, recording_bytes
 from pipeline.record.run_record import RunRecord
 from pipeline.record.summary import write_ready_summary
 
@@ -37,21 +37,6 @@ class RunFiles:
     mcap: Path
     summary: Path
     exports: tuple[Path, ...] = field(default=())
-
-
-def _wait_through_signals(task: Future[Path | None]) -> None:
-    """Wait until ``task`` has ended. An exception raised in this thread meanwhile (SIGTERM's
-    ``SystemExit``, Ctrl-C's ``KeyboardInterrupt``) is raised once it has: the staging folder
-    is removed only after the recording thread stopped writing into it."""
-    raised: BaseException | None = None
-    while True:
-        try:
-            wait([task])
-            break
-        except BaseException as error:  # re-raised below, once the task has ended
-            raised = raised or error
-    if raised is not None:
-        raise raised
 
 
 def write_run(
@@ -74,8 +59,7 @@ def write_run(
     fraction of the joint limits the ``ros2`` trajectory is timed at);
     ``progress(done, total)`` counts the steps written; ``on_publish(folder)`` is called
     the moment the complete run is in place (see
-    :func:`~pipeline.record.output_dir.run_directory`). A signal while writing takes effect
-    once the recording (in its own thread) has ended. Raises
+    :func:`~pipeline.record.output_dir.run_directory`). Raises
     :class:`~pipeline.exceptions.OutputError` when the folder exists, is being
     written by another process, or cannot be written; nothing of the run remains then.
     """
@@ -84,23 +68,19 @@ def write_run(
     record.typed_summary  # noqa: B018 (checked and converted once, before two threads read it)
     with run_directory(final, force=force, on_publish=on_publish) as staging:
         report(0, 4)
-        # rerun encodes natively (without the GIL) while this thread writes the JSON and the archive
+        # rerun converts and encodes natively (mostly without the GIL) while this thread writes the
+        # JSON and the archive; the thread only makes the bytes, this one writes them, so a signal or an
+        # error here never races with it over the staging folder
         background = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rerun-recording")
-        recording: Future[Path | None] | None = None
-        try:
-            with signals_deferred():  # not between the thread's start and ``recording`` being set
-                recording = background.submit(write_recording, record, staging / RRD_NAME, viewer)
-            background.shutdown(wait=False)  # the thread ends with its one task
-            write_ready_summary(staging / SUMMARY_NAME, record)
-            report(1, 4)
-            write_archive(staging / MCAP_NAME, record)
-            report(2, 4)
-            exported = write_exports(record, staging, exports, speed)
-            report(3, 4)
-        finally:
-            if recording is not None:
-                _wait_through_signals(recording)  # it writes into the staging folder until it ends
-        recording.result()  # its error, if any (a full disk: OutputError naming plan.rrd)
+        recording = background.submit(recording_bytes, record, viewer)
+        background.shutdown(wait=False)  # the thread ends with its one task
+        write_ready_summary(staging / SUMMARY_NAME, record)
+        report(1, 4)
+        write_archive(staging / MCAP_NAME, record)
+        report(2, 4)
+        exported = write_exports(record, staging, exports, speed)
+        report(3, 4)
+        atomic_write_bytes(staging / RRD_NAME, recording.result())
         report(4, 4)
     return RunFiles(
         folder=final,
