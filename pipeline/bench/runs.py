@@ -105,6 +105,7 @@ def child(argv: list[str]) -> None:
     planned_at = time.perf_counter()
     stages, shape, status = planned.seconds, planned.grid.shape, str(planned.plan.status)
     record = record_of(planned)
+    recorded_at = time.perf_counter()
     del planned  # as plan run does: the grid and the path problem are not held while writing
     write_run(record, Path(argv[1]))
     seconds = time.perf_counter() - start
@@ -114,6 +115,8 @@ def child(argv: list[str]) -> None:
         "seconds": seconds,
         **{f"{k}_seconds": v for k, v in stages.items()},
         "writing_seconds": seconds - (planned_at - start),  # record_of and write_run
+        "record_seconds": recorded_at - planned_at,  # record_of: the summary and heat maps from the plan
+        "files_seconds": seconds - (recorded_at - start),  # write_run: summary.json, plan.mcap, plan.rrd
         "baseline_seconds": seconds - stages["sampling"] + states * per_state,
         "grid_shape": list(shape),
         "status": status,
