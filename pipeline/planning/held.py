@@ -65,8 +65,9 @@ def _candidate_columns(problem: PathProblem, valid: BoolArray, mode: Mode, rotat
     candidate = np.ones((parameters, branches), dtype=bool)
     if mode.parameter_index is not None:
         candidate[np.arange(parameters) != mode.parameter_index] = False
-    for pose in range(problem.n_poses):
-        candidate &= valid[pose, rotations].any(axis=0)
+    chunk = max(1, _COLUMN_STATES_PER_CHUNK // max(candidate.size * rotations.size, 1))
+    for start in range(0, problem.n_poses, chunk):  # a block of poses at a time: bounds the temporaries
+        candidate &= valid[start : start + chunk][:, rotations].any(axis=1).all(axis=0)
     return candidate
 
 

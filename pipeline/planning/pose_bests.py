@@ -8,7 +8,10 @@ called one:
 * :func:`per_pose_continuous_best`: each pose refined alone — no limits between poses,
   no mode — with the refinement's machinery (:mod:`pipeline.planning.refine_program`,
   one epigraph variable and one trust region per start), from the best grid state of
-  each of its ``starts`` best branches; never below the grid best.
+  each of its ``starts`` best branches; never below the grid best. The starts' programs
+  are independent, each in one or two coordinates, and solved exactly
+  (:mod:`pipeline.planning.exact_program`); a start's slopes are taken again only after
+  it moves.
 """
 
 from __future__ import annotations
@@ -19,9 +22,10 @@ from typing import Any
 import numpy as np
 
 from pipeline.indices.registry import best_per_pose
+from pipeline.planning.exact_program import program_for
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.refine import RELEVANT_RATIO
-from pipeline.planning.refine_program import Data, Layout, LinearProgram
+from pipeline.planning.refine_program import Data, Layout
 from pipeline.planning.refine_states import Evaluate, Slopes, StateEvaluator, States
 from pipeline.planning.trust_region import next_radius, step_in_spacings
 from pipeline.types import BoolArray, FloatArray, IntArray
@@ -105,7 +109,7 @@ def per_pose_continuous_best(
     valid_rotations = problem.valid.any(axis=(2, 3)).sum(axis=1)  # (P,)
     tool_index = np.flatnonzero(valid_rotations[pose] > 1) if problem.state_shape[0] > 1 else np.zeros(0, np.int64)
     row_start, row_term = np.nonzero(rows)
-    program = LinearProgram(
+    program = program_for(
         Layout(
             poses=count,
             joints=current.q.shape[1],
@@ -124,12 +128,16 @@ def per_pose_continuous_best(
     )
     rho = np.where(has_rows & current.ok, 1.0, 0.0)
     low, high = problem.tool_rotation_rad[0], problem.tool_rotation_rad[-1]
+    slopes = _no_slopes(current)
+    stale = np.ones(count, dtype=bool)  # starts moved since their slopes were taken
     for _ in range(max_iterations if row_start.size else 0):
         active = rho >= min_trust_region
         if not active.any():
             break
-        slopes = _slopes_of(evaluator, current, np.flatnonzero(active))
+        slopes = _slopes_of(evaluator, current, np.flatnonzero(active & stale), slopes)
+        stale &= ~active
         still = np.isfinite(current.terms[row_start, row_term])
+        moved = still & active[row_start]  # slopes of the starts that may move (the others' boxes are empty)
         out_of_reach = current.signed + RELEVANT_RATIO * np.maximum(np.abs(current.signed), 1.0)
         reach_tool = np.where(active, rho, 0.0)[tool_index] * problem.tool_rotation_spacing_rad
         reach_beta = np.where(active, rho, 0.0) * problem.parameter_spacing_rad
@@ -139,8 +147,8 @@ def per_pose_continuous_best(
             Data(
                 # A kept term gone infinite cannot bind: it stands in just out of the start's reach.
                 value=np.where(still, sign * current.terms[row_start, row_term], out_of_reach[row_start]),
-                slope_tool=np.where(still, sign * slopes.terms_tool[row_start, row_term], 0.0),
-                slope_beta=np.where(still, sign * slopes.terms_beta[row_start, row_term], 0.0),
+                slope_tool=np.where(moved, sign * slopes.terms_tool[row_start, row_term], 0.0),
+                slope_beta=np.where(moved, sign * slopes.terms_beta[row_start, row_term], 0.0),
                 q_tool=slopes.q_tool,
                 q_beta=slopes.q_beta,
                 tool_low=np.maximum(-reach_tool, low - tool),
@@ -174,6 +182,7 @@ def per_pose_continuous_best(
         step = step_in_spacings(problem, outcome.d_tool[moving], outcome.d_beta[moving])
         rho[moving] = next_radius(rho[moving], step, gain[moving], achieved, improved, 1.0)
         current = _put(current, moving[improved], _take(candidate, np.flatnonzero(improved)))
+        stale[moving[improved]] = True
     best = np.full(problem.n_poses, -np.inf)
     np.maximum.at(best, pose, np.where(current.ok, current.signed, -np.inf))
     found = sign * best
@@ -187,14 +196,21 @@ def _put_rows(full: np.ndarray, index: IntArray, values: np.ndarray) -> np.ndarr
     return out
 
 
-def _slopes_of(evaluator: StateEvaluator, current: States, index: IntArray) -> Slopes:
-    """The slopes at the starts ``index`` (finite differences there only); 0 at the others."""
+def _no_slopes(current: States) -> Slopes:
+    """Zero slopes at every start of ``current``."""
+    return Slopes(*(np.zeros_like(whole) for whole in (current.terms, current.q, current.terms, current.q)))
+
+
+def _slopes_of(evaluator: StateEvaluator, current: States, index: IntArray, slopes: Slopes) -> Slopes:
+    """``slopes`` with those at the starts ``index`` taken anew (finite differences there only)."""
+    if index.size == 0:
+        return slopes
     some = evaluator.on(index).slopes(_take(current, index))
     return Slopes(
         *(
-            _put_rows(np.zeros_like(whole), index, part)
+            _put_rows(whole, index, part)
             for whole, part in zip(
-                (current.terms, current.q, current.terms, current.q),
+                (slopes.terms_tool, slopes.q_tool, slopes.terms_beta, slopes.q_beta),
                 (some.terms_tool, some.q_tool, some.terms_beta, some.q_beta),
                 strict=True,
             )

@@ -7,7 +7,10 @@ worst value. States are evaluated exactly by a caller's :data:`Evaluate`
 
 Each iteration linearises every term and joint angle around the current path (one
 batched ``evaluate`` of central differences) and solves the trust-region linear program
-of :mod:`pipeline.planning.refine_program` (built once, re-solved). A step is accepted
+of :mod:`pipeline.planning.refine_program` (built once, re-solved; exactly by
+:mod:`pipeline.planning.exact_program` when it has one free coordinate, as in the constant
+mode without a free tool rotation). The slopes are kept while the path does not move
+(after a rejected step the same path is linearised again). A step is accepted
 only if the re-evaluated path is valid, meets every limit exactly and its true worst
 value improves; otherwise — and whenever the program does not return a solution
 (unbounded, infeasible, iteration limit, numerical error: each counted with its
@@ -40,11 +43,12 @@ from typing import Protocol
 
 import numpy as np
 
+from pipeline.planning.exact_program import program_for
 from pipeline.planning.modes import ModeKind
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress
 from pipeline.planning.refine_escape import MAX_ESCAPES, escape
-from pipeline.planning.refine_program import Data, Layout, LinearProgram, Outcome
+from pipeline.planning.refine_program import Data, Layout, Outcome
 from pipeline.planning.refine_states import Evaluate, Slopes, StateEvaluator, States, rejection, worst_of
 from pipeline.planning.result import GridPlan
 from pipeline.planning.trust_region import next_radius, step_in_spacings
@@ -247,7 +251,7 @@ def refine(
     finite_difference_rad: float = 1e-6,
     tolerance: float = 1e-9,
     solver_options: dict[str, float | int] | None = None,
-    program: Callable[[Layout], Program] = LinearProgram,
+    program: Callable[[Layout], Program] = program_for,
     progress: Progress | None = None,
 ) -> RefinedPlan:
     """Refine ``plan`` (a feasible grid plan of ``problem``) with successive linear programs.
@@ -279,6 +283,7 @@ def refine(
         return _finish(problem, plan, evaluator, current, run, start)
     rho = trust_region
     low, high = problem.tool_rotation_rad[0], problem.tool_rotation_rad[-1]
+    slopes: Slopes | None = None  # at ``current``: kept while no step moves it
     while run.iterations < max_iterations:
         if rho < min_trust_region:
             run.message = "trust region below its minimum"
@@ -289,7 +294,8 @@ def refine(
             run.message = "no term can bind: the worst value is unbounded"
             break
         run.iterations += 1
-        slopes = evaluator.slopes(current)
+        if slopes is None:
+            slopes = evaluator.slopes(current)
         outcome = refinement.program.solve(refinement.data(current, slopes, rho), solver_options)
         if progress is not None:
             progress(run.iterations, max_iterations)
@@ -311,7 +317,7 @@ def refine(
             if escaped is None:
                 run.message = "converged: the linear program predicts no gain above the tolerance"
                 break
-            current, rho = escaped, trust_region
+            current, rho, slopes = escaped, trust_region, None
             run.accepted += 1
             run.escapes += 1
             continue
@@ -325,7 +331,7 @@ def refine(
         if reason:
             run.rejected[reason] += 1
             continue
-        current = candidate
+        current, slopes = candidate, None
         run.accepted += 1
     return _finish(problem, plan, evaluator, current, run, start)
 

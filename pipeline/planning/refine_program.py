@@ -242,19 +242,34 @@ class LinearProgram:
             "joint_room_minus": joint_room + joint_step,
         }
 
-    def matrices(self, data: Data) -> tuple[sparse.csc_matrix, FloatArray]:
-        """The constraint matrix ``A`` (CSC) and right-hand side ``b`` at ``data``."""
+    def coefficients(self, data: Data) -> tuple[FloatArray, FloatArray]:
+        """The nonzeros of ``A`` in CSC order (rows :attr:`csc_rows`, columns by :attr:`csc_indptr`) and
+        the right-hand side ``b`` at ``data``."""
         fields = self._fields(data)
         parts = [factor * fields[name][index] for name, index, factor in self.sources]
         values = np.concatenate(parts) if parts else np.zeros(0)
-        coefficients = np.bincount(self.slot, weights=values, minlength=self.csc_rows.size)
-        matrix = sparse.csc_matrix((coefficients, self.csc_rows, self.csc_indptr), shape=(self.rows, self.columns))
+        coefficients: FloatArray = np.asarray(np.bincount(self.slot, weights=values, minlength=self.csc_rows.size), float)
         rhs = [factor * fields[name][index] for name, index, factor in self.rhs]
-        return matrix, np.concatenate(rhs) if rhs else np.zeros(0)
+        return coefficients, np.concatenate(rhs) if rhs else np.zeros(0)
+
+    def matrices(self, data: Data) -> tuple[sparse.csc_matrix, FloatArray]:
+        """The constraint matrix ``A`` (CSC) and right-hand side ``b`` at ``data``."""
+        coefficients, rhs = self.coefficients(data)
+        matrix = sparse.csc_matrix((coefficients, self.csc_rows, self.csc_indptr), shape=(self.rows, self.columns))
+        return matrix, rhs
+
+    def outcome(self, status: str, x: FloatArray, seconds: float) -> Outcome:
+        """The outcome of a solution ``x`` (every column) with a usable ``status``: the per-pose moves."""
+        lay = self.layout
+        d_tool = np.zeros(lay.poses)
+        d_tool[lay.tool_index] = x[: self.n_tool]
+        d_beta = np.zeros(lay.poses)
+        moved = self.beta_column >= 0
+        d_beta[moved] = x[self.beta_column[moved]]
+        return Outcome(status, "", d_tool, d_beta, x[self.n_tool + self.n_beta :], seconds)
 
     def solve(self, data: Data, solver_options: dict[str, float | int] | None = None) -> Outcome:
         """Solve with ``data``; never raises for a solver outcome (see :class:`Outcome`)."""
-        lay = self.layout
         empty = np.zeros(0)
         start = time.perf_counter()
         matrix, rhs = self.matrices(data)
@@ -275,9 +290,4 @@ class LinearProgram:
         x = np.asarray(solution.x, dtype=float)
         if status not in _USABLE or x.size != self.columns or not np.all(np.isfinite(x)):
             return Outcome(status, f"linear program {status}", empty, empty, empty, seconds)
-        d_tool = np.zeros(lay.poses)
-        d_tool[lay.tool_index] = x[: self.n_tool]
-        d_beta = np.zeros(lay.poses)
-        moved = self.beta_column >= 0
-        d_beta[moved] = x[self.beta_column[moved]]
-        return Outcome(status, "", d_tool, d_beta, x[self.n_tool + self.n_beta :], seconds)
+        return self.outcome(status, x, seconds)
