@@ -9,12 +9,15 @@ read. The CLI only wires these to files and the terminal.
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
 from collections.abc import Collection
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from pipeline.collision.cell import cell_model
 from pipeline.exceptions import InfeasiblePlanError, InputError
@@ -47,6 +50,9 @@ from pipeline.sampling.sampler import (
     task_arrays,
 )
 from pipeline.tasks.task import ObjectiveKind, Task
+
+# States per chunk of an off-grid evaluation, chunks evaluated in threads (:func:`state_evaluator`).
+EVALUATION_CHUNK = 8192
 
 
 @dataclass(frozen=True)
@@ -116,8 +122,10 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
     """
     kind = task.objective.kind
     needed = evaluated_fields(task)
+    # The exact clearance shares one Pinocchio data object: it is evaluated on one thread.
+    workers = 1 if "clearance_m" in needed else evaluation_threads()
 
-    def evaluate(
+    def chunk(
         pose: np.ndarray, tool: np.ndarray, parameter: np.ndarray, branch: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         ev = branch_states(task, arrays, pose, tool, parameter, np.asarray(branch, dtype=np.int64), needed)
@@ -129,7 +137,30 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
         terms = ev.lambda_joint if kind is ObjectiveKind.LAMBDA_SAT else ev.index(index_spec(kind).field)[:, None]
         return terms, ev.q, allowed & ~np.isnan(terms).any(axis=1)
 
+    def evaluate(
+        pose: np.ndarray, tool: np.ndarray, parameter: np.ndarray, branch: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        count = len(pose)
+        if workers == 1 or count <= EVALUATION_CHUNK:
+            return chunk(pose, tool, parameter, branch)
+        parts = [slice(start, start + EVALUATION_CHUNK) for start in range(0, count, EVALUATION_CHUNK)]
+        # the kernels release the GIL and a state's values do not depend on its batch: the same values,
+        # on every core (BLAS on one thread each: its products here are of small matrices)
+        with threadpool_limits(limits=1, user_api="blas"), ThreadPoolExecutor(max_workers=workers) as pool:
+            done = list(pool.map(lambda part: chunk(pose[part], tool[part], parameter[part], branch[part]), parts))
+        terms, q, ok = (np.concatenate(field) for field in zip(*done, strict=True))
+        return terms, q, ok
+
     return evaluate
+
+
+def evaluation_threads() -> int:
+    """Threads for the off-grid evaluations: the cores this process may run on, 1 to 4."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - platforms without affinity
+        cores = os.cpu_count() or 1
+    return max(1, min(4, cores))
 
 
 def kept_fields(task: Task, also: Collection[ObjectiveKind] = ()) -> frozenset[str]:

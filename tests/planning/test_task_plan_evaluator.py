@@ -50,3 +50,23 @@ def test_the_evaluator_equals_one_that_evaluates_every_index(name: str) -> None:
     kind = task.objective.kind
     expected = every.lambda_joint if kind is ObjectiveKind.LAMBDA_SAT else every.index(index_spec(kind).field)[:, None]
     np.testing.assert_array_equal(terms, expected)
+
+
+@pytest.mark.parametrize("name", ["holes", "contact"])
+def test_chunks_in_threads_give_the_values_of_one_batch(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    import pipeline.planning.task_plan as task_plan
+
+    task = load_task(TASKS / f"{name}.yaml")
+    arrays = task_arrays(task)
+    rng = np.random.default_rng(5)
+    n = 700
+    pose, branch = rng.integers(len(task.poses), size=n), rng.integers(8, size=n)
+    tool, parameter = rng.uniform(-0.5, 0.5, n), rng.uniform(-np.pi, np.pi, n)
+    monkeypatch.setattr(task_plan, "evaluation_threads", lambda: 1)
+    one = state_evaluator(task, arrays)(pose, tool, parameter, branch)
+    monkeypatch.setattr(task_plan, "evaluation_threads", lambda: 3)
+    monkeypatch.setattr(task_plan, "EVALUATION_CHUNK", 64)  # 11 chunks on 3 threads
+    threaded = state_evaluator(task, arrays)(pose, tool, parameter, branch)
+    for expected, got in zip(one, threaded, strict=True):
+        np.testing.assert_array_equal(got, expected)
+    assert one[2].any() and not one[2].all()
