@@ -248,7 +248,8 @@ class LinearProgram:
         fields = self._fields(data)
         parts = [factor * fields[name][index] for name, index, factor in self.sources]
         values = np.concatenate(parts) if parts else np.zeros(0)
-        coefficients: FloatArray = np.asarray(np.bincount(self.slot, weights=values, minlength=self.csc_rows.size), float)
+        summed = np.bincount(self.slot, weights=values, minlength=self.csc_rows.size)
+        coefficients: FloatArray = np.asarray(summed, dtype=float)
         rhs = [factor * fields[name][index] for name, index, factor in self.rhs]
         return coefficients, np.concatenate(rhs) if rhs else np.zeros(0)
 
