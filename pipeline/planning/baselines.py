@@ -135,7 +135,7 @@ def compare_baselines(
         report = stage(progress, "per-pose continuous best")
         if report is not None:
             report(0, 1)
-        continuous_best = per_pose_continuous_best(problem, evaluate)
+        continuous_best = per_pose_continuous_best(problem, evaluate, grid_best=grid_best)
         if refined is not None and refined.status is RefineStatus.IMPROVED:
             values = np.asarray(refined.values, dtype=float)
             continuous_best = better_of(continuous_best, values, problem.maximise)

@@ -84,15 +84,18 @@ def per_pose_continuous_best(
     min_trust_region: float = 1e-6,
     finite_difference_rad: float = 1e-6,
     tolerance: float = 1e-9,
+    grid_best: FloatArray | None = None,
 ) -> FloatArray:
     """Each pose's best value refined alone, ``(P,)`` (NaN where a pose has no valid state).
+
+    ``grid_best``: :func:`per_pose_grid_best` of ``problem`` when the caller has it.
 
     Every start keeps its own trust region (grid spacings; updated by
     :func:`~pipeline.planning.trust_region.next_radius`, at most 1) and stops where its
     program predicts no gain above ``tolerance``·max(1, |value|) or its region falls
     below ``min_trust_region``; all starts share one linear program per iteration.
     """
-    grid_best = per_pose_grid_best(problem)
+    grid_best = per_pose_grid_best(problem) if grid_best is None else grid_best
     pose, a, b, branch = _starts(problem, starts)
     if pose.size == 0:
         return grid_best
