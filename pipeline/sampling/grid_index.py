@@ -71,7 +71,12 @@ class SolvedIndex:
         for start in range(0, poses.size, CHUNK_STATES):
             rows = slice(start, start + CHUNK_STATES)
             ev = grid_states(
-                self.task, self.arrays, poses[rows], self.tool_rotation_rad[a[rows]], self.parameter_rad[b[rows]]
+                self.task,
+                self.arrays,
+                poses[rows],
+                self.tool_rotation_rad[a[rows]],
+                self.parameter_rad[b[rows]],
+                needed={self.name},
             )
             out[rows] = getattr(ev, self.name)
         return out

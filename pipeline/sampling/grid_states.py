@@ -23,9 +23,11 @@ less, so :func:`grid_states` does less, with the same values:
   their branches hold NaN as in :func:`~pipeline.sampling.sampler.evaluate_states`.
 - **Asked fields only.** Given ``needed``, the condition number (a kernel per Jacobian) is
   evaluated only for it or ``singular``, ``C_x`` only for the stiffness or the deflection,
-  the clearance only for itself; a field left out holds NaN (``singular`` and the flags
-  False, ``clearance_pair`` −1). The sampler asks for the fields it stores and those the
-  task's constraints read (:func:`~pipeline.sampling.constraints.fields_read`).
+  ``Jᵀ w`` and the capacities only for λ_sat or its joint (gravity's check against the
+  limits is always made), the clearance only for itself; a field left out holds NaN
+  (``singular`` False, ``saturating_joint`` and ``clearance_pair`` −1). The sampler asks
+  for the fields it stores and those the task's constraints read
+  (:func:`~pipeline.sampling.constraints.fields_read`); a lazily read field asks for itself.
 
 For the swivel angle the values equal :func:`~pipeline.sampling.sampler.evaluate_states`
 bit for bit; for E1 they equal it to round-off (``tests/sampling/test_grid_states.py``).
@@ -98,8 +100,8 @@ def grid_states(
 
     Same arguments and values as :func:`~pipeline.sampling.sampler.evaluate_states` (per
     branch for E1, shared by the flips for the swivel angle). Only the fields in ``needed``
-    are sure to be evaluated; ``valid``, ``reachable``, ``lambda_sat``, ``saturating_joint``
-    and ``gravity_infeasible`` always are. The others hold their empty value (module docstring).
+    are sure to be evaluated; ``valid``, ``reachable`` and ``gravity_infeasible`` always are.
+    The others hold their empty value (module docstring).
     """
     robot, tool = serial_arm(task.robot), task.tool
     pose_index = np.asarray(pose_index, dtype=np.int64)
@@ -124,9 +126,14 @@ def grid_states(
     columns = groups[group]  # (M, flips): the branch of each flip
     jac = tcp_jacobians(robot, tool, reference, frames)
     wrench_base, eta = target_wrench[solved.target[state]], target_eta[solved.target[state]]
-    tau_w = joint_torques_per_wrench(jac, wrench_base)[:, None, :] * axis_signs
     tau_max = np.asarray(robot.tau_max_nm)
-    cap = force_capacity_from_torques(tau_w, tau_g, -tau_max, tau_max)
+    want_capacity = "lambda_sat" in needed or "saturating_joint" in needed
+    if want_capacity:
+        tau_w = joint_torques_per_wrench(jac, wrench_base)[:, None, :] * axis_signs
+        cap = force_capacity_from_torques(tau_w, tau_g, -tau_max, tau_max)
+        gravity_infeasible = cap.gravity_infeasible
+    else:  # gravity alone outside a limit, as the capacity kernel flags it
+        gravity_infeasible = np.any((tau_g > tau_max) | (tau_g < -tau_max), axis=-1)
     want_cond = "condition_number" in needed or "singular" in needed
     cond = condition_number(jac) if want_cond else np.full(state.size, np.nan)
     stiffness_q = robot.joint_stiffness_nm_per_rad
@@ -146,6 +153,7 @@ def grid_states(
         return out
 
     empty = np.broadcast_to(np.float64(np.nan), finite.shape)
+    empty_joint = np.broadcast_to(np.int8(-1), finite.shape)
     cond_full = scatter(cond[:, None], np.nan) if want_cond else empty
     singular = np.zeros_like(finite)
     if "singular" in needed:
@@ -160,9 +168,9 @@ def grid_states(
         valid=sol.valid & finite,
         reachable=sol.reachable,
         singular=singular,
-        lambda_sat=scatter(cap.lambda_sat, np.nan),
-        saturating_joint=scatter(cap.saturating_joint, -1, np.int8),
-        gravity_infeasible=scatter(cap.gravity_infeasible, False, bool),
+        lambda_sat=scatter(cap.lambda_sat, np.nan) if want_capacity else empty,
+        saturating_joint=scatter(cap.saturating_joint, -1, np.int8) if want_capacity else empty_joint,
+        gravity_infeasible=scatter(gravity_infeasible, False, bool),
         stiffness_n_per_m=scatter(stiffness[:, None], np.nan) if want_compliance else empty,
         condition_number=cond_full,
         deflection_m=scatter(shift[:, None], np.nan) if want_compliance else empty,

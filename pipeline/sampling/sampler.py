@@ -42,6 +42,7 @@ from pipeline.sampling.constraints import fields_read, states_allowed
 from pipeline.sampling.grid import SampledGrid
 from pipeline.sampling.planar import sample_planar_task
 from pipeline.sampling.reach import reach_message
+from pipeline.sampling.threads import chunks_in_threads
 from pipeline.tasks.task import Parameterisation, PoseKind, Task, WrenchFrame
 from pipeline.types import FloatArray
 
@@ -332,7 +333,7 @@ def sample_task(
     a0 = int(np.argmin(np.abs(rotations)))
     total = n_p * n_a * n_b
     from pipeline.sampling.grid_index import SolvedIndex  # they build on this module
-    from pipeline.sampling.grid_states import grid_states
+    from pipeline.sampling.grid_states import GridStates, grid_states
 
     # Without a cell the clearance is NaN (pair −1) everywhere: one broadcast value, not two grids.
     model = cell_model(task)
@@ -349,21 +350,28 @@ def sample_task(
     # A grid small enough for its joint angles to be kept keeps the ones solved here.
     solved_q = np.empty((total, N_BRANCHES, n_joints)) if keeps_angles(total, n_joints) else None
     lazy: dict[str, np.dtype[Any]] = {}
+
+    def evaluate(start: int) -> tuple[slice, np.ndarray, GridStates, np.ndarray]:
+        """The chunk of states from ``start``: its rows, grid column flag, fields and allowed states."""
+        rows = slice(start, min(total, start + CHUNK_STATES))
+        p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
+        ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx], needed)
+        in_column = arrays.drill[p_idx] | (a_idx == a0)
+        allowed = states_allowed(
+            task, ev.valid & in_column[:, None], ev.gravity_infeasible, ev.lambda_sat, ev.condition_number,
+            ev.stiffness_n_per_m, ev.clearance_m,
+        )  # fmt: skip
+        return rows, in_column, ev, allowed
+
     # The products here are of small matrices: BLAS threads bring no speed, and their spin-waiting
     # takes a core from the sampler on a shared machine (their number does not change the values).
+    # The clearance's exact distances share one Pinocchio data object, so they stay on one thread.
+    workers = 1 if "clearance_m" in needed or "clearance_pair" in needed else None
     with threadpool_limits(limits=1, user_api="blas"):
-        for start in range(0, total, CHUNK_STATES):
-            rows = slice(start, min(total, start + CHUNK_STATES))
-            p_idx, a_idx, b_idx = np.unravel_index(np.arange(rows.start, rows.stop), (n_p, n_a, n_b))
-            ev = grid_states(task, arrays, p_idx, rotations[a_idx], params[b_idx], needed)
+        for rows, in_column, ev, allowed in chunks_in_threads(evaluate, range(0, total, CHUNK_STATES), workers):
             if solved_q is not None:
                 solved_q[rows] = ev.q
-            in_column = arrays.drill[p_idx] | (a_idx == a0)
-            valid = ev.valid & in_column[:, None]
-            flat["allowed"][rows] = states_allowed(
-                task, valid, ev.gravity_infeasible, ev.lambda_sat, ev.condition_number, ev.stiffness_n_per_m,
-                ev.clearance_m,
-            )  # fmt: skip
+            flat["allowed"][rows] = allowed
             for name in names:
                 value = getattr(ev, name)
                 dtype = np.dtype(np.int8) if name == "saturating_joint" else value.dtype  # −1 … 6

@@ -18,7 +18,7 @@ from pipeline.tasks.task import Task, load_task
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 FLAGS = ("valid", "reachable", "singular", "gravity_infeasible")
-ALWAYS = {"valid", "reachable", "lambda_sat", "saturating_joint", "gravity_infeasible"}  # whatever is asked
+ALWAYS = {"valid", "reachable", "gravity_infeasible"}  # whatever is asked
 
 
 def _states(task: Task, count: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -99,11 +99,13 @@ def test_asked_fields_equal_the_full_evaluation_and_the_others_are_empty(name: s
     arrays = task_arrays(task)
     pose, tool, parameter = _states(task, 1500, seed=43)
     full = grid_states(task, arrays, pose, tool, parameter)
-    empty = {"singular": False, "clearance_pair": -1}
+    empty = {"singular": False, "clearance_pair": -1, "saturating_joint": -1}
     # Fields evaluated together: C_x gives both the stiffness and the deflection; singular needs κ.
     companions = {"stiffness_n_per_m": {"deflection_m"}, "deflection_m": {"stiffness_n_per_m"}}
     companions["singular"] = {"condition_number"}
-    for needed in ({"lambda_sat"}, {"condition_number"}, {"singular"}, {"stiffness_n_per_m"}, {"deflection_m"}):
+    companions |= {"lambda_sat": {"saturating_joint"}, "saturating_joint": {"lambda_sat"}}  # one capacity pass
+    asked = ("lambda_sat", "saturating_joint", "gravity_infeasible", "condition_number", "singular")
+    for needed in [{name} for name in (*asked, "stiffness_n_per_m", "deflection_m")]:
         part = grid_states(task, arrays, pose, tool, parameter, needed | {"valid"})
         evaluated = needed | ALWAYS | companions.get(next(iter(needed)), set())
         for field in GRID_STATE_FIELDS:
