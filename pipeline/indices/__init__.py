@@ -28,6 +28,7 @@ from pipeline.indices.force_capacity import (
     ForceCapacity,
     force_capacity,
     force_capacity_from_torques,
+    gravity_outside_limits,
     joint_torques_per_wrench,
 )
 from pipeline.indices.stiffness import (
@@ -54,6 +55,7 @@ __all__ = [
     "directional_stiffness",
     "force_capacity",
     "force_capacity_from_torques",
+    "gravity_outside_limits",
     "joint_torques_per_wrench",
     "manipulability",
     "natural_length",

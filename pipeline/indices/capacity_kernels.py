@@ -61,3 +61,19 @@ def capacity_rows(  # pragma: no cover - compiled
         joint[r] = -1 if math.isinf(lam_sat[r]) else best
         outside_any[r] = outside
         unloaded[r] = all_zero
+
+
+@numba.njit(cache=True, nogil=True)
+def outside_limits(  # pragma: no cover - compiled
+    tau: np.ndarray, low: np.ndarray, high: np.ndarray, outside: np.ndarray
+) -> None:
+    """``outside (N)``: a torque of the row ``tau (N, n)`` (N·m) above ``high`` or below ``low`` ``(n)``, as
+    :func:`capacity_rows` flags gravity alone (a NaN torque is inside)."""
+    rows, n = tau.shape
+    for r in range(rows):
+        found = False
+        for i in range(n):
+            if tau[r, i] > high[i] or tau[r, i] < low[i]:
+                found = True
+                break
+        outside[r] = found

@@ -92,6 +92,21 @@ def force_capacity(
     return force_capacity_from_torques(tau_w, tau_gravity, tau_min, tau_max, zero_tolerance)
 
 
+def gravity_outside_limits(tau_gravity: FloatArray, tau_min: FloatArray, tau_max: FloatArray) -> BoolArray:
+    """Whether gravity alone takes a joint outside its limits: ``tau_gravity[..., n]`` (N·m) against
+    ``tau_min``/``tau_max`` ``(n,)``, shape ``(...)``; :func:`force_capacity`'s ``gravity_infeasible``
+    without the wrench."""
+    from pipeline.indices.capacity_kernels import outside_limits  # loads numba on first use
+
+    tau_g = np.asarray(tau_gravity, dtype=float)
+    n = tau_g.shape[-1]
+    rows = np.ascontiguousarray(tau_g).reshape(-1, n)
+    outside = np.empty(rows.shape[0], dtype=bool)
+    outside_limits(rows, np.asarray(tau_min, dtype=float), np.asarray(tau_max, dtype=float), outside)
+    out: BoolArray = outside.reshape(tau_g.shape[:-1])
+    return out
+
+
 def force_capacity_from_torques(
     tau_wrench: FloatArray,
     tau_gravity: FloatArray,

@@ -90,9 +90,14 @@ def flip(q: FloatArray, branch: IntArray | int) -> FloatArray:
     index = np.asarray(branch)
     if not np.all((index >= 0) & (index < N_BRANCHES)):
         raise ValueError(f"branch numbers are 0 to {N_BRANCHES - 1}, got {index}")
-    flipped = q * _FLIP_SIGN[index] + _FLIP_SHIFT[index]
-    out: FloatArray = np.pi - np.mod(np.pi - flipped, 2.0 * np.pi)
-    return out
+    from pipeline.kinematics.flip_kernels import flip_rows  # loads numba on first use
+
+    lead = np.broadcast_shapes(q.shape[:-1], index.shape)
+    rows = np.ascontiguousarray(np.broadcast_to(q, lead + (7,))).reshape(-1, 7)
+    out = np.empty(rows.shape)
+    flip_rows(rows, np.broadcast_to(index, lead).astype(np.int64).ravel(), _FLIP_SIGN, _FLIP_SHIFT, out)
+    flipped: FloatArray = out.reshape(lead + (7,))
+    return flipped
 
 
 def flip_configurations(q: FloatArray) -> FloatArray:
@@ -104,18 +109,33 @@ def flip_configurations(q: FloatArray) -> FloatArray:
     return flip(q[..., None, :], np.arange(N_BRANCHES))
 
 
+# The signs read off each arm, by its identity (the arm is kept so that the identity stays its own).
+_SIGNS: dict[int, tuple[SerialArm, BranchSigns]] = {}
+
+
 def branch_signs(arm: SerialArm) -> BranchSigns:
-    """Read the frame signs of the eight flips off ``arm``'s kinematics.
+    """Read the frame signs of the eight flips off ``arm``'s kinematics (once per arm object).
 
     Raises :class:`ValueError` when the arm does not have the flip structure (a
     flip moves a joint origin or turns a frame other than by π about its own axes).
     """
+    known = _SIGNS.get(id(arm))
+    if known is not None and known[0] is arm:
+        return known[1]
+    signs = _read_signs(arm)
+    _SIGNS[id(arm)] = (arm, signs)
+    return signs
+
+
+def _read_signs(arm: SerialArm) -> BranchSigns:
+    """:func:`branch_signs` read afresh."""
     if arm.n_joints != 7:
         raise ValueError(f"the flip structure needs a 7-joint SRS arm, {arm.name} has {arm.n_joints}")
     frames = chain_frames(arm, flip_configurations(np.asarray(_PROBE_Q)))
     relative = np.einsum("bnji,bnjk->bnik", frames.rotations[:1], frames.rotations)
     diagonal = np.diagonal(relative, axis1=-2, axis2=-1)
     signs = np.sign(diagonal)
+    signs.setflags(write=False)  # shared by every caller
     exact = np.abs(relative - signs[..., None] * np.eye(3)).max() <= _SIGN_TOLERANCE
     fixed = np.abs(frames.positions - frames.positions[:1]).max() <= _SIGN_TOLERANCE
     if not (exact and fixed):

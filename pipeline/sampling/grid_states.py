@@ -47,6 +47,7 @@ from pipeline.indices import (
     deflection,
     directional_stiffness,
     force_capacity_from_torques,
+    gravity_outside_limits,
     joint_torques_per_wrench,
 )
 from pipeline.kinematics.branches import N_BRANCHES, branch_gravity_torques, branch_signs, flip
@@ -110,7 +111,7 @@ def grid_states(
     n_states = q.shape[0]
     # The wrench and stiffness direction once per TCP target (row by row, so the same values).
     target_wrench, target_eta = wrench_and_direction(arrays, solved.target_pose, solved.target_tcp)
-    finite: np.ndarray = np.all(np.isfinite(q), axis=-1)
+    finite: np.ndarray = sol.valid  # the IK's q is finite exactly where it is valid (IKSolutions)
     groups = _SWIVEL_GROUPS if task.redundancy.parameterisation is Parameterisation.SWIVEL else _E1_GROUPS
     # One configuration per (state, group) with a branch inside the limits: the group's
     # first such branch flipped to the group's first branch (angles wrapped, as flip does).
@@ -132,8 +133,8 @@ def grid_states(
         tau_w = joint_torques_per_wrench(jac, wrench_base)[:, None, :] * axis_signs
         cap = force_capacity_from_torques(tau_w, tau_g, -tau_max, tau_max)
         gravity_infeasible = cap.gravity_infeasible
-    else:  # gravity alone outside a limit, as the capacity kernel flags it
-        gravity_infeasible = np.any((tau_g > tau_max) | (tau_g < -tau_max), axis=-1)
+    else:
+        gravity_infeasible = gravity_outside_limits(tau_g, -tau_max, tau_max)
     want_cond = "condition_number" in needed or "singular" in needed
     cond = condition_number(jac) if want_cond else np.full(state.size, np.nan)
     stiffness_q = robot.joint_stiffness_nm_per_rad

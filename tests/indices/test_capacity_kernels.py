@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.indices import DEFAULT_ZERO_TOLERANCE, force_capacity_from_torques
+from pipeline.indices import DEFAULT_ZERO_TOLERANCE, force_capacity_from_torques, gravity_outside_limits
 from tests.indices.pinocchio_reference import TAU_MAX
 
 
@@ -76,3 +76,15 @@ def test_asymmetric_limits_and_broadcast_gravity() -> None:
     np.testing.assert_array_equal(shaped.tau_wrench.reshape(-1, 7), tau_w)
     single = force_capacity_from_torques(tau_w[5], tau_g[0], low, high)
     assert single.lambda_sat.shape == () and single.saturating_joint == ref[1][5]
+
+
+def test_gravity_check_alone_equals_the_capacity_kernels_flag() -> None:
+    high = np.asarray(TAU_MAX)
+    tau_w, tau_g = hard_rows(91, 20_000)
+    tau_g[:50, 3] = np.inf
+    tau_g[50:100, 5] = -np.inf
+    want = force_capacity_from_torques(tau_w, tau_g, -high, high).gravity_infeasible
+    ours = gravity_outside_limits(tau_g.reshape(100, 200, 7), -high, high)
+    assert ours.shape == (100, 200) and ours.dtype == bool
+    assert ours.ravel().tobytes() == want.tobytes()
+    assert 0 < want.sum() < want.size

@@ -7,8 +7,10 @@ import pytest
 
 from pipeline.indices import GRAM_CONDITION_LIMIT, condition_number, conditioning
 from pipeline.indices.gram_kernels import gram_extreme_eigenvalues, gram_extreme_eigenvalues_6x7
+from pipeline.kinematics.forward import tcp_jacobians
 from pipeline.robots import Tool, get_robot
 from tests.indices.pinocchio_reference import random_q, reference
+from tests.indices.scalar_gram import scalar_extreme_eigenvalues
 
 EPS = np.finfo(float).eps
 
@@ -41,6 +43,47 @@ def test_the_unrolled_6x7_kernel_equals_the_generic_one_bit_for_bit() -> None:
     gram_extreme_eigenvalues_6x7(jac, *unrolled)
     assert unrolled[0].tobytes() == least.tobytes() and unrolled[1].tobytes() == largest.tobytes()
     assert np.isnan(unrolled[0][60:62]).all() and np.isfinite(unrolled[0][62:]).all()
+
+
+def _hard_jacobians(seed: int, count: int, shape: tuple[int, int]) -> np.ndarray:
+    """Random Jacobians of mixed scales with rank-deficient, zero, tridiagonal, tiny and non-finite ones mixed in."""
+    rng = np.random.default_rng(seed)
+    jac = rng.normal(size=(count, *shape)) * rng.uniform(1e-3, 10.0, size=(count, 1, 1))
+    jac[:40, -1] = jac[:40, 0]  # rank-deficient
+    jac[40:50] = 0.0
+    jac[50:60, :, 1:] = 0.0  # one column: a Gram matrix of rank one, reflections of zero vectors
+    jac[60:70] *= 1e-160  # squares underflow
+    jac[70, 0, -1], jac[71, -1, 0], jac[72, 0, 0] = np.nan, np.inf, -np.inf
+    return jac[rng.permutation(count)]
+
+
+@pytest.mark.parametrize("shape", [(6, 7), (6, 6), (3, 7), (2, 3), (1, 3)])
+@pytest.mark.parametrize("count", [20_003, 5, 1])
+def test_the_lane_kernels_equal_the_one_at_a_time_kernel_bit_for_bit(shape: tuple[int, int], count: int) -> None:
+    jac = _hard_jacobians(87, max(count, 80), shape)[:count]
+    want = np.empty(count), np.empty(count)
+    scalar_extreme_eigenvalues(jac, *want)
+    ours = extremes(jac)
+    assert ours[0].tobytes() == want[0].tobytes() and ours[1].tobytes() == want[1].tobytes()
+    if shape == (6, 7):
+        unrolled = np.empty(count), np.empty(count)
+        gram_extreme_eigenvalues_6x7(jac, *unrolled)
+        assert unrolled[0].tobytes() == want[0].tobytes() and unrolled[1].tobytes() == want[1].tobytes()
+
+
+def test_the_lane_kernels_equal_the_one_at_a_time_kernel_on_iiwa_jacobians() -> None:
+    # Near-singular configurations (κ up to 1e8) take the most QL sweeps.
+    arm = get_robot("iiwa14")
+    rng = np.random.default_rng(88)
+    q = random_q(4_000, seed=88)
+    q[:1_000, 3] = rng.uniform(-1e-4, 1e-4, 1_000)  # elbow stretched
+    q[1_000:2_000, 5] = rng.uniform(-1e-6, 1e-6, 1_000)  # wrist axes aligned
+    jac = np.ascontiguousarray(tcp_jacobians(arm, Tool(), q))
+    want, ours = (np.empty(q.shape[0]), np.empty(q.shape[0])), (np.empty(q.shape[0]), np.empty(q.shape[0]))
+    scalar_extreme_eigenvalues(jac, *want)
+    gram_extreme_eigenvalues_6x7(jac, *ours)
+    assert ours[0].tobytes() == want[0].tobytes() and ours[1].tobytes() == want[1].tobytes()
+    assert np.nanmax(want[1] / want[0]) > 1e12
 
 
 def test_structured_matrices() -> None:

@@ -83,6 +83,8 @@ def _assert_same(ours: IKSolutions, want: IKSolutions) -> None:
     assert ours.q.tobytes() == want.q.tobytes()  # bit for bit, NaN and the sign of zero included
     for field in ("reachable", "within_limits", "valid", "wrist_singular", "shoulder_singular", "elbow_singular"):
         np.testing.assert_array_equal(getattr(ours, field), getattr(want, field), err_msg=field)
+    # The sampler reads "q is finite" off `valid` (pipeline.sampling.grid_states).
+    np.testing.assert_array_equal(np.isfinite(ours.q).all(axis=-1), ours.valid)
 
 
 def _special_poses() -> tuple[np.ndarray, np.ndarray]:
