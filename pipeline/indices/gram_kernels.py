@@ -37,11 +37,10 @@ _MAX_SWEEPS = 60
 # Jacobians evaluated side by side (measured on 230,000 iiwa Jacobians: 8 lanes take about
 # two thirds of the time of one at a time).
 LANES = 8
-# The kernels' arithmetic may divide by zero in lanes whose results are not kept: IEEE values there.
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+# error_model="numpy" below: lanes whose results are not kept may divide by zero; IEEE values there.
 
 
-@numba.njit(**_JIT, inline="always")
+@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _load(jac: np.ndarray, start: int, x: np.ndarray, bad: np.ndarray, m: int, n: int) -> None:
     """``x[:, :, l] = jac[start + l]`` for each lane (the last Jacobian repeated past the end);
     ``bad[l]``: that Jacobian has a non-finite entry."""
@@ -57,7 +56,7 @@ def _load(jac: np.ndarray, start: int, x: np.ndarray, bad: np.ndarray, m: int, n
         bad[lane] = not finite
 
 
-@numba.njit(**_JIT, inline="always")
+@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _gram(x: np.ndarray, a: np.ndarray, acc: np.ndarray, m: int, n: int) -> None:
     """``a = J Jᵀ`` (both triangles) of every lane's ``J = x[:, :, l]``, each entry ``0 + Σ_k`` in k order."""
     for i in range(m):
@@ -72,7 +71,7 @@ def _gram(x: np.ndarray, a: np.ndarray, acc: np.ndarray, m: int, n: int) -> None
                 a[j, i, lane] = acc[lane]
 
 
-@numba.njit(**_JIT, inline="always")
+@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _tridiagonalise(
     a: np.ndarray,
     d: np.ndarray,
@@ -136,7 +135,7 @@ def _tridiagonalise(
         e[m - 1, lane] = 0.0
 
 
-@numba.njit(**_JIT, inline="always")
+@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _tridiagonal_eigenvalues(
     d: np.ndarray,
     e: np.ndarray,
@@ -216,7 +215,7 @@ def _tridiagonal_eigenvalues(
                     e[end[lane], lane] = 0.0
 
 
-@numba.njit(**_JIT, inline="always")
+@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _extreme_eigenvalues(jac: np.ndarray, least: np.ndarray, largest: np.ndarray, m: int, n: int) -> None:
     """The kernels' loop over ``jac (N, m, n)``, :data:`LANES` at a time; inlined, so that constant ``m``
     and ``n`` unroll it."""
@@ -246,14 +245,14 @@ def _extreme_eigenvalues(jac: np.ndarray, least: np.ndarray, largest: np.ndarray
             largest[start + lane] = hi
 
 
-@numba.njit(**_JIT)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def gram_extreme_eigenvalues(jac: np.ndarray, least: np.ndarray, largest: np.ndarray) -> None:  # pragma: no cover
     """The least and largest eigenvalue of ``J Jᵀ`` for every ``J`` in ``jac (N, m, n)`` into
     ``least (N)`` and ``largest (N)`` (units of J squared; NaN for a non-finite J or no convergence)."""
     _extreme_eigenvalues(jac, least, largest, jac.shape[1], jac.shape[2])
 
 
-@numba.njit(**_JIT)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def gram_extreme_eigenvalues_6x7(jac: np.ndarray, least: np.ndarray, largest: np.ndarray) -> None:  # pragma: no cover
     """:func:`gram_extreme_eigenvalues` for ``jac (N, 6, 7)`` (the iiwa's TCP Jacobians), its loops unrolled
     by the compiler: the same operations in the same order, so the same values bit for bit."""
