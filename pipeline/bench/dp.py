@@ -40,6 +40,8 @@ from pipeline.planning.edgewise import solve_edgewise
 from pipeline.planning.modes import transition_rule
 from pipeline.planning.transitions import classify
 from pipeline.planning.window_edges import WindowEdges
+from pipeline.sampling.threads import chunks_in_threads
+from pipeline.types import BoolArray, FloatArray
 
 _JOINTS = 7
 _JOINT_RANGE_RAD = np.radians([170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0])  # iiwa 14, facts/iiwa14.md
@@ -80,13 +82,31 @@ def synthetic_problem(
     valid = np.empty(shape, dtype=bool)
     b = beta[None, None, :, None]
     a = rotation[None, :, None, None]
-    for start in range(0, poses, _POSES_PER_CHUNK):
+    # value = 2 + 0.8 sin(β + φ + 0.002 p) + 0.3 cos(2β − φ + a/2) + 0.05 N(0, 1). The smooth part and the
+    # joint-range check of each chunk run in threads (numpy's sine and the compiled check release the GIL);
+    # the generator's draws (normals, then the holes' uniforms) stay here, chunk after chunk, in their order.
+    beta_phase, tool_term = b + value_phase, 0.3 * np.cos(2.0 * b - value_phase + 0.5 * a)
+
+    def smooth_and_inside(start: int) -> tuple[FloatArray, BoolArray]:
         stop = min(poses, start + _POSES_PER_CHUNK)
         p = np.arange(start, stop, dtype=float)[:, None, None, None]
-        smooth = 2.0 + 0.8 * np.sin(b + value_phase + 0.002 * p) + 0.3 * np.cos(2.0 * b - value_phase + 0.5 * a)
-        values[start:stop] = smooth + 0.05 * rng.standard_normal(smooth.shape)
-        inside = (np.abs(q.block(start, stop)) <= _JOINT_RANGE_RAD).all(axis=-1)
-        valid[start:stop] = inside & (rng.random(inside.shape) > 0.02)
+        wave = beta_phase + 0.002 * p  # then 2 + 0.8 sin(·), in place (products and sums commute)
+        np.sin(wave, out=wave)
+        wave *= 0.8
+        wave += 2.0
+        return wave + tool_term, q.block_inside(start, stop, _JOINT_RANGE_RAD)
+
+    draws = np.empty((_POSES_PER_CHUNK,) + shape[1:])
+    starts = range(0, poses, _POSES_PER_CHUNK)
+    for start, (smooth, inside) in zip(starts, chunks_in_threads(smooth_and_inside, starts), strict=True):
+        stop = min(poses, start + _POSES_PER_CHUNK)
+        chunk = values[start:stop]
+        rng.standard_normal(out=chunk)
+        chunk *= 0.05
+        chunk += smooth
+        uniform = draws[: stop - start]
+        rng.random(out=uniform)
+        np.logical_and(inside, uniform > 0.02, out=valid[start:stop])
     return PathProblem(
         values=values,
         maximise=True,

@@ -5,6 +5,12 @@
 joint. As a :class:`~pipeline.sampling.grid.JointAngleSource` it gives whole poses,
 one tool rotation of them or single states, so a problem of 10⁴ poses × 360 β × 8
 branches never holds its 1.6 GB of angles.
+
+Blocks of poses, and the joint-range check of :func:`pipeline.bench.dp.synthetic_problem`,
+come from compiled loops (:func:`_block_angles`, :func:`_block_inside`) that do the
+arithmetic of the array formulation (:meth:`SyntheticAngles._at`, which single states still
+use) angle by angle and in the same order, so every view gives the same angles bit for
+bit (tested) without its temporaries.
 """
 
 from __future__ import annotations
@@ -12,9 +18,88 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+import numba
 import numpy as np
 
-from pipeline.types import FloatArray, IntArray
+from pipeline.types import BoolArray, FloatArray, IntArray
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _angle(
+    sine: np.ndarray,
+    cosine: np.ndarray,
+    cos_turn: np.ndarray,
+    sin_turn: np.ndarray,
+    amplitude: np.ndarray,
+    offset: np.ndarray,
+    tool: np.ndarray,
+    p: int,
+    a: int,
+    b: int,
+    k: int,
+    i: int,
+) -> float:
+    """``((sin·cos(turn) + cos·sin(turn)) · amplitude + offset) + tool`` of one angle (rad), as :meth:`_at` adds."""
+    wave = sine[b, k, i] * cos_turn[p, i] + cosine[b, k, i] * sin_turn[p, i]
+    angle: float = wave * amplitude[k, i] + offset[k, i] + tool[a, i]
+    return angle
+
+
+@numba.njit(cache=True, nogil=True)
+def _block_angles(
+    sine: np.ndarray,
+    cosine: np.ndarray,
+    cos_turn: np.ndarray,
+    sin_turn: np.ndarray,
+    amplitude: np.ndarray,
+    offset: np.ndarray,
+    tool: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Angles ``out (m, A, B, K, n)`` (rad) from ``sine, cosine (B, K, n)``, ``cos_turn, sin_turn (m, n)``,
+    ``amplitude, offset (K, n)`` and ``tool (A, n)``."""
+    m, rotations, parameters, branches, joints = out.shape
+    for p in range(m):
+        for a in range(rotations):
+            for b in range(parameters):
+                for k in range(branches):
+                    for i in range(joints):
+                        out[p, a, b, k, i] = _angle(
+                            sine, cosine, cos_turn, sin_turn, amplitude, offset, tool, p, a, b, k, i
+                        )
+
+
+@numba.njit(cache=True, nogil=True)
+def _block_inside(
+    sine: np.ndarray,
+    cosine: np.ndarray,
+    cos_turn: np.ndarray,
+    sin_turn: np.ndarray,
+    amplitude: np.ndarray,
+    offset: np.ndarray,
+    tool: np.ndarray,
+    limit: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """``out (m, A, B, K)``: every angle of the state within ``|q_i| <= limit_i`` (rad), the angles as
+    :func:`_block_angles` gives them (a NaN angle is outside)."""
+    m, rotations, parameters, branches = out.shape
+    joints = limit.shape[0]
+    for p in range(m):
+        for a in range(rotations):
+            for b in range(parameters):
+                for k in range(branches):
+                    inside = True
+                    for i in range(joints):
+                        q = _angle(sine, cosine, cos_turn, sin_turn, amplitude, offset, tool, p, a, b, k, i)
+                        if not abs(q) <= limit[i]:
+                            inside = False
+                            break
+                    out[p, a, b, k] = inside
+
+
+# The compiled loops' arguments: sine, cosine, cos(turn), sin(turn), amplitude, offset, tool term.
+_Factors = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
 
 
 @dataclass(eq=False)
@@ -63,16 +148,36 @@ class SyntheticAngles:
         out += tool
         return out
 
+    def _factors(self, start: int, stop: int, rotations: FloatArray) -> _Factors:
+        """The compiled loops' arguments for poses ``start … stop − 1`` at ``rotations (A',)`` (rad):
+        the cosine and sine of each pose's turn ``(m, n)`` and the tool's term ``(A', n)``, as :meth:`_at`
+        forms them."""
+        turn = self.drift * np.arange(start, min(stop, self.poses), dtype=float)[:, None]
+        tool = self.coupling * rotations[:, None]
+        return (self._sine, self._cosine, np.cos(turn), np.sin(turn), self.amplitude, self.offset, tool)
+
+    def _block(self, start: int, stop: int, rotations: FloatArray) -> FloatArray:
+        """Angles of poses ``start … stop − 1`` at ``rotations (A',)``, ``(m, A', B, K, n)``."""
+        factors = self._factors(start, stop, rotations)
+        out: FloatArray = np.empty((factors[2].shape[0], rotations.size) + self.shape[2:])
+        _block_angles(*factors, out)
+        return out
+
     def block(self, start: int, stop: int) -> FloatArray:
         """Angles of poses ``start … stop − 1``, ``(m, A, B, K, n)``."""
-        pose = np.arange(start, min(stop, self.poses), dtype=float)[:, None, None]
-        return self._at(pose, self.tool_rotation_rad[None, :, None], slice(None))
+        return self._block(start, stop, self.tool_rotation_rad)
 
     def rotation_block(self, start: int, stop: int, rotation: int) -> FloatArray:
         """Angles of poses ``start … stop − 1`` at tool rotation index ``rotation``, ``(m, 1, B, K, n)``."""
-        pose = np.arange(start, min(stop, self.poses), dtype=float)[:, None, None]
-        rotations = self.tool_rotation_rad[rotation : rotation + 1][None, :, None]
-        return self._at(pose, rotations, slice(None))
+        return self._block(start, stop, self.tool_rotation_rad[rotation : rotation + 1])
+
+    def block_inside(self, start: int, stop: int, limit_rad: FloatArray) -> BoolArray:
+        """Whether every angle of each state of poses ``start … stop − 1`` is within ``|q_i| <= limit_rad[i]``,
+        ``(m, A, B, K)``: the check of :meth:`block` without its angles."""
+        factors = self._factors(start, stop, self.tool_rotation_rad)
+        out: BoolArray = np.empty((factors[2].shape[0],) + self.shape[1:4], dtype=bool)
+        _block_inside(*factors, np.asarray(limit_rad, dtype=float), out)
+        return out
 
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
         """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``."""
