@@ -9,10 +9,8 @@ read. The CLI only wires these to files and the terminal.
 from __future__ import annotations
 
 import dataclasses
-import os
 import time
 from collections.abc import Collection
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,6 +47,7 @@ from pipeline.sampling.sampler import (
     sample_task,
     task_arrays,
 )
+from pipeline.sampling.threads import chunks_in_threads, worker_count
 from pipeline.tasks.task import ObjectiveKind, Task
 
 # States per chunk of an off-grid evaluation, chunks evaluated in threads (:func:`state_evaluator`).
@@ -123,7 +122,7 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
     kind = task.objective.kind
     needed = evaluated_fields(task)
     # The exact clearance shares one Pinocchio data object: it is evaluated on one thread.
-    workers = 1 if "clearance_m" in needed else evaluation_threads()
+    workers = 1 if "clearance_m" in needed else worker_count()
 
     def chunk(
         pose: np.ndarray, tool: np.ndarray, parameter: np.ndarray, branch: np.ndarray
@@ -146,21 +145,16 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
         parts = [slice(start, start + EVALUATION_CHUNK) for start in range(0, count, EVALUATION_CHUNK)]
         # the kernels release the GIL and a state's values do not depend on its batch: the same values,
         # on every core (BLAS on one thread each: its products here are of small matrices)
-        with threadpool_limits(limits=1, user_api="blas"), ThreadPoolExecutor(max_workers=workers) as pool:
-            done = list(pool.map(lambda part: chunk(pose[part], tool[part], parameter[part], branch[part]), parts))
+        with threadpool_limits(limits=1, user_api="blas"):
+            done = list(
+                chunks_in_threads(
+                    lambda part: chunk(pose[part], tool[part], parameter[part], branch[part]), parts, workers
+                )
+            )
         terms, q, ok = (np.concatenate(field) for field in zip(*done, strict=True))
         return terms, q, ok
 
     return evaluate
-
-
-def evaluation_threads() -> int:
-    """Threads for the off-grid evaluations: the cores this process may run on, 1 to 4."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - platforms without affinity
-        cores = os.cpu_count() or 1
-    return max(1, min(4, cores))
 
 
 def kept_fields(task: Task, also: Collection[ObjectiveKind] = ()) -> frozenset[str]:

@@ -62,9 +62,9 @@ def test_chunks_in_threads_give_the_values_of_one_batch(name: str, monkeypatch: 
     n = 700
     pose, branch = rng.integers(len(task.poses), size=n), rng.integers(8, size=n)
     tool, parameter = rng.uniform(-0.5, 0.5, n), rng.uniform(-np.pi, np.pi, n)
-    monkeypatch.setattr(task_plan, "evaluation_threads", lambda: 1)
+    monkeypatch.setattr(task_plan, "worker_count", lambda: 1)
     one = state_evaluator(task, arrays)(pose, tool, parameter, branch)
-    monkeypatch.setattr(task_plan, "evaluation_threads", lambda: 3)
+    monkeypatch.setattr(task_plan, "worker_count", lambda: 3)
     monkeypatch.setattr(task_plan, "EVALUATION_CHUNK", 64)  # 11 chunks on 3 threads
     threaded = state_evaluator(task, arrays)(pose, tool, parameter, branch)
     for expected, got in zip(one, threaded, strict=True):
