@@ -5,12 +5,10 @@ parameter ``β_p`` per pose, branch ``k_p`` kept — moves off the grid to impro
 worst value. States are evaluated exactly by a caller's :data:`Evaluate`
 (:mod:`pipeline.planning.refine_states`).
 
-Each iteration linearises every term and joint angle around the current path (one
-batched ``evaluate`` of central differences) and solves the trust-region linear program
-of :mod:`pipeline.planning.refine_program` (built once, re-solved; exactly by
-:mod:`pipeline.planning.exact_program` when it has one free coordinate, as in the constant
-mode without a free tool rotation). The slopes are kept while the path does not move
-(after a rejected step the same path is linearised again). A step is accepted
+Each iteration linearises every term and joint angle around the current path (central
+differences, one batched ``evaluate``; kept while the path does not move) and solves the
+trust-region program of :mod:`pipeline.planning.refine_program` (built once, re-solved;
+exactly by :mod:`pipeline.planning.exact_program` with one free coordinate). A step is accepted
 only if the re-evaluated path is valid, meets every limit exactly and its true worst
 value improves; otherwise — and whenever the program does not return a solution
 (unbounded, infeasible, iteration limit, numerical error: each counted with its
@@ -232,11 +230,9 @@ class PathRefinement:
 
 def _tool_free(problem: PathProblem, plan: GridPlan) -> BoolArray:
     """Poses whose tool rotation may move: not held by the mode, and more than one valid rotation."""
-    rotations = problem.state_shape[0]
-    single_rotation = problem.valid.any(axis=(2, 3)).sum(axis=1) <= 1
-    if rotations == 1 or plan.mode.tool_rotation_index is not None:
+    if problem.state_shape[0] == 1 or plan.mode.tool_rotation_index is not None:
         return np.zeros(problem.n_poses, dtype=bool)
-    out: BoolArray = ~single_rotation
+    out: BoolArray = problem.valid.any(axis=(2, 3)).sum(axis=1) > 1
     return out
 
 
@@ -283,7 +279,7 @@ def refine(
         return _finish(problem, plan, evaluator, current, run, start)
     rho = trust_region
     low, high = problem.tool_rotation_rad[0], problem.tool_rotation_rad[-1]
-    slopes: Slopes | None = None  # at ``current``: kept while no step moves it
+    slopes: Slopes | None = None  # at ``current``
     while run.iterations < max_iterations:
         if rho < min_trust_region:
             run.message = "trust region below its minimum"
@@ -309,17 +305,14 @@ def refine(
         run.predicted_gain = evaluator.sign * (predicted - worst)
         if predicted - worst <= tolerance * max(1.0, abs(worst)):
             per_pose_beta = refinement.beta_columns == problem.n_poses
-            escaped = (
-                escape(evaluator, refinement.tool_index, per_pose_beta, current, worst, tolerance)
-                if run.escapes < MAX_ESCAPES
-                else None
-            )
+            escaped = None
+            if run.escapes < MAX_ESCAPES:
+                escaped = escape(evaluator, refinement.tool_index, per_pose_beta, current, worst, tolerance)
             if escaped is None:
                 run.message = "converged: the linear program predicts no gain above the tolerance"
                 break
             current, rho, slopes = escaped, trust_region, None
-            run.accepted += 1
-            run.escapes += 1
+            run.accepted, run.escapes = run.accepted + 1, run.escapes + 1
             continue
         candidate = evaluator.states(np.clip(current.tool + outcome.d_tool, low, high), current.beta + outcome.d_beta)
         reason = rejection(candidate, worst)
