@@ -5,9 +5,10 @@ parameter ``β_p`` per pose, branch ``k_p`` kept — moves off the grid to impro
 worst value. States are evaluated exactly by a caller's :data:`Evaluate`
 (:mod:`pipeline.planning.refine_states`).
 
-Each iteration linearises every term and joint angle around the current path (one
-batched ``evaluate`` of central differences) and solves the trust-region linear program
-of :mod:`pipeline.planning.refine_program` (built once, re-solved). A step is accepted
+Each iteration linearises every term and joint angle around the current path (central
+differences, one batched ``evaluate``; kept while the path does not move) and solves the
+trust-region program of :mod:`pipeline.planning.refine_program` (built once, re-solved;
+exactly by :mod:`pipeline.planning.exact_program` with one free coordinate). A step is accepted
 only if the re-evaluated path is valid, meets every limit exactly and its true worst
 value improves; otherwise — and whenever the program does not return a solution
 (unbounded, infeasible, iteration limit, numerical error: each counted with its
@@ -40,11 +41,12 @@ from typing import Protocol
 
 import numpy as np
 
+from pipeline.planning.exact_program import program_for
 from pipeline.planning.modes import ModeKind
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress
 from pipeline.planning.refine_escape import MAX_ESCAPES, escape
-from pipeline.planning.refine_program import Data, Layout, LinearProgram, Outcome
+from pipeline.planning.refine_program import Data, Layout, Outcome
 from pipeline.planning.refine_states import Evaluate, Slopes, StateEvaluator, States, rejection, worst_of
 from pipeline.planning.result import GridPlan
 from pipeline.planning.trust_region import next_radius, step_in_spacings
@@ -228,11 +230,9 @@ class PathRefinement:
 
 def _tool_free(problem: PathProblem, plan: GridPlan) -> BoolArray:
     """Poses whose tool rotation may move: not held by the mode, and more than one valid rotation."""
-    rotations = problem.state_shape[0]
-    single_rotation = problem.valid.any(axis=(2, 3)).sum(axis=1) <= 1
-    if rotations == 1 or plan.mode.tool_rotation_index is not None:
+    if problem.state_shape[0] == 1 or plan.mode.tool_rotation_index is not None:
         return np.zeros(problem.n_poses, dtype=bool)
-    out: BoolArray = ~single_rotation
+    out: BoolArray = problem.valid.any(axis=(2, 3)).sum(axis=1) > 1
     return out
 
 
@@ -247,7 +247,7 @@ def refine(
     finite_difference_rad: float = 1e-6,
     tolerance: float = 1e-9,
     solver_options: dict[str, float | int] | None = None,
-    program: Callable[[Layout], Program] = LinearProgram,
+    program: Callable[[Layout], Program] = program_for,
     progress: Progress | None = None,
 ) -> RefinedPlan:
     """Refine ``plan`` (a feasible grid plan of ``problem``) with successive linear programs.
@@ -279,6 +279,7 @@ def refine(
         return _finish(problem, plan, evaluator, current, run, start)
     rho = trust_region
     low, high = problem.tool_rotation_rad[0], problem.tool_rotation_rad[-1]
+    slopes: Slopes | None = None  # at ``current``
     while run.iterations < max_iterations:
         if rho < min_trust_region:
             run.message = "trust region below its minimum"
@@ -289,7 +290,8 @@ def refine(
             run.message = "no term can bind: the worst value is unbounded"
             break
         run.iterations += 1
-        slopes = evaluator.slopes(current)
+        if slopes is None:
+            slopes = evaluator.slopes(current)
         outcome = refinement.program.solve(refinement.data(current, slopes, rho), solver_options)
         if progress is not None:
             progress(run.iterations, max_iterations)
@@ -303,17 +305,14 @@ def refine(
         run.predicted_gain = evaluator.sign * (predicted - worst)
         if predicted - worst <= tolerance * max(1.0, abs(worst)):
             per_pose_beta = refinement.beta_columns == problem.n_poses
-            escaped = (
-                escape(evaluator, refinement.tool_index, per_pose_beta, current, worst, tolerance)
-                if run.escapes < MAX_ESCAPES
-                else None
-            )
+            escaped = None
+            if run.escapes < MAX_ESCAPES:
+                escaped = escape(evaluator, refinement.tool_index, per_pose_beta, current, worst, tolerance)
             if escaped is None:
                 run.message = "converged: the linear program predicts no gain above the tolerance"
                 break
-            current, rho = escaped, trust_region
-            run.accepted += 1
-            run.escapes += 1
+            current, rho, slopes = escaped, trust_region, None
+            run.accepted, run.escapes = run.accepted + 1, run.escapes + 1
             continue
         candidate = evaluator.states(np.clip(current.tool + outcome.d_tool, low, high), current.beta + outcome.d_beta)
         reason = rejection(candidate, worst)
@@ -325,7 +324,7 @@ def refine(
         if reason:
             run.rejected[reason] += 1
             continue
-        current = candidate
+        current, slopes = candidate, None
         run.accepted += 1
     return _finish(problem, plan, evaluator, current, run, start)
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from pipeline.collision.cell import cell_model
 from pipeline.exceptions import InfeasiblePlanError, InputError
@@ -46,7 +47,11 @@ from pipeline.sampling.sampler import (
     sample_task,
     task_arrays,
 )
+from pipeline.sampling.threads import chunks_in_threads, worker_count
 from pipeline.tasks.task import ObjectiveKind, Task
+
+# States per chunk of an off-grid evaluation, chunks evaluated in threads (:func:`state_evaluator`).
+EVALUATION_CHUNK = 8192
 
 
 @dataclass(frozen=True)
@@ -116,8 +121,10 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
     """
     kind = task.objective.kind
     needed = evaluated_fields(task)
+    # The exact clearance shares one Pinocchio data object: it is evaluated on one thread.
+    workers = 1 if "clearance_m" in needed else worker_count()
 
-    def evaluate(
+    def chunk(
         pose: np.ndarray, tool: np.ndarray, parameter: np.ndarray, branch: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         ev = branch_states(task, arrays, pose, tool, parameter, np.asarray(branch, dtype=np.int64), needed)
@@ -128,6 +135,24 @@ def state_evaluator(task: Task, arrays: TaskArrays) -> Evaluate:
         # λ_sat: the per-joint λ_i, +inf for a joint the wrench does not load (that term never binds)
         terms = ev.lambda_joint if kind is ObjectiveKind.LAMBDA_SAT else ev.index(index_spec(kind).field)[:, None]
         return terms, ev.q, allowed & ~np.isnan(terms).any(axis=1)
+
+    def evaluate(
+        pose: np.ndarray, tool: np.ndarray, parameter: np.ndarray, branch: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        count = len(pose)
+        if workers == 1 or count <= EVALUATION_CHUNK:
+            return chunk(pose, tool, parameter, branch)
+        parts = [slice(start, start + EVALUATION_CHUNK) for start in range(0, count, EVALUATION_CHUNK)]
+        # the kernels release the GIL and a state's values do not depend on its batch: the same values,
+        # on every core (BLAS on one thread each: its products here are of small matrices)
+        with threadpool_limits(limits=1, user_api="blas"):
+            done = list(
+                chunks_in_threads(
+                    lambda part: chunk(pose[part], tool[part], parameter[part], branch[part]), parts, workers
+                )
+            )
+        terms, q, ok = (np.concatenate(field) for field in zip(*done, strict=True))
+        return terms, q, ok
 
     return evaluate
 
