@@ -94,7 +94,8 @@ def split(program: LinearProgram) -> Parts | None:
     in_term = ~epigraph & (row_group[row] >= 0)
     in_bound = ~epigraph & (row_group[row] < 0)
     # each coordinate moved by the rows of one group at most
-    pairs = np.unique(np.stack([column[in_term], row_group[row[in_term]]]), axis=1)
+    key = np.unique(column[in_term] * max(groups, 1) + row_group[row[in_term]])  # (column, group) pairs, sorted
+    pairs = np.stack([key // max(groups, 1), key % max(groups, 1)])
     if pairs.shape[1] and np.any(np.bincount(pairs[0], minlength=moves) > 1):
         return None
     per_group = np.bincount(pairs[1], minlength=groups)
@@ -125,7 +126,9 @@ def split(program: LinearProgram) -> Parts | None:
     small_rows = np.where(within, terms[index] if terms.size else -1, -1)
     small_slots = np.where(within[..., None], row_slots[np.maximum(small_rows, 0)], -1)
     walked_rows = [terms[starts[g] : starts[g + 1]] for g in walked]
-    constant = np.setdiff1d(np.flatnonzero(row_group < 0), row[in_bound])
+    bounding = np.zeros(program.rows, dtype=bool)
+    bounding[row[in_bound]] = True
+    constant = np.flatnonzero((row_group < 0) & ~bounding)
     grouped = np.zeros(moves, dtype=bool)
     grouped[pairs[0]] = True
     return Parts(
