@@ -69,13 +69,14 @@ def write_run(
     with run_directory(final, force=force, on_publish=on_publish) as staging:
         report(0, 4)
         # rerun converts and encodes natively (mostly without the GIL) while this thread writes the
-        # JSON and the archive; the thread only makes the bytes, this one writes them, so a signal or an
-        # error here never races with it over the staging folder
+        # archive; the thread only makes the bytes, this one writes them, so a signal or an
+        # error here never races with it over the staging folder. summary.json is written first, so
+        # that its text is not held while the recording makes its images.
+        write_ready_summary(staging / SUMMARY_NAME, record)
+        report(1, 4)
         background = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rerun-recording")
         recording = background.submit(recording_bytes, record, viewer)
         background.shutdown(wait=False)  # the thread ends with its one task
-        write_ready_summary(staging / SUMMARY_NAME, record)
-        report(1, 4)
         write_archive(staging / MCAP_NAME, record)
         report(2, 4)
         exported = write_exports(record, staging, exports, speed)
