@@ -16,7 +16,8 @@ states with score ≥ V*, so pass 2 is a least-motion recursion restricted to th
 followed by backtracking. Both passes aggregate each transition with
 :mod:`pipeline.planning.steps` over the joint-step structure of
 :mod:`pipeline.planning.transitions`, computed once per transition in chunks of poses
-and kept for pass 2.
+and kept for pass 2. Problems with one redundancy parameter (A = 1) take the compiled
+passes of :mod:`pipeline.planning.line_dp` instead, with the same plans.
 """
 
 from __future__ import annotations
