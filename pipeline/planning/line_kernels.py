@@ -76,6 +76,20 @@ def edge_masks(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _wrapped(flat: np.ndarray, radius: int, out: np.ndarray) -> None:
+    """``flat`` ``(B·K,)`` as rows ``(B + 2·radius, K)`` of ``b = −radius … B − 1 + radius``, wrapped."""
+    extended, branches = out.shape
+    parameters = extended - 2 * radius
+    b = parameters - radius
+    for i in range(extended):
+        if b >= parameters:
+            b -= parameters
+        for k in range(branches):
+            out[i, k] = flat[b * branches + k]
+        b += 1
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _window_max(row: np.ndarray, width: int, prefix: np.ndarray, out: np.ndarray) -> None:
     """Maxima over every ``width`` consecutive rows of ``row`` ``(B + width − 1, K)`` into ``out`` ``(B, K)``
     (van Herk–Gil-Werman: block prefix maxima into the scratch ``prefix``, block suffix maxima in place)."""
@@ -118,13 +132,7 @@ def bottleneck_run(  # pragma: no cover - compiled
     window = np.empty((parameters, branches))
     for m in range(layers):
         last = previous if m == 0 else out[m - 1]
-        b = parameters - radius
-        for i in range(extended):
-            if b >= parameters:
-                b -= parameters
-            for k in range(branches):
-                row[i, k] = last[b * branches + k]
-            b += 1
+        _wrapped(last, radius, row)
         _window_max(row, width, prefix, window)
         for b in range(parameters):
             first = b - radius + (parameters if b < radius else 0)
@@ -180,13 +188,7 @@ def motion_run(  # pragma: no cover - compiled
     for m in range(layers):
         pose = start + m
         last = motion[pose - 1]
-        b = parameters - radius
-        for i in range(extended):
-            if b >= parameters:
-                b -= parameters
-            for k in range(branches):
-                table[i, k] = last[b * branches + k]
-            b += 1
+        _wrapped(last, radius, table)
         size, covered = extended, 0
         current, spare = table, scratch
         while covered < radius:
