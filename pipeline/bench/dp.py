@@ -18,7 +18,8 @@ recursions checking every edge, run in the same process on the first poses of th
 same problem and extrapolated per pose; its answer on that slice is compared with the
 planner's (``agree``). ``seconds`` is the planner's wall time for the whole problem
 (building and validating the problem excluded: ``build_seconds``; both:
-``seconds_with_build``), ``cpu_seconds`` its process CPU time (what a busy shared
+``seconds_with_build``; a 2-pose problem built and planned first, untimed, loads the
+compiled kernels of both), ``cpu_seconds`` its process CPU time (what a busy shared
 machine inflates least); ``peak_mib`` comes from a second, traced run (tracing slows
 numpy), beside ``input_mib`` of the stored arrays. The joint angles are not stored:
 :class:`~pipeline.bench.synthetic_angles.SyntheticAngles` computes them when the
@@ -136,6 +137,8 @@ def _edge_checked_fraction(problem: PathProblem) -> float:
 
 def _run(name: str, sizes: tuple[int, int, int, int], joint_step_rad: float, baseline_poses: int) -> BenchResult:
     poses = sizes[0]
+    # Untimed: a small problem of the same kind loads the compiled kernels of the build and the planner.
+    solve(synthetic_problem(2, min(sizes[1], 2), sizes[2], sizes[3], seed=5, max_joint_step_rad=joint_step_rad))
     start = time.perf_counter()
     problem = synthetic_problem(*sizes, seed=5, max_joint_step_rad=joint_step_rad)
     build_seconds = time.perf_counter() - start
