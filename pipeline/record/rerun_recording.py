@@ -299,38 +299,6 @@ def log_run(rec: rr.RecordingStream, record: RunRecord) -> None:
 
 
 @contextmanager
-def _streamed(
-    record: RunRecord, keep_bytes: bool, viewer: ViewerSink | None
-) -> Iterator[tuple[rr.RecordingStream, list[bytes]]]:
-    """A fresh stream whose sinks are an in-memory binary stream (``keep_bytes``) and/or the
-    live ``viewer``, with the blueprint of ``record`` as default; after the body its bytes
-    are in the yielded list. Flushed and closed on exit."""
-    viewer = viewer or ViewerSink()
-    if not keep_bytes and not viewer.spawn and viewer.connect_url is None:
-        raise ValueError("a recording needs an .rrd path, spawn or a connect URL")
-    rec = rr.RecordingStream(APPLICATION_ID)
-    live: list[rr.GrpcSink] = []
-    if viewer.spawn:
-        rr.spawn(port=viewer.port, connect=False)
-        live.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{viewer.port}/proxy"))
-    elif viewer.connect_url is not None:
-        live.append(rr.GrpcSink(viewer.connect_url))
-    stream = rr.binary_stream(rec) if keep_bytes else None
-    rec.set_sinks(*([] if stream is None else [stream]), *live)
-    # Sent as the active blueprint too, so a viewer opens the file (or the stream) in this layout
-    # rather than its heuristic one.
-    rec.send_blueprint(make_blueprint(record), make_active=True, make_default=True)
-    data: list[bytes] = []
-    try:
-        yield rec, data
-        rec.flush()
-        if stream is not None:
-            data.append(stream.read() or b"")
-    finally:
-        rec.disconnect()
-
-
-@contextmanager
 def recording(
     record: RunRecord, rrd_path: Path | None, viewer: ViewerSink | None = None
 ) -> Iterator[rr.RecordingStream]:
@@ -344,19 +312,29 @@ def recording(
     naming the file and the cause and leaves nothing of it (rerun's own file writer
     truncates silently or fails in its thread). Raises ``ValueError`` when neither a
     file nor a viewer is given."""
-    with _streamed(record, rrd_path is not None, viewer) as (rec, data):
+    viewer = viewer or ViewerSink()
+    if rrd_path is None and not viewer.spawn and viewer.connect_url is None:
+        raise ValueError("a recording needs an .rrd path, spawn or a connect URL")
+    rec = rr.RecordingStream(APPLICATION_ID)
+    live: list[rr.GrpcSink] = []
+    if viewer.spawn:
+        rr.spawn(port=viewer.port, connect=False)
+        live.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{viewer.port}/proxy"))
+    elif viewer.connect_url is not None:
+        live.append(rr.GrpcSink(viewer.connect_url))
+    stream = None if rrd_path is None else rr.binary_stream(rec)
+    rec.set_sinks(*([] if stream is None else [stream]), *live)
+    # Sent as the active blueprint too, so a viewer opens the file (or the stream) in this layout
+    # rather than its heuristic one.
+    rec.send_blueprint(make_blueprint(record), make_active=True, make_default=True)
+    try:
         yield rec
+        rec.flush()
+        data = None if stream is None else stream.read()
+    finally:
+        rec.disconnect()
     if rrd_path is not None:
-        atomic_write_bytes(Path(rrd_path), data[0])
-
-
-def recording_bytes(record: RunRecord, viewer: ViewerSink | None = None) -> bytes:
-    """The ``.rrd`` file's bytes of ``record`` (streamed live to ``viewer`` as well), made in
-    memory: the caller writes them (:func:`~pipeline.record.writer.write_run` makes them in a
-    second thread that never touches the run folder)."""
-    with _streamed(record, True, viewer) as (rec, data):
-        log_run(rec, record)
-    return data[0]
+        atomic_write_bytes(Path(rrd_path), data or b"")
 
 
 def write_recording(record: RunRecord, rrd_path: Path | None, viewer: ViewerSink | None = None) -> Path | None:

@@ -3,23 +3,20 @@
 ``plan.rrd`` (rerun recording), ``plan.mcap`` (archive), ``summary.json`` and any
 exports (:mod:`pipeline.record.export`) are written into a staging folder that
 :func:`~pipeline.record.output_dir.run_directory` renames into place only when all
-of them are complete. The recording is made in a second thread while the other files
-are written: rerun converts and encodes it mostly in native code that releases the GIL,
-so on a second core it no longer adds to the writing time.
+of them are complete.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
 from pipeline.record.export import DEFAULT_SPEED, Exporter, write_exports
 from pipeline.record.mcap_archive import write_archive
-from pipeline.record.output_dir import DEFAULT_OUTPUTS, atomic_write_bytes, default_run_dir, run_directory
-from pipeline.record.rerun_recording import ViewerSink, recording_bytes
+from pipeline.record.output_dir import DEFAULT_OUTPUTS, default_run_dir, run_directory
+from pipeline.record.rerun_recording import ViewerSink, write_recording
 from pipeline.record.run_record import RunRecord
 from pipeline.record.summary import write_ready_summary
 
@@ -65,23 +62,15 @@ def write_run(
     """
     final = Path(out) if out is not None else default_run_dir(record.task_name, outputs_root, now)
     report = progress if progress is not None else (lambda done, total: None)
-    record.typed_summary  # noqa: B018 (checked and converted once, before two threads read it)
     with run_directory(final, force=force, on_publish=on_publish) as staging:
         report(0, 4)
-        # rerun converts and encodes natively (mostly without the GIL) while this thread writes the
-        # archive; the thread only makes the bytes, this one writes them, so a signal or an
-        # error here never races with it over the staging folder. summary.json is written first, so
-        # that its text is not held while the recording makes its images.
         write_ready_summary(staging / SUMMARY_NAME, record)
         report(1, 4)
-        background = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rerun-recording")
-        recording = background.submit(recording_bytes, record, viewer)
-        background.shutdown(wait=False)  # the thread ends with its one task
         write_archive(staging / MCAP_NAME, record)
         report(2, 4)
         exported = write_exports(record, staging, exports, speed)
         report(3, 4)
-        atomic_write_bytes(staging / RRD_NAME, recording.result())
+        write_recording(record, staging / RRD_NAME, viewer)
         report(4, 4)
     return RunFiles(
         folder=final,

@@ -54,7 +54,7 @@ def test_a_failure_while_recording_leaves_no_trace(
     def broken(*args: object, **kwargs: object) -> None:
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(writer, "recording_bytes", broken)  # fails in the recording's thread
+    monkeypatch.setattr(writer, "write_recording", broken)
     with pytest.raises(OutputError, match=r"cannot write .*/later: No space left on device"):
         write_run(record, tmp_path / "later")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["earlier"]
