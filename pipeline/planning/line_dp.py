@@ -147,7 +147,6 @@ class LinePasses:
 
         problem = self.problem
         poses, states = problem.n_poses, problem.n_states
-        _, parameters, branches = problem.state_shape
         motion = np.empty((poses, states + 1))  # last column: the sentinel
         motion[:, states] = np.inf
         values, valid = self._block(0, 1)
@@ -172,18 +171,17 @@ class LinePasses:
                 progress(stop - 1, 2 * poses - 1)
         flat = np.empty(poses, dtype=np.int64)
         flat[-1] = int(np.argmin(motion[-1, :states]))
-        for pose in range(poses - 1, 0, -1):
-            rule = self.rules[pose - 1]
+        for start, stop in reversed(self.runs):
+            rule = self.rules[start - 1]
             edges = self.edges[rule]
             if is_line(problem, rule):
-                flat[pose - 1] = line_kernels.predecessor(
-                    motion[pose - 1], int(flat[pose]), self.masks[pose].reshape(-1)[flat[pose]],
-                    parameters, branches, rule.parameter_radius, edges.offset_motion,
-                    _full(2 * rule.parameter_radius + 1),
+                line_kernels.backtrack_run(
+                    motion, self.masks, start, stop, rule.parameter_radius, edges.offset_motion,
+                    _full(2 * rule.parameter_radius + 1), flat,
                 )  # fmt: skip
             else:
-                flat[pose - 1] = least_motion_predecessor(
-                    motion[pose - 1], rule, self._layer(pose), edges, int(flat[pose])
+                flat[start - 1] = least_motion_predecessor(
+                    motion[start - 1], rule, self._layer(start), edges, int(flat[start])
                 )
         if progress is not None:
             progress(2 * poses - 1, 2 * poses - 1)

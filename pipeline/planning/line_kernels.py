@@ -227,8 +227,8 @@ def motion_run(  # pragma: no cover - compiled
                 motion[pose, t] = least + 0.0
 
 
-@numba.njit(cache=True, nogil=True)
-def predecessor(  # pragma: no cover - compiled
+@numba.njit(cache=True, nogil=True, inline="always")
+def _predecessor(  # pragma: no cover - compiled
     previous: np.ndarray,
     target: int,
     mask: np.uint64,
@@ -253,3 +253,24 @@ def predecessor(  # pragma: no cover - compiled
         if source == parameters:
             source = 0
     return chosen
+
+
+@numba.njit(cache=True, nogil=True)
+def backtrack_run(  # pragma: no cover - compiled
+    motion: np.ndarray,
+    masks: np.ndarray,
+    start: int,
+    stop: int,
+    radius: int,
+    edge_motion: np.ndarray,
+    full: np.uint64,
+    flat: np.ndarray,
+) -> None:
+    """The backtracking over the line transitions into poses ``stop − 1`` down to ``start``: from
+    ``flat[stop − 1]``, each ``flat[pose − 1]`` the passing predecessor of least motion (:func:`_predecessor`)
+    in ``motion`` ``(P, B·K + 1)``, with the edge masks ``masks`` ``(P, B, K)``."""
+    parameters, branches = masks.shape[1], masks.shape[2]
+    for pose in range(stop - 1, start - 1, -1):
+        target = flat[pose]
+        mask = masks[pose, target // branches, target % branches]
+        flat[pose - 1] = _predecessor(motion[pose - 1], target, mask, parameters, branches, radius, edge_motion, full)
