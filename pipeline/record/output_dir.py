@@ -250,17 +250,35 @@ def _not_replaceable(final: Path) -> str | None:
 
 @contextmanager
 def _signals_deferred() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM back (main thread only) until the block is done: a signal
-    arriving while a run is published is delivered just after, when the caller knows
-    whether the run is complete."""
+    """Hold SIGINT and SIGTERM back until the block is done: a signal arriving while a run
+    is published is delivered just after, when the caller knows whether the run is complete.
+
+    The main thread's handlers are swapped for one that only notes the signal, and the
+    noted signals are raised again once the old handlers are back. (Blocking the signals
+    in the main thread alone would not do: any other thread — BLAS, numba or the sampler's
+    workers — can take a process-directed signal, and Python then runs the handler in the
+    main thread at once.) Outside the main thread, where handlers cannot be set, nothing
+    is held.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    noted: list[int] = []
+
+    def note(number: int, _frame: object) -> None:
+        noted.append(number)
+
+    numbers = (signal.SIGINT, signal.SIGTERM)
+    previous = {number: signal.getsignal(number) for number in numbers}
+    for number in numbers:
+        signal.signal(number, note)
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        for number, handler in previous.items():
+            signal.signal(number, signal.SIG_DFL if handler is None else handler)
+        for pending in dict.fromkeys(noted):
+            signal.raise_signal(pending)
 
 
 @contextmanager

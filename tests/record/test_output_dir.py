@@ -217,3 +217,39 @@ def test_a_signal_just_after_the_staging_folder_is_made_leaves_nothing(
     with pytest.raises(SystemExit), run_directory(tmp_path / "run"):
         pass
     assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_a_signal_another_thread_takes_while_publishing_waits_for_the_publish(tmp_path: Path) -> None:
+    """SIGTERM sent to the process while the run is published, with a second thread running (which
+    the kernel may hand a process-directed signal to): the handler runs only once the run is
+    complete at its place."""
+    import threading
+
+    received: list[int] = []
+
+    def handler(number: int, _frame: object) -> None:
+        received.append(number)
+        raise SystemExit(143)
+
+    seen_at_publish: list[bool] = []
+
+    def publish(final: Path) -> None:
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(0.05)  # a handler that could run would run here
+        seen_at_publish.append((final / "a").exists())
+
+    stop = threading.Event()
+    worker = threading.Thread(target=stop.wait)
+    previous = signal.signal(signal.SIGTERM, handler)
+    worker.start()
+    try:
+        with pytest.raises(SystemExit), run_directory(tmp_path / "run", on_publish=publish) as staging:
+            (staging / "a").write_text("x")
+    finally:
+        stop.set()
+        worker.join()
+        signal.signal(signal.SIGTERM, previous)
+    assert seen_at_publish == [True]
+    assert received == [signal.SIGTERM]
+    assert (tmp_path / "run" / "a").read_text() == "x"
+    assert _visible(tmp_path) == ["run"]
