@@ -14,14 +14,14 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from itertools import chain
 from json.encoder import encode_basestring
 from typing import Any
 
 import numpy as np
 
-from pipeline.record.json_rows import row_texts
+from pipeline.record.json_rows import SCALAR_TEXT, row_texts
 
 NULL_REASONS = "null_reasons"
 
@@ -161,24 +161,9 @@ class Nulled:
         return [self.number(f"{key}/{index}", value) for index, value in enumerate(values)]
 
 
-def _float_text(value: float) -> str:
-    if not math.isfinite(value):
-        raise ValueError(f"Out of range float values are not JSON compliant: {value!r}")
-    return float.__repr__(value)
-
-
-_SCALAR_TEXT: dict[type, Callable[[Any], str]] = {
-    float: _float_text,
-    int: int.__repr__,
-    bool: lambda value: "true" if value else "false",
-    str: encode_basestring,
-    type(None): lambda value: "null",
-}
-
-
 def _scalar_text(value: JsonValue) -> str:
     """A number, string, boolean or ``None`` as :func:`json.dumps` writes it (``TypeError`` for anything else)."""
-    text = _SCALAR_TEXT.get(type(value))
+    text = SCALAR_TEXT.get(type(value))
     if text is None:
         raise TypeError(f"Object of type {type(value).__name__} is not JSON serializable")
     return text(value)
@@ -192,7 +177,7 @@ def _indented(value: JsonValue, step: str, here: str, out: list[str]) -> None:
     inner = here + step
     if (kind is list or kind is tuple) and value:
         kinds = set(map(type, value))
-        if kinds <= _SCALAR_TEXT.keys():
+        if kinds <= SCALAR_TEXT.keys():
             finite_floats = kinds == {float} and math.isfinite(sum(value))  # a series: no call per value
             texts = map(float.__repr__ if finite_floats else _scalar_text, value)
             out.append("[\n" + inner + (",\n" + inner).join(texts) + "\n" + here + "]")

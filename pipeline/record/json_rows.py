@@ -31,7 +31,8 @@ def _float_text(value: float) -> str:
     return float.__repr__(value)
 
 
-_SCALAR_TEXT: dict[type, Callable[[Any], str]] = {
+# The JSON text of each plain scalar type (finite floats only), shared with :mod:`pipeline.record.json_codec`.
+SCALAR_TEXT: dict[type, Callable[[Any], str]] = {
     float: _float_text,
     int: int.__repr__,
     bool: lambda value: "true" if value else "false",
@@ -43,13 +44,13 @@ _SCALAR_TEXT: dict[type, Callable[[Any], str]] = {
 def _scalar_texts(values: Sequence[Any]) -> list[str] | None:
     """The JSON text of each value when all are scalars (``None`` when one is not)."""
     kinds = set(map(type, values))
-    if not kinds <= _SCALAR_TEXT.keys():
+    if not kinds <= SCALAR_TEXT.keys():
         return None
     if kinds == {float} and math.isfinite(sum(values)):  # a column of finite floats: no call per value
         return list(map(float.__repr__, values))
     if len(kinds) == 1:
-        return list(map(_SCALAR_TEXT[kinds.pop()], values))
-    return [_SCALAR_TEXT[type(value)](value) for value in values]
+        return list(map(SCALAR_TEXT[kinds.pop()], values))
+    return [SCALAR_TEXT[type(value)](value) for value in values]
 
 
 Nested = Callable[[Any, str], str]  # the general encoder: a value's text, its first line at indentation ``here``
