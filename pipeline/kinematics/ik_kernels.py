@@ -159,6 +159,21 @@ def wrist_arguments(  # pragma: no cover - compiled
                 zyz_args[2, 1, s, b1, b0] = ca * m[1, 1] - sa * m[0, 1]
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _keep_inside(  # pragma: no cover - compiled
+    q: np.ndarray, valid: np.ndarray, s: int, b: int, exists: bool, q_max: np.ndarray
+) -> None:
+    """``valid[s, b]``: the solution exists and every joint of ``q[s, b]`` is within ``±q_max`` (rad);
+    NaN angles where it is not."""
+    inside = exists
+    for j in range(q.shape[2]):
+        inside = inside and abs(q[s, b, j]) <= q_max[j]
+    valid[s, b] = inside
+    if not inside:
+        for j in range(q.shape[2]):
+            q[s, b, j] = np.nan
+
+
 @numba.njit(cache=True, nogil=True)
 def assemble_e1(  # pragma: no cover - compiled
     rows: np.ndarray,
@@ -195,13 +210,7 @@ def assemble_e1(  # pragma: no cover - compiled
                     q[s, b, 4] = q5
                     q[s, b, 5] = q6
                     q[s, b, 6] = q7
-                    inside = exists
-                    for j in range(7):
-                        inside = inside and abs(q[s, b, j]) <= q_max[j]
-                    valid[s, b] = inside
-                    if not inside:
-                        for j in range(7):
-                            q[s, b, j] = np.nan
+                    _keep_inside(q, valid, s, b, exists, q_max)
                     wrist_singular[s, b] = exists and sin6[s, b1, b0] < singular_sin
 
 
@@ -288,13 +297,7 @@ def assemble_swivel(  # pragma: no cover - compiled
             b0, b1, b2 = b & 1, (b >> 1) & 1, (b >> 2) & 1
             # Which joints the set bits flip: shoulder (1, 2, 3), elbow (3, 4, 5), wrist (5, 6, 7).
             turned = (b0, b0, b0 ^ b1, b1, b1 ^ b2, b2, b2)
-            inside = reach
             for j in range(7):
-                value = flipped[j] if turned[j] else base[j]
-                q[s, b, j] = value
-                inside = inside and abs(value) <= q_max[j]
-            valid[s, b] = inside
-            if not inside:
-                for j in range(7):
-                    q[s, b, j] = np.nan
+                q[s, b, j] = flipped[j] if turned[j] else base[j]
+            _keep_inside(q, valid, s, b, reach, q_max)
         wrist_singular[s] = reach and sin6[s] < singular_sin
