@@ -187,10 +187,8 @@ def _solve(
         line_bottleneck = passes.bottleneck(stage(progress, "bottleneck pass"))
         if line_bottleneck > -np.inf:
             bottleneck_s = time.perf_counter() - start
-            flat = passes.least_motion_path(line_bottleneck, stage(progress, "least-motion pass"))
-            path = np.stack(np.unravel_index(flat, problem.state_shape), axis=-1).astype(np.int64)
-            total = time.perf_counter() - start
-            return GridPlan.from_path(problem, mode, path, Timings(bottleneck_s, total - bottleneck_s, total))
+            path = passes.least_motion_path(line_bottleneck, stage(progress, "least-motion pass"))
+            return _optimal(problem, mode, path, start, bottleneck_s)
         if at_least is not None:
             return None
         # Infeasible: the general passes below find the first pose that nothing reaches.
@@ -213,6 +211,11 @@ def _solve(
     path = _least_motion_path(
         problem, transitions, _Scores(problem, valid, bottleneck), stage(progress, "least-motion pass")
     )
+    return _optimal(problem, mode, path, start, bottleneck_s)
+
+
+def _optimal(problem: PathProblem, mode: Mode, path: IntArray, start: float, bottleneck_s: float) -> GridPlan:
+    """The plan of ``path`` (P, 3), timed from ``start`` (``time.perf_counter``) with the bottleneck pass's share."""
     total = time.perf_counter() - start
     return GridPlan.from_path(problem, mode, path, Timings(bottleneck_s, total - bottleneck_s, total))
 

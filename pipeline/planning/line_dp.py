@@ -141,7 +141,7 @@ class LinePasses:
         return float(best.max())
 
     def least_motion_path(self, bottleneck: float, progress: Progress | None) -> IntArray:
-        """Pass 2 and the backtracking: the least-motion path ``(P,)`` of flat states through
+        """Pass 2 and the backtracking: the least-motion path ``(P, 3)`` of ``(a, b, k)`` through
         the valid states whose score reaches ``bottleneck``."""
         from pipeline.planning import line_kernels
 
@@ -185,4 +185,4 @@ class LinePasses:
                 )
         if progress is not None:
             progress(2 * poses - 1, 2 * poses - 1)
-        return flat
+        return np.stack(np.unravel_index(flat, problem.state_shape), axis=-1).astype(np.int64)
