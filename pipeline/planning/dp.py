@@ -34,6 +34,7 @@ from pipeline.planning.infeasible import explain
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress, Stages, stage
+from pipeline.planning.relaxed_bounds import RelaxedBounds
 from pipeline.planning.result import GridPlan, Timings
 from pipeline.planning.steps import (
     best_predecessor,
@@ -156,60 +157,72 @@ def solve(
     explanation; it does not raise. ``progress`` reports the poses done of the
     ``bottleneck pass`` and of the ``least-motion pass`` (with its backtracking).
 
+    The recursions resolve only the states whose relaxed bound
+    (:mod:`pipeline.planning.relaxed_bounds`) reaches a threshold, first the relaxed
+    optimum ``U``, then lower ones until the optimum reaches the threshold. A state an
+    optimal path uses reaches the optimum, and so does every predecessor of such a state
+    with a finite value in either recursion, so the plan is the same, ties included: the
+    states left out still take part as sources of the joint-step screening, so every
+    value the recursions compute for the states kept is the same, in the same order.
+
     ``at_least``: a worst value (index units) that some plan under ``mode`` is known to
-    reach, such as a plan's under a mode this one :meth:`~Mode.includes`. The optimal
-    plans use only states whose value reaches the optimum, so the states that do not
-    reach ``at_least`` are left out of the search: the plan is the same, ties included
-    (they still take part as sources of the joint-step screening, so the least-motion
-    pass computes the same values in the same order). Should no plan reach it after
-    all, the problem is solved again without it.
+    reach, such as a plan's under a mode this one :meth:`~Mode.includes`: no threshold
+    below it is tried. Should no plan reach it after all, the whole problem is solved.
     """
     mode = Mode.varying() if mode is None else mode
-    if at_least is not None:
-        bounded = _solve(problem, mode, restrict, progress, at_least)
-        if bounded is not None:
-            return bounded
-    plan = _solve(problem, mode, restrict, progress, None)
-    assert plan is not None
-    return plan
-
-
-def _solve(
-    problem: PathProblem, mode: Mode, restrict: BoolArray | None, progress: Stages | None, at_least: float | None
-) -> GridPlan | None:
-    """:func:`solve`'s plan, the states not reaching ``at_least`` left out (``None``: infeasible then)."""
     start = time.perf_counter()
     sources = plan_valid(problem, mode, restrict)
-    valid = sources if at_least is None else sources & reaching(problem, at_least)
     rules = tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
+    bounds = RelaxedBounds(problem, rules, sources)
+    if bounds.upper > -np.inf:
+        sign = 1.0 if problem.maximise else -1.0
+        floor = -np.inf if at_least is None else sign * at_least
+        thresholds = bounds.thresholds(floor) + ([-np.inf] if floor > -np.inf else [])
+        for threshold in thresholds:
+            plan = _attempt(problem, mode, rules, sources, bounds.targets(threshold), threshold, progress, start)
+            if plan is not None:
+                return plan
+    # Infeasible: the general passes over every usable state find the first pose that nothing reaches.
+    scores = _Scores(problem, sources)
+    transitions = _Transitions(problem, sources, rules, sources)
+    base = problem.valid if restrict is None else problem.valid & restrict
+    blocked, reachable = _first_unreached(problem, _bottleneck_layers(transitions, scores))
+    explanation = explain(problem, mode, sources, base, blocked, reachable)
+    elapsed = time.perf_counter() - start
+    return GridPlan.infeasible(problem, mode, explanation, Timings(elapsed, 0.0, elapsed))
+
+
+def _attempt(
+    problem: PathProblem,
+    mode: Mode,
+    rules: tuple[Rule, ...],
+    sources: BoolArray,
+    targets: BoolArray,
+    threshold: float,
+    progress: Stages | None,
+    start: float,
+) -> GridPlan | None:
+    """The optimal plan when its worst score reaches ``threshold`` (score units), found over ``targets``
+    alone (``sources`` take part in the screening); ``None`` otherwise."""
     if line_dp.applies(problem, rules):
-        passes = line_dp.LinePasses(problem, rules, sources, valid)
-        line_bottleneck = passes.bottleneck(stage(progress, "bottleneck pass"))
-        if line_bottleneck > -np.inf:
-            bottleneck_s = time.perf_counter() - start
-            path = passes.least_motion_path(line_bottleneck, stage(progress, "least-motion pass"))
-            return _optimal(problem, mode, path, start, bottleneck_s)
-        if at_least is not None:
+        passes = line_dp.LinePasses(problem, rules, sources, targets)
+        bottleneck = passes.bottleneck(stage(progress, "bottleneck pass"))
+        if not (bottleneck > -np.inf and bottleneck >= threshold):
             return None
-        # Infeasible: the general passes below find the first pose that nothing reaches.
-    scores = _Scores(problem, valid)
-    transitions = _Transitions(problem, valid, rules, sources)
+        bottleneck_s = time.perf_counter() - start
+        path = passes.least_motion_path(bottleneck, stage(progress, "least-motion pass"))
+        return _optimal(problem, mode, path, start, bottleneck_s)
+    scores = _Scores(problem, targets)
+    transitions = _Transitions(problem, targets, rules, sources)
     for best in _bottleneck_layers(transitions, scores, stage(progress, "bottleneck pass")):
         if best.max() == -np.inf:
-            break  # −inf propagates: no later pose is reached either, so their transitions are not classified
-    if best.max() == -np.inf:
-        if at_least is not None:
-            return None
-        # −inf propagates, so only now look for the first pose that nothing reaches.
-        base = problem.valid if restrict is None else problem.valid & restrict
-        blocked, reachable = _first_unreached(problem, _bottleneck_layers(transitions, _Scores(problem, valid)))
-        explanation = explain(problem, mode, valid, base, blocked, reachable)
-        elapsed = time.perf_counter() - start
-        return GridPlan.infeasible(problem, mode, explanation, Timings(elapsed, 0.0, elapsed))
+            return None  # −inf propagates: no later pose is reached either, so their transitions are not classified
     bottleneck = float(best.max())
+    if bottleneck < threshold:
+        return None
     bottleneck_s = time.perf_counter() - start
     path = _least_motion_path(
-        problem, transitions, _Scores(problem, valid, bottleneck), stage(progress, "least-motion pass")
+        problem, transitions, _Scores(problem, targets, bottleneck), stage(progress, "least-motion pass")
     )
     return _optimal(problem, mode, path, start, bottleneck_s)
 

@@ -1,0 +1,164 @@
+"""Upper bounds of the best path through each state, the joint-step limit relaxed, for pruning the grid DP.
+
+With the joint-step limit dropped, a transition allows every predecessor inside the
+rule's windows (tool rotation, parameter, branch), so the relaxed bottleneck values
+
+    F_p(s) = min(score_p(s), max_{s' ∈ window(s)} F_{p−1}(s')),   F_0 = score_0,
+    G_p(s) = min(score_p(s), max_{s' ∈ window(s)} G_{p+1}(s')),   G_{P−1} = score_{P−1},
+
+(score = the value, negated for a minimised index; −inf where the state may not be used)
+bound every allowed path: a path whose worst score reaches ``t`` passes only states with
+``min(F, G) ≥ t`` (the *relaxed bound* of a state), and no path beats ``U = max F_{P−1}``.
+Windows are symmetric, so the backward recursion has the same form as the forward one.
+
+The planner's recursions give the same plan when only the states whose relaxed bound
+reaches a threshold ``t`` are their targets, provided the optimum reaches ``t``: every
+state an optimal path uses, and every predecessor with a finite value of such a state,
+reaches it (:mod:`pipeline.planning.dp`). :class:`RelaxedBounds` keeps the bounds as
+float32, rounded up, so a comparison with a threshold rounded down never drops a state
+that reaches it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pipeline.planning.modes import Rule
+from pipeline.planning.problem import PathProblem
+from pipeline.planning.windows import window_max
+from pipeline.types import BoolArray, FloatArray
+
+# Score elements per chunk of poses of the compiled line step (8 MB of float64).
+_CHUNK_ELEMENTS = 1 << 20
+# Bounds sampled to place the thresholds after the first (evenly strided, so deterministic).
+_SAMPLE = 1 << 16
+
+
+def _rounded_up(x: FloatArray) -> np.ndarray:
+    """``x`` as float32, each element the smallest float32 not below it (−inf stays −inf)."""
+    out = x.astype(np.float32)
+    low = out < x
+    out[low] = np.nextafter(out[low], np.float32(np.inf))
+    return out
+
+
+def _rounded_down(x: float) -> np.float32:
+    """The largest float32 not above ``x``."""
+    out = np.float32(x)
+    return np.nextafter(out, np.float32(-np.inf)) if float(out) > x else out
+
+
+def _is_line(problem: PathProblem, rule: Rule) -> bool:
+    return problem.state_shape[0] == 1 and not rule.branch_any
+
+
+def _general_step(last: FloatArray, rule: Rule, score: FloatArray) -> FloatArray:
+    """One relaxed transition ``(A, B, K)``: the window maxima of ``last``, capped by ``score``."""
+    window = window_max(window_max(last, rule.parameter_radius, 1, True), rule.tool_radius, 0, False)
+    if rule.branch_any:
+        window = np.broadcast_to(window.max(axis=2, keepdims=True), window.shape)
+    out: FloatArray = np.minimum(score, window)
+    return out
+
+
+class RelaxedBounds:
+    """The relaxed bounds ``(P, A, B, K)`` of ``problem``'s states under ``rules`` (``rules[p − 1]``: into pose ``p``).
+
+    ``usable`` ``(P, A, B, K)``: the states a plan may use (others score −inf). ``upper``
+    is ``U``, in score units (−inf: not even the relaxed problem has a path).
+    """
+
+    def __init__(self, problem: PathProblem, rules: tuple[Rule, ...], usable: BoolArray) -> None:
+        self.problem, self.rules, self.usable = problem, rules, usable
+        self.sign = 1.0 if problem.maximise else -1.0
+        self.chunk = max(1, _CHUNK_ELEMENTS // problem.n_states)
+        self.bounds = np.empty(problem.values.shape, dtype=np.float32)
+        self._pass(backwards=True)  # G, rounded up, into ``bounds``
+        self.upper = float(self._pass(backwards=False).max())  # then min(F rounded up, G) in place
+
+    def _score(self, start: int, stop: int) -> FloatArray:
+        values, usable = self.problem.values[start:stop], self.usable[start:stop]
+        return np.where(usable, self.sign * values, -np.inf)
+
+    def _run(self, pose: int, backwards: bool) -> tuple[int, int]:
+        """Poses ``[low, high)`` of the next step, starting at ``pose``: one transition, or a run of
+        transitions of the same line rule (rule of the transition between ``p`` and ``p + 1``: ``rules[p]``)."""
+        problem, rules = self.problem, self.rules
+        rule = rules[pose] if backwards else rules[pose - 1]
+        if not _is_line(problem, rule):
+            return pose, pose + 1
+        if backwards:
+            low = pose
+            while low > max(0, pose - self.chunk + 1) and rules[low - 1] == rule:
+                low -= 1
+            return low, pose + 1
+        high = pose + 1
+        while high < min(problem.n_poses, pose + self.chunk) and rules[high - 1] == rule:
+            high += 1
+        return pose, high
+
+    def _pass(self, backwards: bool) -> FloatArray:
+        """One recursion over every pose, kept by :meth:`_store`; returns the values of the pose it ends at."""
+        from pipeline.planning import relaxed_kernels  # loads numba on first use
+
+        problem = self.problem
+        first = problem.n_poses - 1 if backwards else 0
+        last: FloatArray = self._score(first, first + 1)[0]
+        self._store(first, last[None], backwards)
+        pose = first - 1 if backwards else 1
+        while 0 <= pose < problem.n_poses:
+            low, high = self._run(pose, backwards)
+            rule = self.rules[low] if backwards else self.rules[low - 1]
+            score = self._score(low, high)
+            if _is_line(problem, rule):
+                rows = score.shape[:1] + problem.state_shape[1:]
+                out = np.empty(rows)
+                relaxed_kernels.line_run(
+                    np.ascontiguousarray(last.reshape(rows[1:])), score.reshape(rows), rule.parameter_radius,
+                    backwards, out,
+                )  # fmt: skip
+                out = out.reshape(score.shape)
+            else:
+                out = _general_step(last, rule, score[0])[None]
+            self._store(low, out, backwards)
+            last = out[0] if backwards else out[-1]
+            pose = low - 1 if backwards else high
+        return last
+
+    def _store(self, start: int, values: FloatArray, backwards: bool) -> None:
+        """Keep the values of poses ``start …`` (rounded up): as G, or as min(F, G) over G."""
+        rows = slice(start, start + values.shape[0])
+        if backwards:
+            self.bounds[rows] = _rounded_up(values)
+        else:
+            np.minimum(self.bounds[rows], _rounded_up(values), out=self.bounds[rows])
+
+    def targets(self, threshold: float) -> BoolArray:
+        """The usable states whose relaxed bound reaches ``threshold`` (score units; −inf: every state
+        with a finite bound)."""
+        floor = _rounded_down(threshold) if math.isfinite(threshold) else np.float32(-np.inf)
+        out: BoolArray = self.bounds >= floor if math.isfinite(threshold) else self.bounds > floor
+        return out & self.usable
+
+    def thresholds(self, floor: float) -> list[float]:
+        """Thresholds to try in turn, from ``U`` down to ``floor`` (score units), each keeping about
+        eight times as many states as the one before."""
+        if not self.upper > floor:
+            return [floor]
+        flat = self.bounds.reshape(-1)
+        stride = max(1, flat.size // _SAMPLE)
+        sample = np.sort(flat[::stride].astype(np.float64))[::-1]
+        sample = sample[sample > floor]
+        out = [self.upper]
+        kept = max(1, int(np.count_nonzero(sample >= self.upper)))
+        while True:
+            kept *= 8
+            if kept >= sample.size:
+                break
+            value = float(sample[kept])
+            if value < out[-1]:
+                out.append(value)
+        out.append(floor)
+        return out

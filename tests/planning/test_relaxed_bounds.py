@@ -1,0 +1,126 @@
+"""The relaxed bounds against an edge-by-edge recursion, and the pruned planner against the unpruned one."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.planning import Mode, PathProblem, dp, solve
+from pipeline.planning.dp import plan_valid
+from pipeline.planning.modes import Rule, transition_rule
+from pipeline.planning.relaxed_bounds import RelaxedBounds
+from tests.planning.planning_instances import modes_for, random_problem
+from tests.planning.test_line_dp import _line_problem
+
+
+def _allowed(rule: Rule, shape: tuple[int, int, int]) -> np.ndarray:
+    """Every (source, target) pair of flat states the rule allows, the joint step ignored."""
+    a, b, k = (x.ravel() for x in np.indices(shape))
+    parameters = shape[1]
+    db = np.abs(b[:, None] - b[None, :]) % parameters
+    db = np.minimum(db, parameters - db)
+    out: np.ndarray = (
+        (np.abs(a[:, None] - a[None, :]) <= rule.tool_radius)
+        & (db <= rule.parameter_radius)
+        & (rule.branch_any | (k[:, None] == k[None, :]))
+    )
+    return out
+
+
+def _reference(problem: PathProblem, mode: Mode) -> tuple[np.ndarray, float]:
+    """min(F, G) per state (float64) and U, by the recursions over explicit pairs."""
+    usable = plan_valid(problem, mode)
+    sign = 1.0 if problem.maximise else -1.0
+    score = np.where(usable, sign * problem.values, -np.inf).reshape(problem.n_poses, -1)
+    pairs = [_allowed(transition_rule(problem, mode, p), problem.state_shape) for p in range(1, problem.n_poses)]
+    forward, backward = score.copy(), score.copy()
+    for p in range(1, problem.n_poses):
+        reach = np.where(pairs[p - 1], forward[p - 1][:, None], -np.inf).max(axis=0)
+        forward[p] = np.minimum(score[p], reach)
+    for p in range(problem.n_poses - 2, -1, -1):
+        reach = np.where(pairs[p], backward[p + 1][None, :], -np.inf).max(axis=1)
+        backward[p] = np.minimum(score[p], reach)
+    return np.minimum(forward, backward).reshape(problem.values.shape), float(forward[-1].max())
+
+
+def _assert_rounded_up(bounds: np.ndarray, expected: np.ndarray) -> None:
+    assert bounds.dtype == np.float32
+    assert np.all(bounds >= expected)
+    below = np.nextafter(bounds, np.float32(-np.inf)).astype(np.float64)
+    assert np.all((below < expected) | np.isneginf(expected))
+
+
+def _bounds(problem: PathProblem, mode: Mode) -> RelaxedBounds:
+    rules = tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
+    return RelaxedBounds(problem, rules, plan_valid(problem, mode))
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_bounds_match_the_recursions_over_explicit_pairs(seed: int) -> None:
+    """Each bound is the float64 one rounded up to float32 (the smallest float32 not below it)."""
+    problem = random_problem(seed, max_poses=6, max_rotations=3, max_parameters=7, max_branches=3)
+    problem.values[problem.valid] += np.random.default_rng(seed).uniform(-0.3, 0.3, int(problem.valid.sum()))
+    for mode in modes_for(problem, seed):
+        expected, upper = _reference(problem, mode)
+        bounds = _bounds(problem, mode)
+        assert bounds.upper == upper
+        _assert_rounded_up(bounds.bounds, expected)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_line_runs_match_the_recursions_over_explicit_pairs(seed: int) -> None:
+    """The compiled line step, over runs of poses and segment breaks."""
+    problem = _line_problem(seed, int(np.random.default_rng(seed).integers(0, 9)), parameters=24, poses=11)
+    problem.values[...] += np.random.default_rng(seed).uniform(-0.3, 0.3, problem.values.shape)
+    for mode in (Mode.varying(), Mode.constant()):
+        expected, upper = _reference(problem, mode)
+        bounds = _bounds(problem, mode)
+        assert bounds.upper == upper
+        _assert_rounded_up(bounds.bounds, expected)
+
+
+def test_no_plan_beats_the_relaxed_optimum_and_thresholds_descend() -> None:
+    for seed in range(40):
+        problem = random_problem(seed, max_poses=6, max_rotations=3, max_branches=3)
+        bounds = _bounds(problem, Mode.varying())
+        plan = solve(problem)
+        if not plan.feasible:
+            continue
+        score = plan.worst_value if problem.maximise else -plan.worst_value
+        assert score <= bounds.upper
+        levels = bounds.thresholds(-math.inf)
+        assert levels[0] == bounds.upper and levels[-1] == -math.inf
+        assert all(x > y for x, y in itertools.pairwise(levels))
+        assert bounds.targets(bounds.upper).sum() <= bounds.targets(-math.inf).sum()
+
+
+def _unpruned(problem: PathProblem, mode: Mode) -> object:
+    """The plan with every usable state a target (one attempt, no threshold)."""
+    rules = tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
+    usable = plan_valid(problem, mode)
+    return dp._attempt(problem, mode, rules, usable, usable, -math.inf, None, 0.0)
+
+
+@pytest.mark.parametrize("seed", range(80))
+def test_pruning_leaves_the_plan_unchanged(seed: int) -> None:
+    """Bit for bit (path, worst value, motion), general and line passes, every mode."""
+    if seed % 2:
+        problem = random_problem(seed, max_poses=7, max_rotations=3, max_parameters=9, max_branches=3)
+        problem.values[problem.valid] += np.random.default_rng(seed).integers(0, 3, int(problem.valid.sum()))
+    else:
+        problem = _line_problem(seed, int(np.random.default_rng(seed).integers(0, 6)), parameters=30, poses=12)
+    pruned_somewhere = False
+    for mode in modes_for(problem, seed) if seed % 2 else (Mode.varying(), Mode.constant()):
+        plan, whole = solve(problem, mode), _unpruned(problem, mode)
+        if whole is None:
+            assert not plan.feasible
+            continue
+        assert np.array_equal(plan.path, whole.path)  # type: ignore[attr-defined]
+        assert plan.worst_value == whole.worst_value  # type: ignore[attr-defined]
+        assert plan.total_motion_rad == whole.total_motion_rad  # type: ignore[attr-defined]
+        bounds = _bounds(problem, mode)
+        pruned_somewhere |= bool(bounds.targets(bounds.upper).sum() < plan_valid(problem, mode).sum())
+    assert pruned_somewhere or seed % 2
