@@ -186,6 +186,11 @@ class SyntheticAngles:
         out: FloatArray = every[np.arange(poses.size), k]
         return out
 
+    def columns(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> FloatArray:
+        """Angles ``(N, K, n)`` of every branch of the states ``(poses, a, b)`` ``(N,)``."""
+        poses, a, b = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b))
+        return self._at(poses.astype(float), self.tool_rotation_rad[a], b)
+
     def head(self, poses: int) -> SyntheticAngles:
         """The angles of the first ``poses`` poses."""
         return replace(self, poses=poses)

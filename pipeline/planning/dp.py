@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.exceptions import InputError
-from pipeline.planning import line_dp
+from pipeline.planning import line_dp, sparse_line_dp
 from pipeline.planning.infeasible import explain
 from pipeline.planning.modes import Mode, Rule, transition_rule
 from pipeline.planning.problem import PathProblem
@@ -205,7 +205,12 @@ def _attempt(
     """The optimal plan when its worst score reaches ``threshold`` (score units), found over ``targets``
     alone (``sources`` take part in the screening); ``None`` otherwise."""
     if line_dp.applies(problem, rules):
-        passes = line_dp.LinePasses(problem, rules, sources, targets)
+        few = np.count_nonzero(targets) <= sparse_line_dp.DENSE_SHARE * targets.size
+        passes: line_dp.LinePasses | sparse_line_dp.SparseLinePasses = (
+            sparse_line_dp.SparseLinePasses(problem, rules, sources, targets)
+            if few
+            else line_dp.LinePasses(problem, rules, sources, targets)
+        )
         bottleneck = passes.bottleneck(stage(progress, "bottleneck pass"))
         if not (bottleneck > -np.inf and bottleneck >= threshold):
             return None

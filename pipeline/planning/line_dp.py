@@ -14,6 +14,8 @@ take the general step of :mod:`pipeline.planning.steps`.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from pipeline.planning.modes import Rule
@@ -41,8 +43,15 @@ def applies(problem: PathProblem, rules: tuple[Rule, ...]) -> bool:
     return problem.state_shape[0] == 1 and any(is_line(problem, rule) for rule in rules)
 
 
-def _full(width: int) -> np.uint64:
-    return np.uint64((1 << width) - 1)
+def full_mask(rule: Rule) -> np.uint64:
+    """The mask of a whole window of ``rule`` (one bit per parameter offset)."""
+    return np.uint64((1 << (2 * rule.parameter_radius + 1)) - 1)
+
+
+def mask_type(problem: PathProblem, rules: tuple[Rule, ...]) -> type[np.unsignedinteger[Any]]:
+    """The narrowest unsigned integer holding the masks of every line rule of ``rules``."""
+    widths = [2 * rule.parameter_radius + 1 for rule in rules if is_line(problem, rule)]
+    return next(kind for bits, kind in _MASK_TYPES if bits >= max(widths, default=1))
 
 
 class LinePasses:
@@ -56,10 +65,8 @@ class LinePasses:
     def __init__(self, problem: PathProblem, rules: tuple[Rule, ...], sources: BoolArray, valid: BoolArray) -> None:
         self.problem, self.rules, self.sources, self.valid = problem, rules, sources, valid
         self.edges = {rule: WindowEdges(problem, rule) for rule in set(rules)}
-        widths = [2 * rule.parameter_radius + 1 for rule in rules if is_line(problem, rule)]
-        mask_type = next(kind for bits, kind in _MASK_TYPES if bits >= max(widths, default=1))
         _, parameters, branches = problem.state_shape
-        self.masks = np.zeros((problem.n_poses, parameters, branches), dtype=mask_type)
+        self.masks = np.zeros((problem.n_poses, parameters, branches), dtype=mask_type(problem, rules))
         self.layers: dict[int, JointStepLayer] = {}
         self.sign = 1.0 if problem.maximise else -1.0
         chunk = max(1, _CHUNK_ELEMENTS // (problem.n_states * problem.n_joints))
@@ -83,9 +90,8 @@ class LinePasses:
         from pipeline.planning import line_kernels, screen_kernels  # loads numba on first use
 
         problem, rule = self.problem, self.rules[start - 1]
-        width = 2 * rule.parameter_radius + 1
         if not rule.checks_joints:
-            self.masks[start:stop] = _full(width)
+            self.masks[start:stop] = full_mask(rule)
             return
         shape = (stop - start + 1,) + problem.state_shape[1:]
         targets = (stop - start,) + problem.state_shape[1:]
@@ -97,7 +103,7 @@ class LinePasses:
             np.ascontiguousarray(self.valid[start:stop]).reshape(targets),
             rule.parameter_radius,
             float(rule.joint_limit_rad),
-            _full(width),
+            full_mask(rule),
             self.masks[start:stop],
         )
 
@@ -126,7 +132,7 @@ class LinePasses:
                 out = np.empty((stop - start, states))
                 line_kernels.bottleneck_run(
                     best, values, valid, self.sign, self.masks[start:stop], rule.parameter_radius,
-                    _full(2 * rule.parameter_radius + 1), out,
+                    full_mask(rule), out,
                 )  # fmt: skip
                 best = out[-1]
             else:
@@ -158,7 +164,7 @@ class LinePasses:
             if is_line(problem, rule):
                 line_kernels.motion_run(
                     motion, start, values, valid, self.sign, bottleneck, self.masks[start:stop],
-                    rule.parameter_radius, edges.beta_step, edges.offset_motion, _full(2 * rule.parameter_radius + 1),
+                    rule.parameter_radius, edges.beta_step, edges.offset_motion, full_mask(rule),
                 )  # fmt: skip
             else:
                 with np.errstate(invalid="ignore"):
@@ -177,7 +183,7 @@ class LinePasses:
             if is_line(problem, rule):
                 line_kernels.backtrack_run(
                     motion, self.masks, start, stop, rule.parameter_radius, edges.offset_motion,
-                    _full(2 * rule.parameter_radius + 1), flat,
+                    full_mask(rule), flat,
                 )  # fmt: skip
             else:
                 flat[start - 1] = least_motion_predecessor(

@@ -119,6 +119,11 @@ class GridJointAngles:
         poses, a, b, k = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b, k))
         return self._solve(poses, a, b)[np.arange(poses.size), k]
 
+    def columns(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> FloatArray:
+        """Angles ``(N, K, n)`` of every branch of the states ``(poses, a, b)`` ``(N,)``."""
+        poses, a, b = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b))
+        return self._solve(poses, a, b)
+
     def head(self, poses: int) -> GridJointAngles:
         """The angles of the first ``poses`` poses."""
         out = GridJointAngles(self.task, self.arrays, self.parameter_rad, self.tool_rotation_rad)

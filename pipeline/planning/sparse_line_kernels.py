@@ -1,0 +1,229 @@
+"""The compiled passes of :mod:`pipeline.planning.sparse_line_dp` (numba): work per target, not per state.
+
+Shapes and masks as in :mod:`pipeline.planning.line_kernels` (``B`` parameter values,
+``K`` branches, ``W = 2r + 1`` window edges, flat state ``b·K + k``, bit ``d`` for the
+edge from ``(b + d − r) mod B``, ``full`` for a whole window). The targets of a pose are
+listed by ascending flat index; ``offsets`` ``(m + 1,)`` delimit each pose's list in the
+flat arrays. Rows of previous values are dense ``(B·K,)``: −inf (pass 1) or +inf (pass 2)
+where a state is not a target. Every value is the one the dense kernels compute, bit for bit.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def edge_masks(  # pragma: no cover - compiled
+    q: np.ndarray,
+    column: np.ndarray,
+    source_ok: np.ndarray,
+    flat: np.ndarray,
+    offsets: np.ndarray,
+    radius: int,
+    limit: float,
+    full: np.uint64,
+    out: np.ndarray,
+) -> None:
+    """The edge masks ``out`` (per listed target) of the transitions into poses ``1 … m``.
+
+    ``q`` ``(N, K, n)``: the joint angles of the gathered columns; ``column`` ``(m + 1, B)``:
+    the row of ``q`` holding pose ``i``'s column ``b`` (−1: not gathered; every target's
+    column and every column of its sources' window are). ``source_ok`` ``(m, B, K)``: the
+    states of poses ``0 … m − 1`` taking part as sources. An edge passes when its source
+    takes part and ``|Δq_i| ≤ limit`` for every joint, in float64.
+    """
+    layers, parameters, branches = source_ok.shape
+    joints = q.shape[2]
+    width = 2 * radius + 1
+    for i in numba.prange(layers):
+        for j in range(offsets[i], offsets[i + 1]):
+            target = flat[j]
+            b, k = target // branches, target % branches
+            row = column[i + 1, b]
+            mask = np.uint64(0)
+            taking_part = np.uint64(0)
+            source = b - radius + (parameters if b < radius else 0)
+            for d in range(width):
+                if source_ok[i, source, k]:
+                    bit = np.uint64(1) << np.uint64(d)
+                    taking_part |= bit
+                    other = column[i, source]
+                    fits = True
+                    for n in range(joints):
+                        if not abs(q[row, k, n] - q[other, k, n]) <= limit:
+                            fits = False
+                            break
+                    if fits:
+                        mask |= bit
+                source += 1
+                if source == parameters:
+                    source = 0
+            out[j] = full if mask == taking_part else mask
+
+
+@numba.njit(cache=True, nogil=True)
+def bottleneck_run(  # pragma: no cover - compiled
+    previous: np.ndarray,
+    score: np.ndarray,
+    flat: np.ndarray,
+    offsets: np.ndarray,
+    masks: np.ndarray,
+    parameters: int,
+    radius: int,
+    full: np.uint64,
+    out: np.ndarray,
+) -> float:
+    """Pass 1 over the listed targets of poses ``1 … m``: ``min(score, largest previous value over
+    the passing edges)``, ``score`` per target. ``previous`` ``(B·K,)``: the values of pose 0
+    (dense, −inf off the targets); on return ``out`` ``(B·K,)`` holds pose ``m``'s, dense.
+    Returns the largest value of pose ``m`` (−inf: nothing reached)."""
+    branches = previous.size // parameters
+    width = 2 * radius + 1
+    last = previous.copy()
+    best_of_pose = -np.inf
+    for i in range(offsets.size - 1):
+        out[:] = -np.inf
+        best_of_pose = -np.inf
+        for j in range(offsets[i], offsets[i + 1]):
+            target = flat[j]
+            b, k = target // branches, target % branches
+            mask = masks[j]
+            best = -np.inf
+            source = b - radius + (parameters if b < radius else 0)
+            for d in range(width):
+                if mask == full or (mask >> np.uint64(d)) & np.uint64(1):
+                    candidate = last[source * branches + k]
+                    if candidate > best:
+                        best = candidate
+                source += 1
+                if source == parameters:
+                    source = 0
+            value = min(score[j], best)
+            out[target] = value
+            if value > best_of_pose:
+                best_of_pose = value
+        last[:] = out
+    return best_of_pose
+
+
+@numba.njit(cache=True, nogil=True)
+def motion_run(  # pragma: no cover - compiled
+    previous: np.ndarray,
+    reaches: np.ndarray,
+    flat: np.ndarray,
+    offsets: np.ndarray,
+    masks: np.ndarray,
+    parameters: int,
+    radius: int,
+    step_cost: float,
+    edge_motion: np.ndarray,
+    full: np.uint64,
+    motion: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Pass 2 over the listed targets of poses ``1 … m``: ``motion`` (rad, per target) the least previous
+    motion + edge motion over the passing edges where ``reaches`` (the target's score reaches the
+    bottleneck), +inf elsewhere. ``previous`` ``(B·K,)``: pose 0's motion (dense, +inf off the
+    targets); on return ``out`` ``(B·K,)`` holds pose ``m``'s, dense.
+
+    A whole window takes :func:`~pipeline.planning.windows.window_min_linear`'s value: its
+    doubling of the radius, run on the window's ``2r + 1`` entries alone, performs the very
+    operations the dense pass performs for that target (so gives the same bits).
+    """
+    branches = previous.size // parameters
+    width = 2 * radius + 1
+    last = previous.copy()
+    local = np.empty(width)
+    spare = np.empty(width)
+    for i in range(offsets.size - 1):
+        out[:] = np.inf
+        for j in range(offsets[i], offsets[i + 1]):
+            target = flat[j]
+            if not reaches[j]:
+                motion[j] = np.inf
+                continue
+            b, k = target // branches, target % branches
+            mask = masks[j]
+            first = b - radius + (parameters if b < radius else 0)
+            if mask == full:
+                source = first
+                for d in range(width):
+                    local[d] = last[source * branches + k]
+                    source += 1
+                    if source == parameters:
+                        source = 0
+                size, covered = width, 0
+                current, other = local, spare
+                while covered < radius:
+                    t = min(covered + 1, radius - covered)
+                    shift = t * step_cost
+                    for e in range(size - 2 * t):
+                        side = min(current[e], current[e + 2 * t]) + shift
+                        other[e] = min(side, current[e + t])
+                    current, other = other, current
+                    size -= 2 * t
+                    covered += t
+                least = current[0]
+            else:
+                least = np.inf
+                source = first
+                for d in range(width):
+                    if (mask >> np.uint64(d)) & np.uint64(1):
+                        candidate = last[source * branches + k] + edge_motion[d]
+                        if candidate < least:
+                            least = candidate
+                    source += 1
+                    if source == parameters:
+                        source = 0
+            motion[j] = least + 0.0
+            out[target] = motion[j]
+        last[:] = out
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _motion_of(flat: np.ndarray, motion: np.ndarray, low: int, high: int, state: int) -> float:
+    """The motion of ``state`` among the targets ``flat[low:high]`` (ascending), +inf if not listed."""
+    position = low + np.searchsorted(flat[low:high], state)
+    if position < high and flat[position] == state:
+        return float(motion[position])
+    return np.inf
+
+
+@numba.njit(cache=True, nogil=True)
+def backtrack_run(  # pragma: no cover - compiled
+    flat: np.ndarray,
+    offsets: np.ndarray,
+    masks: np.ndarray,
+    motion: np.ndarray,
+    start: int,
+    stop: int,
+    parameters: int,
+    branches: int,
+    radius: int,
+    edge_motion: np.ndarray,
+    full: np.uint64,
+    path: np.ndarray,
+) -> None:
+    """From ``path[stop − 1]``, each ``path[pose − 1]`` for ``pose = stop − 1 … start``: the passing
+    predecessor of least motion + edge motion (ties: the smallest flat index). ``offsets`` ``(P + 1,)``
+    delimit every pose's targets in ``flat``, ``masks`` and ``motion``."""
+    for pose in range(stop - 1, start - 1, -1):
+        target = path[pose]
+        low, high = offsets[pose], offsets[pose + 1]
+        row = low + np.searchsorted(flat[low:high], target)
+        mask = masks[row]
+        b, k = target // branches, target % branches
+        source = b - radius + (parameters if b < radius else 0)
+        least, chosen = np.inf, -1
+        for d in range(2 * radius + 1):
+            if mask == full or (mask >> np.uint64(d)) & np.uint64(1):
+                state = source * branches + k
+                total = _motion_of(flat, motion, offsets[pose - 1], offsets[pose], state) + edge_motion[d]
+                if total < least or (total == least and chosen >= 0 and state < chosen):
+                    least, chosen = total, state
+            source += 1
+            if source == parameters:
+                source = 0
+        path[pose - 1] = chosen
