@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pipeline.planning import target_steps
 from pipeline.planning.modes import Rule
 from pipeline.planning.transitions import JointStepLayer
 from pipeline.planning.window_edges import WindowEdges
@@ -36,8 +37,13 @@ def best_predecessor(
 
     With ``cap`` ``(A, B, K)``, a state's value is needed only up to its cap: where it reaches
     the cap, the result may be any value that does (the bottleneck pass takes the minimum
-    with the state's own score).
+    with the state's own score). Where the states of cap > −inf are few, only they are
+    evaluated (:mod:`pipeline.planning.target_steps`), to the same values.
     """
+    if cap is not None:
+        targets = np.flatnonzero(cap.reshape(-1) > -np.inf)
+        if target_steps.few(targets.size, edges):
+            return target_steps.best_at(previous_ext, rule, layer, edges, targets, cap)
     previous = previous_ext[: edges.sentinel].reshape(edges.problem.state_shape)
     row_window = window_max(previous, rule.parameter_radius, 1, True)
     window = window_max(row_window, rule.tool_radius, 0, False)
@@ -62,8 +68,13 @@ def least_motion(
     """For every state ``(A, B, K)``, the least previous + transition motion over its allowed predecessors.
 
     With ``needed`` ``(A, B, K)``, the states where it is False may get inf instead (the
-    least-motion pass adds an infinite penalty there).
+    least-motion pass adds an infinite penalty there); where the needed states are few,
+    only they are evaluated (:mod:`pipeline.planning.target_steps`), to the same values.
     """
+    if needed is not None:
+        targets = np.flatnonzero(needed)
+        if target_steps.few(targets.size, edges):
+            return target_steps.least_at(previous_ext, rule, layer, edges, targets, needed)
     previous = previous_ext[: edges.sentinel].reshape(edges.problem.state_shape)
     row_window = window_min_linear(previous, rule.parameter_radius, 1, True, edges.beta_step)
     value = window_min_linear(row_window, rule.tool_radius, 0, False, edges.tool_step)

@@ -74,6 +74,14 @@ def window_min_linear(x: FloatArray, radius: int, axis: int, periodic: bool, ste
     if radius == 0:
         return x
     table = _extend(x.swapaxes(axis, 0), radius, periodic, np.inf)
+    return doubling(table, radius, step_cost).swapaxes(0, axis)
+
+
+def doubling(table: FloatArray, radius: int, step_cost: float) -> FloatArray:
+    """:func:`window_min_linear`'s doubling along the first axis of ``table`` extended by ``radius``
+    (clamped) on each side: ``n + 2·radius`` entries in, ``n`` out, each from the ``2·radius + 1``
+    entries centred on it by the same operations in the same order, whatever ``n`` is (so a
+    window of ``2·radius + 1`` entries alone gives its centre's value bit for bit)."""
     covered = 0
     while covered < radius:
         t = min(covered + 1, radius - covered)
@@ -81,4 +89,9 @@ def window_min_linear(x: FloatArray, radius: int, axis: int, periodic: bool, ste
         side += t * step_cost
         table = np.minimum(side, table[t:-t])
         covered += t
-    return table.swapaxes(0, axis)
+    return table
+
+
+def clamped_radius(radius: int, size: int, periodic: bool) -> int:
+    """The radius the window functions use along an axis of ``size`` (``size // 2`` periodic, ``size − 1`` not)."""
+    return _clamp(radius, size, periodic)
