@@ -6,11 +6,12 @@ joint. As a :class:`~pipeline.sampling.grid.JointAngleSource` it gives whole pos
 one tool rotation of them or single states, so a problem of 10⁴ poses × 360 β × 8
 branches never holds its 1.6 GB of angles.
 
-Blocks of poses, and the joint-range check of :func:`pipeline.bench.dp.synthetic_problem`,
-come from compiled loops (:func:`_block_angles`, :func:`_block_inside`) that do the
-arithmetic of the array formulation (:meth:`SyntheticAngles._at`, which single states still
-use) angle by angle and in the same order, so every view gives the same angles bit for
-bit (tested) without its temporaries.
+Blocks of poses, single states, and the joint-range check of
+:func:`pipeline.bench.dp.synthetic_problem` come from compiled loops (:func:`_block_angles`,
+:func:`_state_angles`, :func:`_block_inside`) that evaluate each angle by one expression
+(:func:`_angle`) from the same tabulated factors, so every view gives the same angles bit
+for bit (tested). The sine of a sum is expanded, ``sin(β + φ + d p) = sin(β + φ) cos(d p) +
+cos(β + φ) sin(d p)``, with the first factors tabulated once per (β, branch, joint).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from pipeline.types import BoolArray, FloatArray, IntArray
+from pipeline.types import BoolArray, FloatArray
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -39,7 +40,7 @@ def _angle(
     k: int,
     i: int,
 ) -> float:
-    """``((sin·cos(turn) + cos·sin(turn)) · amplitude + offset) + tool`` of one angle (rad), as :meth:`_at` adds."""
+    """``((sin·cos(turn) + cos·sin(turn)) · amplitude + offset) + tool`` of one angle (rad), in this order."""
     wave = sine[b, k, i] * cos_turn[p, i] + cosine[b, k, i] * sin_turn[p, i]
     angle: float = wave * amplitude[k, i] + offset[k, i] + tool[a, i]
     return angle
@@ -67,6 +68,27 @@ def _block_angles(
                         out[p, a, b, k, i] = _angle(
                             sine, cosine, cos_turn, sin_turn, amplitude, offset, tool, p, a, b, k, i
                         )
+
+
+@numba.njit(cache=True, nogil=True)
+def _state_angles(
+    sine: np.ndarray,
+    cosine: np.ndarray,
+    cos_turn: np.ndarray,
+    sin_turn: np.ndarray,
+    amplitude: np.ndarray,
+    offset: np.ndarray,
+    tool: np.ndarray,
+    p: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    k: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Angles ``out (N, n)`` (rad) of the states ``(p, a, b, k)`` ``(N,)``, ``p`` a row of ``cos_turn, sin_turn``."""
+    for j in range(out.shape[0]):
+        for i in range(out.shape[1]):
+            out[j, i] = _angle(sine, cosine, cos_turn, sin_turn, amplitude, offset, tool, p[j], a[j], b[j], k[j], i)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -129,36 +151,19 @@ class SyntheticAngles:
         """Bytes the array would take if it were stored."""
         return int(np.prod(self.shape)) * 8
 
-    def _at(self, pose: FloatArray, rotation: FloatArray, parameter: IntArray | slice) -> FloatArray:
-        """Angles at broadcast ``pose``, ``rotation`` (rad) and parameter index arrays, branches and joints last.
-
-        The sine of a sum is expanded, ``sin(β + φ + d p) = sin(β + φ) cos(d p) + cos(β + φ) sin(d p)``,
-        with the first factors tabulated once per (β, branch, joint): no sine per angle.
-        """
-        turn = self.drift * pose[..., None, None]
-        sine = self._sine if isinstance(parameter, slice) else self._sine[parameter]
-        cosine = self._cosine if isinstance(parameter, slice) else self._cosine[parameter]
-        # offset + amplitude (sin·cos(turn) + cos·sin(turn)) + coupling·rotation, in place.
-        tool = self.coupling * rotation[..., None, None]
-        out: FloatArray = np.empty(np.broadcast_shapes(turn.shape, sine.shape, tool.shape))
-        np.multiply(sine, np.cos(turn), out=out)
-        out += cosine * np.sin(turn)
-        out *= self.amplitude
-        out += self.offset
-        out += tool
-        return out
-
-    def _factors(self, start: int, stop: int, rotations: FloatArray) -> _Factors:
-        """The compiled loops' arguments for poses ``start … stop − 1`` at ``rotations (A',)`` (rad):
-        the cosine and sine of each pose's turn ``(m, n)`` and the tool's term ``(A', n)``, as :meth:`_at`
-        forms them."""
-        turn = self.drift * np.arange(start, min(stop, self.poses), dtype=float)[:, None]
+    def _factors(self, poses: FloatArray, rotations: FloatArray) -> _Factors:
+        """The compiled loops' arguments for the pose numbers ``poses (m,)`` at ``rotations (A',)`` (rad):
+        the cosine and sine of each pose's turn ``(m, n)`` and the tool's term ``(A', n)``."""
+        turn = self.drift * poses[:, None]
         tool = self.coupling * rotations[:, None]
         return (self._sine, self._cosine, np.cos(turn), np.sin(turn), self.amplitude, self.offset, tool)
 
+    def _range(self, start: int, stop: int) -> FloatArray:
+        return np.arange(start, min(stop, self.poses), dtype=float)
+
     def _block(self, start: int, stop: int, rotations: FloatArray) -> FloatArray:
         """Angles of poses ``start … stop − 1`` at ``rotations (A',)``, ``(m, A', B, K, n)``."""
-        factors = self._factors(start, stop, rotations)
+        factors = self._factors(self._range(start, stop), rotations)
         out: FloatArray = np.empty((factors[2].shape[0], rotations.size) + self.shape[2:])
         _block_angles(*factors, out)
         return out
@@ -174,7 +179,7 @@ class SyntheticAngles:
     def block_inside(self, start: int, stop: int, limit_rad: FloatArray) -> BoolArray:
         """Whether every angle of each state of poses ``start … stop − 1`` is within ``|q_i| <= limit_rad[i]``,
         ``(m, A, B, K)``: the check of :meth:`block` without its angles."""
-        factors = self._factors(start, stop, self.tool_rotation_rad)
+        factors = self._factors(self._range(start, stop), self.tool_rotation_rad)
         out: BoolArray = np.empty((factors[2].shape[0],) + self.shape[1:4], dtype=bool)
         _block_inside(*factors, np.asarray(limit_rad, dtype=float), out)
         return out
@@ -182,14 +187,10 @@ class SyntheticAngles:
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
         """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``."""
         poses, a, b, k = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b, k))
-        every = self._at(poses.astype(float), self.tool_rotation_rad[a], b)  # (N, K, n)
-        out: FloatArray = every[np.arange(poses.size), k]
+        distinct, row = np.unique(poses, return_inverse=True)
+        out: FloatArray = np.empty((poses.size, self.shape[4]))
+        _state_angles(*self._factors(distinct.astype(float), self.tool_rotation_rad), row, a, b, k, out)
         return out
-
-    def columns(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> FloatArray:
-        """Angles ``(N, K, n)`` of every branch of the states ``(poses, a, b)`` ``(N,)``."""
-        poses, a, b = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b))
-        return self._at(poses.astype(float), self.tool_rotation_rad[a], b)
 
     def head(self, poses: int) -> SyntheticAngles:
         """The angles of the first ``poses`` poses."""

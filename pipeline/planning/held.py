@@ -249,12 +249,6 @@ class _ColumnAngles:
         rotation = a if self.rotation is None else np.full_like(a, self.rotation)
         return self.problem.q_states(poses, rotation, self.columns_b[k], self.columns_k[k])
 
-    def columns(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> FloatArray:
-        count = self.columns_b.size
-        k = np.tile(np.arange(count), np.size(poses))
-        q = self.states(np.repeat(poses, count), np.repeat(a, count), np.repeat(b, count), k)
-        return q.reshape(np.size(poses), count, -1)
-
     def head(self, poses: int) -> _ColumnAngles:
         return _ColumnAngles(self.problem, self.columns_b, self.columns_k, poses, self.rotation)
 

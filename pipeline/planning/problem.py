@@ -215,13 +215,6 @@ class PathProblem:
             return out
         return self.q.states(poses, a, b, k)
 
-    def q_columns(self, poses: IntArray, a: IntArray, b: IntArray) -> FloatArray:
-        """Joint angles (rad) ``(N, K, n)`` of every branch of the states ``(poses, a, b)`` ``(N,)``."""
-        if isinstance(self.q, np.ndarray):
-            out: FloatArray = self.q[poses, a, b]
-            return out
-        return self.q.columns(poses, a, b)
-
     def motion_rad(self, source: IntArray, target: IntArray) -> FloatArray:
         """Motion (rad) of transitions between states ``(..., 3)`` = (a, b, k) (module docstring)."""
         source = np.asarray(source, dtype=np.int64)

@@ -39,9 +39,7 @@ _SAMPLE = 1 << 16
 def _rounded_up(x: FloatArray) -> np.ndarray:
     """``x`` as float32, each element the smallest float32 not below it (−inf stays −inf)."""
     out = x.astype(np.float32)
-    low = out < x
-    out[low] = np.nextafter(out[low], np.float32(np.inf))
-    return out
+    return np.where(out < x, np.nextafter(out, np.float32(np.inf)), out)
 
 
 def _rounded_down(x: float) -> np.float32:
@@ -111,19 +109,18 @@ class RelaxedBounds:
         while 0 <= pose < problem.n_poses:
             low, high = self._run(pose, backwards)
             rule = self.rules[low] if backwards else self.rules[low - 1]
-            score = self._score(low, high)
             if _is_line(problem, rule):
-                rows = score.shape[:1] + problem.state_shape[1:]
+                rows = problem.state_shape[1:]
                 out = np.empty(rows)
                 relaxed_kernels.line_run(
-                    np.ascontiguousarray(last.reshape(rows[1:])), score.reshape(rows), rule.parameter_radius,
-                    backwards, out,
+                    np.ascontiguousarray(last.reshape(rows)), problem.values[low:high].reshape((-1,) + rows),
+                    self.usable[low:high].reshape((-1,) + rows), self.sign, rule.parameter_radius, backwards,
+                    self.bounds[low:high].reshape((-1,) + rows), out,
                 )  # fmt: skip
-                out = out.reshape(score.shape)
+                last = out.reshape(problem.state_shape)
             else:
-                out = _general_step(last, rule, score[0])[None]
-            self._store(low, out, backwards)
-            last = out[0] if backwards else out[-1]
+                last = _general_step(last, rule, self._score(low, high)[0])
+                self._store(low, last[None], backwards)
             pose = low - 1 if backwards else high
         return last
 

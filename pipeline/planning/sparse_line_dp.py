@@ -4,8 +4,7 @@ When the relaxed bounds (:mod:`pipeline.planning.relaxed_bounds`) leave a small 
 the states as targets, the dense passes would still screen, sweep and store every state.
 These passes list each pose's targets (ascending flat index ``b·K + k``) and keep, per
 target only, its edge mask, score and least motion. The joint angles are gathered per
-``(pose, b)`` column (every branch at once, as the inverse kinematics solves them) for
-the targets and the sources in their windows. Transitions of any other rule take the
+state for the targets and the sources taking part in their windows. Transitions of any other rule take the
 general step on dense rows, as :class:`~pipeline.planning.line_dp.LinePasses` does. The
 plan is the dense passes' own, ties included (:mod:`pipeline.planning.sparse_line_kernels`).
 """
@@ -85,22 +84,22 @@ class SparseLinePasses:
             return
         _, parameters, branches = problem.state_shape
         count = stop - start
-        target_columns = np.zeros((count + 1, parameters), dtype=bool)
-        pose_of = np.repeat(np.arange(1, count + 1), np.diff(self._relative_offsets(start, stop)))
-        target_columns[pose_of, self.flat[rows] // branches] = True
-        needed = target_columns.copy()
-        for offset in range(-rule.parameter_radius, rule.parameter_radius + 1):
-            needed[:-1] |= np.roll(target_columns[1:], offset, axis=1)
-        pose_index, b = np.nonzero(needed)
-        column = np.full(needed.shape, -1, dtype=np.int64)
-        column[pose_index, b] = np.arange(pose_index.size)
-        q = problem.q_columns(pose_index + (start - 1), np.zeros_like(b), b)
+        taking_part = np.ascontiguousarray(self.sources[start - 1 : stop - 1]).reshape(count, parameters, branches)
+        row_of = np.empty((count + 1, parameters, branches), dtype=np.int64)
+        capacity = (rows.stop - rows.start) * (2 * rule.parameter_radius + 2)
+        pose_index, b, k = (np.empty(capacity, dtype=np.int64) for _ in range(3))
+        offsets = self._relative_offsets(start, stop)
+        gathered = sparse_line_kernels.gathered_states(
+            self.flat[rows], offsets, taking_part, rule.parameter_radius, row_of, pose_index, b, k
+        )
+        pose_index, b, k = pose_index[:gathered], b[:gathered], k[:gathered]
+        q = problem.q_states(pose_index + (start - 1), np.zeros_like(b), b, k)
         sparse_line_kernels.edge_masks(
             np.ascontiguousarray(q, dtype=np.float64),
-            column,
-            np.ascontiguousarray(self.sources[start - 1 : stop - 1]).reshape(count, parameters, branches),
+            row_of,
+            taking_part,
             self.flat[rows],
-            self._relative_offsets(start, stop),
+            offsets,
             rule.parameter_radius,
             float(rule.joint_limit_rad),
             full,

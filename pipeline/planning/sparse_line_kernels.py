@@ -14,10 +14,51 @@ import numba
 import numpy as np
 
 
+@numba.njit(cache=True, nogil=True)
+def gathered_states(  # pragma: no cover - compiled
+    flat: np.ndarray,
+    offsets: np.ndarray,
+    source_ok: np.ndarray,
+    radius: int,
+    row_of: np.ndarray,
+    pose: np.ndarray,
+    parameter: np.ndarray,
+    branch: np.ndarray,
+) -> int:
+    """Numbers the states whose joint angles :func:`edge_masks` reads: the listed targets of poses
+    ``1 … m`` and the sources taking part in their windows (``source_ok`` ``(m, B, K)``, poses
+    ``0 … m − 1``). ``row_of`` ``(m + 1, B, K)`` gets each one's row (in ``(pose, b, k)`` order),
+    −1 elsewhere; ``pose``, ``parameter``, ``branch`` (capacity: targets × (W + 1)) the states of
+    the rows. Returns their count."""
+    layers, parameters, branches = source_ok.shape
+    needed = -2
+    row_of[:] = -1
+    for i in range(layers):
+        for j in range(offsets[i], offsets[i + 1]):
+            b, k = flat[j] // branches, flat[j] % branches
+            row_of[i + 1, b, k] = needed
+            source = b - radius + (parameters if b < radius else 0)
+            for _ in range(2 * radius + 1):
+                if source_ok[i, source, k]:
+                    row_of[i, source, k] = needed
+                source += 1
+                if source == parameters:
+                    source = 0
+    count = 0
+    for i in range(layers + 1):
+        for b in range(parameters):
+            for k in range(branches):
+                if row_of[i, b, k] == needed:
+                    row_of[i, b, k] = count
+                    pose[count], parameter[count], branch[count] = i, b, k
+                    count += 1
+    return count
+
+
 @numba.njit(cache=True, nogil=True, parallel=True)
 def edge_masks(  # pragma: no cover - compiled
     q: np.ndarray,
-    column: np.ndarray,
+    row_of: np.ndarray,
     source_ok: np.ndarray,
     flat: np.ndarray,
     offsets: np.ndarray,
@@ -28,20 +69,20 @@ def edge_masks(  # pragma: no cover - compiled
 ) -> None:
     """The edge masks ``out`` (per listed target) of the transitions into poses ``1 … m``.
 
-    ``q`` ``(N, K, n)``: the joint angles of the gathered columns; ``column`` ``(m + 1, B)``:
-    the row of ``q`` holding pose ``i``'s column ``b`` (−1: not gathered; every target's
-    column and every column of its sources' window are). ``source_ok`` ``(m, B, K)``: the
+    ``q`` ``(N, n)``: the joint angles of the gathered states; ``row_of`` ``(m + 1, B, K)``: the
+    row of ``q`` holding each state of poses ``0 … m`` (−1: not gathered; every target and
+    every source taking part in its window are). ``source_ok`` ``(m, B, K)``: the
     states of poses ``0 … m − 1`` taking part as sources. An edge passes when its source
     takes part and ``|Δq_i| ≤ limit`` for every joint, in float64.
     """
     layers, parameters, branches = source_ok.shape
-    joints = q.shape[2]
+    joints = q.shape[1]
     width = 2 * radius + 1
     for i in numba.prange(layers):
         for j in range(offsets[i], offsets[i + 1]):
             target = flat[j]
             b, k = target // branches, target % branches
-            row = column[i + 1, b]
+            row = row_of[i + 1, b, k]
             mask = np.uint64(0)
             taking_part = np.uint64(0)
             source = b - radius + (parameters if b < radius else 0)
@@ -49,10 +90,10 @@ def edge_masks(  # pragma: no cover - compiled
                 if source_ok[i, source, k]:
                     bit = np.uint64(1) << np.uint64(d)
                     taking_part |= bit
-                    other = column[i, source]
+                    other = row_of[i, source, k]
                     fits = True
                     for n in range(joints):
-                        if not abs(q[row, k, n] - q[other, k, n]) <= limit:
+                        if not abs(q[row, n] - q[other, n]) <= limit:
                             fits = False
                             break
                     if fits:

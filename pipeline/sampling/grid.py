@@ -15,7 +15,7 @@ class JointAngleSource(Protocol):
 
     ``bound_rad`` bounds ``|q_i|`` at every valid state; :meth:`block` gives whole
     poses, :meth:`rotation_block` one tool rotation of them, :meth:`states` one
-    state per row, :meth:`columns` every branch ``(N, K, n)`` of one ``(pose, a, b)`` per row.
+    state per row.
     """
 
     shape: tuple[int, int, int, int, int]
@@ -29,8 +29,6 @@ class JointAngleSource(Protocol):
     def rotation_block(self, start: int, stop: int, rotation: int) -> FloatArray: ...
 
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray: ...
-
-    def columns(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> FloatArray: ...
 
     def head(self, poses: int) -> JointAngleSource: ...
 

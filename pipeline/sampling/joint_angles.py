@@ -115,14 +115,15 @@ class GridJointAngles:
         return np.stack([self._kept[p] for p in poses.tolist()])
 
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
-        """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``."""
+        """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``; each ``(pose, a, b)`` solved once
+        (the inverse kinematics gives every branch of it)."""
         poses, a, b, k = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b, k))
-        return self._solve(poses, a, b)[np.arange(poses.size), k]
-
-    def columns(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> FloatArray:
-        """Angles ``(N, K, n)`` of every branch of the states ``(poses, a, b)`` ``(N,)``."""
-        poses, a, b = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b))
-        return self._solve(poses, a, b)
+        _, rotations, parameters = self.shape[:3]
+        columns, row = np.unique((poses * rotations + a) * parameters + b, return_inverse=True)
+        pose_of, rest = np.divmod(columns, rotations * parameters)
+        solved = self._solve(pose_of, rest // parameters, rest % parameters)
+        out: FloatArray = solved[row, k]
+        return out
 
     def head(self, poses: int) -> GridJointAngles:
         """The angles of the first ``poses`` poses."""

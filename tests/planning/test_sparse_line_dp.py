@@ -61,9 +61,9 @@ def test_the_pruned_targets_of_a_synthetic_path() -> None:
     _both(problem, Mode.varying(), targets)
 
 
-def test_columns_are_the_blocks_angles() -> None:
-    problem = synthetic_problem(5, 3, 12, 4, seed=1)
+def test_gathered_states_are_the_blocks_angles() -> None:
+    problem = synthetic_problem(40, 3, 36, 8, seed=1)
     rng = np.random.default_rng(0)
-    poses, a, b = rng.integers(0, 5, 40), rng.integers(0, 3, 40), rng.integers(0, 12, 40)
-    block = problem.q_block(0, 5)
-    assert np.array_equal(problem.q_columns(poses, a, b), block[poses, a, b])
+    poses, a, b, k = (rng.integers(0, n, 5000) for n in (40, 3, 36, 8))
+    block = problem.q_block(0, 40)
+    assert np.array_equal(problem.q_states(poses, a, b, k), block[poses, a, b, k])
