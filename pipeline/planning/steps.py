@@ -41,9 +41,9 @@ def best_predecessor(
     evaluated (:mod:`pipeline.planning.target_steps`), to the same values.
     """
     if cap is not None:
-        targets = np.flatnonzero(cap.reshape(-1) > -np.inf)
-        if target_steps.few(targets.size, edges):
-            return target_steps.best_at(previous_ext, rule, layer, edges, targets, cap)
+        wanted = cap > -np.inf
+        if target_steps.few(int(np.count_nonzero(wanted)), edges):
+            return target_steps.best_at(previous_ext, rule, layer, edges, np.flatnonzero(wanted), cap)
     previous = previous_ext[: edges.sentinel].reshape(edges.problem.state_shape)
     row_window = window_max(previous, rule.parameter_radius, 1, True)
     window = window_max(row_window, rule.tool_radius, 0, False)
@@ -71,10 +71,8 @@ def least_motion(
     least-motion pass adds an infinite penalty there); where the needed states are few,
     only they are evaluated (:mod:`pipeline.planning.target_steps`), to the same values.
     """
-    if needed is not None:
-        targets = np.flatnonzero(needed)
-        if target_steps.few(targets.size, edges):
-            return target_steps.least_at(previous_ext, rule, layer, edges, targets, needed)
+    if needed is not None and target_steps.few(int(np.count_nonzero(needed)), edges):
+        return target_steps.least_at(previous_ext, rule, layer, edges, np.flatnonzero(needed), needed)
     previous = previous_ext[: edges.sentinel].reshape(edges.problem.state_shape)
     row_window = window_min_linear(previous, rule.parameter_radius, 1, True, edges.beta_step)
     value = window_min_linear(row_window, rule.tool_radius, 0, False, edges.tool_step)

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,6 +46,9 @@ from pipeline.planning.modes import Rule
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.window_edges import WindowEdges
 from pipeline.types import BoolArray, FloatArray, IntArray
+
+if TYPE_CHECKING:
+    from pipeline.planning.target_screen import ScreenedTargets
 
 # Lanes of the float32 screening's layout: joints padded with zeros to a multiple of 8.
 _LANES = 8
@@ -144,7 +148,10 @@ def classify(
     used). ``edges`` belongs to ``rule``. ``q`` ``(m + 1, A, B, K, n)``: the joint angles
     (rad) of those poses when the caller has them (default: ``problem.q_block``).
     ``targets_ok`` ``(m, A, B, K)``: fewer targets to resolve (default: ``ok[1:]``), the
-    sources and so every resolved target's verdict, codes and bits unchanged.
+    sources and so every resolved target's verdict, codes and bits unchanged. When they are
+    few (:func:`resolves_alone`), each target's window is screened alone
+    (:mod:`pipeline.planning.target_screen`), ``q`` is read only there and, when not given,
+    only the angles of those windows are solved.
     """
     count = ok.shape[0] - 1
     if not rule.checks_joints:
@@ -156,8 +163,14 @@ def classify(
     sure_fail = _float32_at_most(-rule.joint_limit_rad - margin)
     rotations, parameters, branches = problem.state_shape
     joints, states = problem.n_joints, problem.n_states
-    q = np.ascontiguousarray(problem.q_block(pose - 1, pose + count) if q is None else q, dtype=np.float64)
+    lanes_pass = bool(joints % _LANES == 0 or sure_pass >= 0)
     ok = np.ascontiguousarray(ok, dtype=np.bool_)
+    if targets_ok is not None and resolves_alone(problem, targets_ok, edges, angles_given=q is not None):
+        from pipeline.planning import target_screen  # loads numba on first use
+
+        screened = target_screen.screen(problem, pose, ok, targets_ok, edges, q, (sure_pass, sure_fail, lanes_pass))
+        return _layers(ok, rule, screened)
+    q = np.ascontiguousarray(problem.q_block(pose - 1, pose + count) if q is None else q, dtype=np.float64)
     lanes = branches * joints
     screen_kernels.use_threads(count * states)
     row_high = np.empty((count, rotations, parameters, branches, joints))
@@ -181,7 +194,7 @@ def classify(
         rule.branch_any,
         sure_pass,
         sure_fail,
-        bool(joints % _LANES == 0 or sure_pass >= 0),
+        lanes_pass,
         mixed,
         all_ok,
     )
@@ -210,3 +223,31 @@ def classify(
         pairs = all_ok[i] if rule.branch_any else None
         layers.append(JointStepLayer(pairs, targets[lo:hi], packed[lo:hi], codes[lo:hi], ok[i]))
     return layers
+
+
+def resolves_alone(problem: PathProblem, targets_ok: BoolArray, edges: WindowEdges, *, angles_given: bool) -> bool:
+    """Whether :func:`classify` screens the targets ``targets_ok`` ``(m, A, B, K)`` of a chunk each alone
+    with the chunk's angles given (``angles_given``) or not. Without them it then solves only the
+    windows' angles: a caller that would solve a chunk's angles for ``classify`` need not where this
+    is True with ``angles_given=False``."""
+    from pipeline.planning.target_screen import few
+
+    return few(int(np.count_nonzero(targets_ok)), targets_ok.shape[0], edges, angles_given=angles_given)
+
+
+def _layers(ok: BoolArray, rule: Rule, screened: ScreenedTargets) -> list[JointStepLayer]:
+    """The layers of a chunk from the screening of its targets alone, as :func:`classify` forms them."""
+    count = ok.shape[0] - 1
+    chosen = np.flatnonzero(screened.mixed)
+    layer_of, mixed = screened.layer_of[chosen], screened.targets[chosen]
+    packed, codes = screened.packed[chosen], screened.codes[chosen]
+    all_ok = None
+    if rule.branch_any:
+        branches = screened.all_ok.shape[1]
+        all_ok = np.zeros(ok[1:].shape + (branches,), dtype=np.bool_)
+        all_ok.reshape(count, -1, branches)[screened.layer_of, screened.targets] = screened.all_ok
+    bounds = np.searchsorted(layer_of, np.arange(count + 1))
+    return [
+        JointStepLayer(None if all_ok is None else all_ok[i], mixed[lo:hi], packed[lo:hi], codes[lo:hi], ok[i])
+        for i, (lo, hi) in enumerate(itertools.pairwise(bounds))
+    ]
