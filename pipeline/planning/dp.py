@@ -31,7 +31,7 @@ import numpy as np
 from pipeline.exceptions import InputError
 from pipeline.planning import line_dp, sparse_line_dp
 from pipeline.planning.infeasible import explain
-from pipeline.planning.modes import Mode, Rule, transition_rule
+from pipeline.planning.modes import Mode, Rule, transition_rules
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress, Stages, stage
 from pipeline.planning.relaxed_bounds import RelaxedBounds
@@ -172,7 +172,7 @@ def solve(
     mode = Mode.varying() if mode is None else mode
     start = time.perf_counter()
     sources = plan_valid(problem, mode, restrict)
-    rules = tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
+    rules = transition_rules(problem, mode)
     bounds = RelaxedBounds(problem, rules, sources)
     if bounds.upper > -np.inf:
         sign = 1.0 if problem.maximise else -1.0
@@ -245,9 +245,7 @@ def first_unreached(problem: PathProblem, mode: Mode, progress: Stages | None = 
     ``progress`` reports the poses done of the ``bottleneck pass``.
     """
     valid = plan_valid(problem, mode)
-    transitions = _Transitions(
-        problem, valid, tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses)), valid
-    )
+    transitions = _Transitions(problem, valid, transition_rules(problem, mode), valid)
     layers = _bottleneck_layers(transitions, _Scores(problem, valid), stage(progress, "bottleneck pass"))
     return _first_unreached(problem, layers)
 

@@ -119,6 +119,16 @@ class Rule:
         return math.isfinite(self.joint_limit_rad)
 
 
+def transition_rules(problem: PathProblem, mode: Mode) -> tuple[Rule, ...]:
+    """The rules of every transition, ``[p − 1]`` into pose ``p``: :func:`transition_rule`'s, the two
+    kinds (across a segment break or not) built once and shared."""
+    kinds = {
+        bool(broken): transition_rule(problem, mode, int(np.flatnonzero(problem.segment_break[1:] == broken)[0]) + 1)
+        for broken in np.unique(problem.segment_break[1:])
+    }
+    return tuple(kinds[bool(broken)] for broken in problem.segment_break[1:])
+
+
 def transition_rule(problem: PathProblem, mode: Mode, pose: int) -> Rule:
     """The rule of the transition into ``pose`` (1 ≤ pose < P) under ``mode``.
 

@@ -27,31 +27,28 @@ def gathered_states(  # pragma: no cover - compiled
 ) -> int:
     """Numbers the states whose joint angles :func:`edge_masks` reads: the listed targets of poses
     ``1 … m`` and the sources taking part in their windows (``source_ok`` ``(m, B, K)``, poses
-    ``0 … m − 1``). ``row_of`` ``(m + 1, B, K)`` gets each one's row (in ``(pose, b, k)`` order),
-    −1 elsewhere; ``pose``, ``parameter``, ``branch`` (capacity: targets × (W + 1)) the states of
+    ``0 … m − 1``). ``row_of`` ``(m + 1, B, K)`` gets each one's row (in the order of their first
+    use), −1 elsewhere; ``pose``, ``parameter``, ``branch`` (capacity: targets × (W + 1)) the states of
     the rows. Returns their count."""
     layers, parameters, branches = source_ok.shape
-    needed = -2
     row_of[:] = -1
+    count = 0
     for i in range(layers):
         for j in range(offsets[i], offsets[i + 1]):
             b, k = flat[j] // branches, flat[j] % branches
-            row_of[i + 1, b, k] = needed
+            if row_of[i + 1, b, k] < 0:
+                row_of[i + 1, b, k] = count
+                pose[count], parameter[count], branch[count] = i + 1, b, k
+                count += 1
             source = b - radius + (parameters if b < radius else 0)
             for _ in range(2 * radius + 1):
-                if source_ok[i, source, k]:
-                    row_of[i, source, k] = needed
+                if source_ok[i, source, k] and row_of[i, source, k] < 0:
+                    row_of[i, source, k] = count
+                    pose[count], parameter[count], branch[count] = i, source, k
+                    count += 1
                 source += 1
                 if source == parameters:
                     source = 0
-    count = 0
-    for i in range(layers + 1):
-        for b in range(parameters):
-            for k in range(branches):
-                if row_of[i, b, k] == needed:
-                    row_of[i, b, k] = count
-                    pose[count], parameter[count], branch[count] = i, b, k
-                    count += 1
     return count
 
 
@@ -104,6 +101,20 @@ def edge_masks(  # pragma: no cover - compiled
             out[j] = full if mask == taking_part else mask
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _advance(row: np.ndarray, flat: np.ndarray, offsets: np.ndarray, i: int, listed: np.ndarray, fill: float) -> None:
+    """Turn the dense ``row`` of pose ``i − 1``'s values (the run's first ``row``: any) into pose ``i``'s:
+    ``fill`` off its listed targets, ``listed`` ``[offsets[i] : offsets[i + 1]]`` on them. Costs per target,
+    except for the first pose of the run."""
+    if i == 0:
+        row[:] = fill
+    else:
+        for j in range(offsets[i - 1], offsets[i]):
+            row[flat[j]] = fill
+    for j in range(offsets[i], offsets[i + 1]):
+        row[flat[j]] = listed[j]
+
+
 @numba.njit(cache=True, nogil=True)
 def bottleneck_run(  # pragma: no cover - compiled
     previous: np.ndarray,
@@ -123,9 +134,9 @@ def bottleneck_run(  # pragma: no cover - compiled
     branches = previous.size // parameters
     width = 2 * radius + 1
     last = previous.copy()
+    current = np.empty(flat.size)
     best_of_pose = -np.inf
     for i in range(offsets.size - 1):
-        out[:] = -np.inf
         best_of_pose = -np.inf
         for j in range(offsets[i], offsets[i + 1]):
             target = flat[j]
@@ -141,11 +152,11 @@ def bottleneck_run(  # pragma: no cover - compiled
                 source += 1
                 if source == parameters:
                     source = 0
-            value = min(score[j], best)
-            out[target] = value
-            if value > best_of_pose:
-                best_of_pose = value
-        last[:] = out
+            current[j] = min(score[j], best)
+            if current[j] > best_of_pose:
+                best_of_pose = current[j]
+        _advance(last, flat, offsets, i, current, -np.inf)
+    out[:] = last
     return best_of_pose
 
 
@@ -179,7 +190,6 @@ def motion_run(  # pragma: no cover - compiled
     local = np.empty(width)
     spare = np.empty(width)
     for i in range(offsets.size - 1):
-        out[:] = np.inf
         for j in range(offsets[i], offsets[i + 1]):
             target = flat[j]
             if not reaches[j]:
@@ -219,8 +229,8 @@ def motion_run(  # pragma: no cover - compiled
                     if source == parameters:
                         source = 0
             motion[j] = least + 0.0
-            out[target] = motion[j]
-        last[:] = out
+        _advance(last, flat, offsets, i, motion, np.inf)
+    out[:] = last
 
 
 @numba.njit(cache=True, nogil=True, inline="always")

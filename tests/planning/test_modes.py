@@ -87,3 +87,14 @@ def test_inclusion_follows_the_modes_holds() -> None:
     assert Mode.fixed(2).includes(Mode.fixed(2, 1)) and not Mode.fixed(2).includes(Mode.fixed(3))
     assert not Mode.fixed(2, 1).includes(Mode.fixed(2)) and not Mode.varying(1).includes(Mode.constant())
     assert Mode.varying(1).includes(Mode.constant(1))
+
+
+def test_transition_rules_are_each_transitions_rule() -> None:
+    from pipeline.planning.modes import transition_rule, transition_rules
+    from tests.planning.planning_instances import modes_for, random_problem
+
+    for seed in range(30):
+        problem = random_problem(seed, max_poses=7)
+        for mode in modes_for(problem, seed):
+            expected = tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
+            assert transition_rules(problem, mode) == expected
