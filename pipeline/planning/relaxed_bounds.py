@@ -8,15 +8,17 @@ rule's windows (tool rotation, parameter, branch), so the relaxed bottleneck val
 
 (score = the value, negated for a minimised index; −inf where the state may not be used)
 bound every allowed path: a path whose worst score reaches ``t`` passes only states with
-``min(F, G) ≥ t`` (the *relaxed bound* of a state), and no path beats ``U = max F_{P−1}``.
-Windows are symmetric, so the backward recursion has the same form as the forward one.
+``F ≥ t`` and ``G ≥ t``, and no path beats ``U = max G_0``. Windows are symmetric, so
+the backward recursion has the same form as the forward one.
 
-The planner's recursions give the same plan when only the states whose relaxed bound
-reaches a threshold ``t`` are their targets, provided the optimum reaches ``t``: every
-state an optimal path uses, and every predecessor with a finite value of such a state,
-reaches it (:mod:`pipeline.planning.dp`). :class:`RelaxedBounds` keeps the bounds as
-float32, rounded up, so a comparison with a threshold rounded down never drops a state
-that reaches it.
+:class:`RelaxedBounds` keeps ``G`` (float32, rounded up, so that a comparison with a
+threshold rounded down never drops a state that reaches it) and ``U``. For a threshold
+``t`` the *targets* are the states with ``F ≥ t`` and ``G ≥ t``: the states a relaxed
+path reaches from the first pose through states whose score and ``G`` reach ``t`` (on
+such a path every state's ``G`` reaches ``t`` when the last one's does), found by one
+forward pass of reachability. The planner's recursions give the same plan over these
+targets alone when the optimum reaches ``t``: every state an optimal path uses, and
+every predecessor with a finite value of such a state, is one (:mod:`pipeline.planning.dp`).
 """
 
 from __future__ import annotations
@@ -62,10 +64,11 @@ def _general_step(last: FloatArray, rule: Rule, score: FloatArray) -> FloatArray
 
 
 class RelaxedBounds:
-    """The relaxed bounds ``(P, A, B, K)`` of ``problem``'s states under ``rules`` (``rules[p − 1]``: into pose ``p``).
+    """The relaxed bounds of ``problem``'s states under ``rules`` (``rules[p − 1]``: into pose ``p``).
 
-    ``usable`` ``(P, A, B, K)``: the states a plan may use (others score −inf). ``upper``
-    is ``U``, in score units (−inf: not even the relaxed problem has a path).
+    ``usable`` ``(P, A, B, K)``: the states a plan may use (others score −inf). ``bounds``
+    ``(P, A, B, K)``: ``G`` rounded up to float32; ``upper``: ``U`` in score units (−inf: not
+    even the relaxed problem has a path).
     """
 
     def __init__(self, problem: PathProblem, rules: tuple[Rule, ...], usable: BoolArray) -> None:
@@ -73,16 +76,15 @@ class RelaxedBounds:
         self.sign = 1.0 if problem.maximise else -1.0
         self.chunk = max(1, _CHUNK_ELEMENTS // problem.n_states)
         self.bounds = np.empty(problem.values.shape, dtype=np.float32)
-        self._pass(backwards=True)  # G, rounded up, into ``bounds``
-        self.upper = float(self._pass(backwards=False).max())  # then min(F rounded up, G) in place
+        self.upper = float(self._backward().max())
 
     def _score(self, start: int, stop: int) -> FloatArray:
         values, usable = self.problem.values[start:stop], self.usable[start:stop]
         return np.where(usable, self.sign * values, -np.inf)
 
     def _run(self, pose: int, backwards: bool) -> tuple[int, int]:
-        """Poses ``[low, high)`` of the next step, starting at ``pose``: one transition, or a run of
-        transitions of the same line rule (rule of the transition between ``p`` and ``p + 1``: ``rules[p]``)."""
+        """Poses ``[low, high)`` of the next step from ``pose``: one transition, or a run of transitions of
+        the same line rule (the transition between poses ``p`` and ``p + 1`` has rule ``rules[p]``)."""
         problem, rules = self.problem, self.rules
         rule = rules[pose] if backwards else rules[pose - 1]
         if not _is_line(problem, rule):
@@ -97,51 +99,67 @@ class RelaxedBounds:
             high += 1
         return pose, high
 
-    def _pass(self, backwards: bool) -> FloatArray:
-        """One recursion over every pose, kept by :meth:`_store`; returns the values of the pose it ends at."""
+    def _backward(self) -> FloatArray:
+        """``G`` of every pose into ``bounds``; returns pose 0's ``(A, B, K)``."""
         from pipeline.planning import relaxed_kernels  # loads numba on first use
 
         problem = self.problem
-        first = problem.n_poses - 1 if backwards else 0
-        last: FloatArray = self._score(first, first + 1)[0]
-        self._store(first, last[None], backwards)
-        pose = first - 1 if backwards else 1
-        while 0 <= pose < problem.n_poses:
-            low, high = self._run(pose, backwards)
-            rule = self.rules[low] if backwards else self.rules[low - 1]
+        poses, rows = problem.n_poses, problem.state_shape[1:]
+        last: FloatArray = self._score(poses - 1, poses)[0]
+        self.bounds[poses - 1] = _rounded_up(last)
+        pose = poses - 2
+        while pose >= 0:
+            low, high = self._run(pose, backwards=True)
+            rule = self.rules[low]
             if _is_line(problem, rule):
-                rows = problem.state_shape[1:]
-                out = np.empty(rows)
-                relaxed_kernels.line_run(
+                first = np.empty(rows)
+                relaxed_kernels.backward_run(
                     np.ascontiguousarray(last.reshape(rows)), problem.values[low:high].reshape((-1,) + rows),
-                    self.usable[low:high].reshape((-1,) + rows), self.sign, rule.parameter_radius, backwards,
-                    self.bounds[low:high].reshape((-1,) + rows), out,
+                    self.usable[low:high].reshape((-1,) + rows), self.sign, rule.parameter_radius,
+                    self.bounds[low:high].reshape((-1,) + rows), first,
                 )  # fmt: skip
-                last = out.reshape(problem.state_shape)
+                last = first.reshape(problem.state_shape)
             else:
                 last = _general_step(last, rule, self._score(low, high)[0])
-                self._store(low, last[None], backwards)
-            pose = low - 1 if backwards else high
+                self.bounds[low] = _rounded_up(last)
+            pose = low - 1
         return last
 
-    def _store(self, start: int, values: FloatArray, backwards: bool) -> None:
-        """Keep the values of poses ``start …`` (rounded up): as G, or as min(F, G) over G."""
-        rows = slice(start, start + values.shape[0])
-        if backwards:
-            self.bounds[rows] = _rounded_up(values)
-        else:
-            np.minimum(self.bounds[rows], _rounded_up(values), out=self.bounds[rows])
-
     def targets(self, threshold: float) -> BoolArray:
-        """The usable states whose relaxed bound reaches ``threshold`` (score units; −inf: every state
-        with a finite bound)."""
-        floor = _rounded_down(threshold) if math.isfinite(threshold) else np.float32(-np.inf)
-        out: BoolArray = self.bounds >= floor if math.isfinite(threshold) else self.bounds > floor
-        return out & self.usable
+        """The states ``(P, A, B, K)`` with ``F`` and ``G`` reaching ``threshold`` (score units; −inf: every
+        state with finite ``F`` and ``G``)."""
+        from pipeline.planning import relaxed_kernels  # loads numba on first use
+
+        problem = self.problem
+        rows = problem.state_shape[1:]
+        floor = float(_rounded_down(threshold)) if math.isfinite(threshold) else -float(np.finfo(np.float32).max)
+        out = np.empty(problem.values.shape, dtype=bool)
+        with np.errstate(invalid="ignore"):
+            out[0] = (self._score(0, 1)[0] >= threshold) & (self.bounds[0] >= floor)
+        pose = 1
+        while pose < problem.n_poses:
+            low, high = self._run(pose, backwards=False)
+            rule = self.rules[low - 1]
+            if _is_line(problem, rule):
+                relaxed_kernels.forward_run(
+                    np.ascontiguousarray(out[low - 1].reshape(rows)), problem.values[low:high].reshape((-1,) + rows),
+                    self.usable[low:high].reshape((-1,) + rows), self.sign, threshold,
+                    self.bounds[low:high].reshape((-1,) + rows), floor, rule.parameter_radius,
+                    out[low:high].reshape((-1,) + rows),
+                )  # fmt: skip
+            else:
+                with np.errstate(invalid="ignore"):
+                    qualifies = (
+                        self.usable[low] & (self._score(low, high)[0] >= threshold) & (self.bounds[low] >= floor)
+                    )
+                reached = np.where(out[low - 1], 0.0, -np.inf)
+                out[low] = _general_step(reached, rule, np.where(qualifies, 0.0, -np.inf)) == 0.0
+            pose = high
+        return out
 
     def thresholds(self, floor: float) -> list[float]:
-        """Thresholds to try in turn, from ``U`` down to ``floor`` (score units), each keeping about
-        eight times as many states as the one before."""
+        """Thresholds to try in turn, from ``U`` down to ``floor`` (score units), each about eight times
+        as many states' ``G`` reaching it as the one before."""
         if not self.upper > floor:
             return [floor]
         flat = self.bounds.reshape(-1)

@@ -27,25 +27,20 @@ def _rounded_up(x: float, bits: np.ndarray, ints: np.ndarray) -> float:
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def line_run(  # pragma: no cover - compiled
-    previous: np.ndarray,
+def backward_run(  # pragma: no cover - compiled
+    following: np.ndarray,
     values: np.ndarray,
     usable: np.ndarray,
     sign: float,
     radius: int,
-    backwards: bool,
     bounds: np.ndarray,
-    last: np.ndarray,
+    first: np.ndarray,
 ) -> None:
-    """The relaxed bottleneck values of ``m`` consecutive poses, from ``previous`` ``(B, K)``.
+    """The relaxed values ``G`` of poses ``m − 1`` down to 0, from ``following`` ``(B, K)`` (the pose after).
 
-    Pose ``i``'s value is ``min(score_i, max_{|d| ≤ r} v[(b + d) mod B, k])`` with ``v`` the
-    values of the pose before it in the pass's order (``previous`` for the first):
-    forwards from pose 0 to ``m − 1``, backwards from ``m − 1`` to 0. Each value, rounded
-    up to float32, goes to ``bounds`` ``(m, B, K)`` — as it is backwards, as the minimum
-    with what ``bounds`` holds forwards; ``last`` ``(B, K)`` gets the values of the pose the
-    run ends at. Branches run in parallel; maxima and minima select elements, so the
-    values are exact.
+    ``G_i(b, k) = min(score_i, max_{|d| ≤ r} G_{i+1}((b + d) mod B, k))``; each, rounded up to
+    float32, goes to ``bounds`` ``(m, B, K)``; ``first`` ``(B, K)`` gets pose 0's (float64).
+    Branches run in parallel; maxima and minima select elements, so the values are exact.
     """
     layers, parameters, branches = values.shape
     width = 2 * radius + 1
@@ -53,11 +48,10 @@ def line_run(  # pragma: no cover - compiled
     for k in numba.prange(branches):
         row = np.empty(extended)
         prefix = np.empty(extended)
-        current = previous[:, k].copy()
+        current = following[:, k].copy()
         bits = np.empty(1, dtype=np.float32)
         ints = bits.view(np.int32)
-        for step in range(layers):
-            i = layers - 1 - step if backwards else step
+        for i in range(layers - 1, -1, -1):
             b = parameters - radius
             for e in range(extended):
                 if b >= parameters:
@@ -65,18 +59,60 @@ def line_run(  # pragma: no cover - compiled
                 row[e] = current[b]
                 b += 1
             # van Herk–Gil-Werman over blocks of ``width``: prefix maxima, then suffix maxima in place.
-            for first in range(0, extended, width):
-                end = min(first + width, extended)
-                prefix[first] = row[first]
-                for e in range(first + 1, end):
+            for start in range(0, extended, width):
+                end = min(start + width, extended)
+                prefix[start] = row[start]
+                for e in range(start + 1, end):
                     prefix[e] = max(row[e], prefix[e - 1])
-                for e in range(end - 2, first - 1, -1):
+                for e in range(end - 2, start - 1, -1):
                     row[e] = max(row[e], row[e + 1])
             for b in range(parameters):
                 score = sign * values[i, b, k] if usable[i, b, k] else -np.inf
                 value = min(score, max(row[b], prefix[b + width - 1]))
                 current[b] = value
-                up = _rounded_up(value, bits, ints)
-                if backwards or up < bounds[i, b, k]:
-                    bounds[i, b, k] = up
-        last[:, k] = current
+                bounds[i, b, k] = _rounded_up(value, bits, ints)
+        first[:, k] = current
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def forward_run(  # pragma: no cover - compiled
+    previous: np.ndarray,
+    values: np.ndarray,
+    usable: np.ndarray,
+    sign: float,
+    threshold: float,
+    bounds: np.ndarray,
+    floor: float,
+    radius: int,
+    out: np.ndarray,
+) -> None:
+    """Which states of poses ``0 … m − 1`` a relaxed path reaches from the first pose through states that
+    *qualify* — usable, score ≥ ``threshold`` and ``bounds`` (G rounded up) ≥ ``floor`` — given
+    ``previous`` ``(B, K)``, the pose before's: ``out`` ``(m, B, K)``. A state is reached when it
+    qualifies and some state of its window at the pose before is reached. Branches run in parallel.
+    """
+    layers, parameters, branches = values.shape
+    width = 2 * radius + 1
+    extended = parameters + 2 * radius
+    for k in numba.prange(branches):
+        row = np.empty(extended, dtype=np.int64)
+        current = np.empty(parameters, dtype=np.int64)
+        for b in range(parameters):
+            current[b] = 1 if previous[b, k] else 0
+        for i in range(layers):
+            b = parameters - radius
+            for e in range(extended):
+                if b >= parameters:
+                    b -= parameters
+                row[e] = current[b]
+                b += 1
+            count = 0
+            for e in range(width - 1):
+                count += row[e]
+            for b in range(parameters):
+                count += row[b + width - 1]  # the window rows b … b + 2r
+                qualifies = usable[i, b, k] and sign * values[i, b, k] >= threshold and bounds[i, b, k] >= floor
+                reached = qualifies and count > 0
+                count -= row[b]
+                current[b] = 1 if reached else 0
+                out[i, b, k] = reached

@@ -30,8 +30,8 @@ def _allowed(rule: Rule, shape: tuple[int, int, int]) -> np.ndarray:
     return out
 
 
-def _reference(problem: PathProblem, mode: Mode) -> tuple[np.ndarray, float]:
-    """min(F, G) per state (float64) and U, by the recursions over explicit pairs."""
+def _reference(problem: PathProblem, mode: Mode) -> tuple[np.ndarray, np.ndarray, float]:
+    """F and G per state (float64) and U, by the recursions over explicit pairs."""
     usable = plan_valid(problem, mode)
     sign = 1.0 if problem.maximise else -1.0
     score = np.where(usable, sign * problem.values, -np.inf).reshape(problem.n_poses, -1)
@@ -43,7 +43,8 @@ def _reference(problem: PathProblem, mode: Mode) -> tuple[np.ndarray, float]:
     for p in range(problem.n_poses - 2, -1, -1):
         reach = np.where(pairs[p], backward[p + 1][None, :], -np.inf).max(axis=1)
         backward[p] = np.minimum(score[p], reach)
-    return np.minimum(forward, backward).reshape(problem.values.shape), float(forward[-1].max())
+    shape = problem.values.shape
+    return forward.reshape(shape), backward.reshape(shape), float(forward[-1].max())
 
 
 def _assert_rounded_up(bounds: np.ndarray, expected: np.ndarray) -> None:
@@ -53,6 +54,22 @@ def _assert_rounded_up(bounds: np.ndarray, expected: np.ndarray) -> None:
     assert np.all((below < expected) | np.isneginf(expected))
 
 
+def _check(problem: PathProblem, mode: Mode) -> None:
+    """G rounded up, U exact, and the targets of thresholds at, between and below the states' values."""
+    forward, backward, upper = _reference(problem, mode)
+    bounds = _bounds(problem, mode)
+    assert bounds.upper == upper
+    _assert_rounded_up(bounds.bounds, backward)
+    usable = plan_valid(problem, mode)
+    finite = np.unique(backward[np.isfinite(backward)])
+    for threshold in [*finite[-4:], *(finite[-4:] - 1e-9), -math.inf]:
+        floor = np.float32(threshold) if np.isfinite(threshold) else -np.inf
+        if np.isfinite(threshold) and float(floor) > threshold:
+            floor = np.nextafter(floor, np.float32(-np.inf))
+        expected = usable & (forward >= threshold) & (bounds.bounds >= floor) & np.isfinite(forward + backward)
+        assert np.array_equal(bounds.targets(float(threshold)), expected), threshold
+
+
 def _bounds(problem: PathProblem, mode: Mode) -> RelaxedBounds:
     rules = tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
     return RelaxedBounds(problem, rules, plan_valid(problem, mode))
@@ -60,14 +77,12 @@ def _bounds(problem: PathProblem, mode: Mode) -> RelaxedBounds:
 
 @pytest.mark.parametrize("seed", range(60))
 def test_bounds_match_the_recursions_over_explicit_pairs(seed: int) -> None:
-    """Each bound is the float64 one rounded up to float32 (the smallest float32 not below it)."""
+    """Each bound is G rounded up to float32 (the smallest float32 not below it); the targets are the
+    states whose F reaches the threshold and whose bound reaches it rounded down."""
     problem = random_problem(seed, max_poses=6, max_rotations=3, max_parameters=7, max_branches=3)
     problem.values[problem.valid] += np.random.default_rng(seed).uniform(-0.3, 0.3, int(problem.valid.sum()))
     for mode in modes_for(problem, seed):
-        expected, upper = _reference(problem, mode)
-        bounds = _bounds(problem, mode)
-        assert bounds.upper == upper
-        _assert_rounded_up(bounds.bounds, expected)
+        _check(problem, mode)
 
 
 @pytest.mark.parametrize("seed", range(12))
@@ -76,10 +91,7 @@ def test_line_runs_match_the_recursions_over_explicit_pairs(seed: int) -> None:
     problem = _line_problem(seed, int(np.random.default_rng(seed).integers(0, 9)), parameters=24, poses=11)
     problem.values[...] += np.random.default_rng(seed).uniform(-0.3, 0.3, problem.values.shape)
     for mode in (Mode.varying(), Mode.constant()):
-        expected, upper = _reference(problem, mode)
-        bounds = _bounds(problem, mode)
-        assert bounds.upper == upper
-        _assert_rounded_up(bounds.bounds, expected)
+        _check(problem, mode)
 
 
 def test_no_plan_beats_the_relaxed_optimum_and_thresholds_descend() -> None:
