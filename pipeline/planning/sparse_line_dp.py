@@ -85,7 +85,7 @@ class SparseLinePasses:
         _, parameters, branches = problem.state_shape
         count = stop - start
         taking_part = np.ascontiguousarray(self.sources[start - 1 : stop - 1]).reshape(count, parameters, branches)
-        row_of = np.empty((count + 1, parameters, branches), dtype=np.int64)
+        row_of = np.empty((count + 1, parameters, branches), dtype=np.int32)
         capacity = (rows.stop - rows.start) * (2 * rule.parameter_radius + 2)
         pose_index, b, k = (np.empty(capacity, dtype=np.int64) for _ in range(3))
         offsets = self._relative_offsets(start, stop)

@@ -188,7 +188,6 @@ def motion_run(  # pragma: no cover - compiled
     width = 2 * radius + 1
     last = previous.copy()
     local = np.empty(width)
-    spare = np.empty(width)
     for i in range(offsets.size - 1):
         for j in range(offsets[i], offsets[i + 1]):
             target = flat[j]
@@ -205,18 +204,18 @@ def motion_run(  # pragma: no cover - compiled
                     source += 1
                     if source == parameters:
                         source = 0
+                # In place: entry e of a level reads entries e, e + t and e + 2t of the one before,
+                # none of which an earlier entry of the level has overwritten.
                 size, covered = width, 0
-                current, other = local, spare
                 while covered < radius:
                     t = min(covered + 1, radius - covered)
                     shift = t * step_cost
                     for e in range(size - 2 * t):
-                        side = min(current[e], current[e + 2 * t]) + shift
-                        other[e] = min(side, current[e + t])
-                    current, other = other, current
+                        side = min(local[e], local[e + 2 * t]) + shift
+                        local[e] = min(side, local[e + t])
                     size -= 2 * t
                     covered += t
-                least = current[0]
+                least = local[0]
             else:
                 least = np.inf
                 source = first

@@ -149,10 +149,17 @@ def _distinct_rows(pose: np.ndarray, rotation_bits: np.ndarray) -> tuple[np.ndar
     runs' keys are sorted; the result is the same."""
     change = (pose[1:] != pose[:-1]) | (rotation_bits[1:] != rotation_bits[:-1])
     starts = np.concatenate([[0], np.flatnonzero(change) + 1]) if pose.size else np.zeros(0, dtype=np.int64)
-    key = np.stack([pose[starts], rotation_bits[starts]], axis=1)
-    _, first_run, run_key = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    run_pose, run_bits = pose[starts], rotation_bits[starts]
+    # A stable sort by (pose, bits): the first run of each key comes first among its equals, as
+    # np.unique(axis=0, return_index=True) returns it, without sorting rows as structured values.
+    order = np.lexsort((run_bits, run_pose))
+    sorted_pose, sorted_bits = run_pose[order], run_bits[order]
+    new = np.ones(order.size, dtype=bool)
+    new[1:] = (sorted_pose[1:] != sorted_pose[:-1]) | (sorted_bits[1:] != sorted_bits[:-1])
+    run_key = np.empty(order.size, dtype=np.int64)
+    run_key[order] = np.cumsum(new) - 1
     run = np.cumsum(np.concatenate([[0], change.astype(np.int64)])) if pose.size else starts
-    return starts[first_run], run_key.reshape(-1)[run]
+    return starts[order[new]], run_key[run]
 
 
 @dataclass(frozen=True)

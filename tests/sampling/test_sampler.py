@@ -229,11 +229,11 @@ def test_distinct_targets_are_those_of_np_unique() -> None:
     # solve_states finds the distinct (pose, rotation) keys from their runs; first occurrences and
     # each row's key must be np.unique's, in any order of the rows, ±0 kept apart.
     rng = np.random.default_rng(61)
-    for trial in range(200):
-        n = int(rng.integers(0, 60))
-        pose = rng.integers(0, 4, n)
+    for trial in range(240):
+        n = int(rng.integers(0, 60)) if trial < 200 else int(rng.integers(1000, 5000))
+        pose = rng.integers(0, 4 if trial < 200 else 900, n)
         pose = np.sort(pose) if trial % 2 else pose
-        bits = rng.choice(np.array([0.0, -0.0, 0.5, 1.0]), n).view(np.int64)
+        bits = rng.choice(np.array([0.0, -0.0, 0.5, 1.0, -2.0, np.pi]), n).view(np.int64)
         _, first, inverse = np.unique(np.stack([pose, bits], axis=1), axis=0, return_index=True, return_inverse=True)
         ours = sampling._distinct_rows(pose, bits)
         assert np.array_equal(ours[0], first) and np.array_equal(ours[1], inverse.reshape(-1))
