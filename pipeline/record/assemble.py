@@ -276,8 +276,11 @@ def run_record(
     heatmap: HeatMap | None,
     settings: dict[str, Any],
     software_version: str,
+    *,
+    summary_is_json: bool = False,
 ) -> RunRecord:
-    """The record the writers read: summary, per-pose arrays, URDF of arm and tool."""
+    """The record the writers read: summary, per-pose arrays, URDF of arm and tool (``summary_is_json``:
+    ``summary`` is plain JSON already, see :class:`~pipeline.record.run_record.RunRecord`)."""
     robot = serial_arm(task.robot)
     return RunRecord(
         task_name=task.name,
@@ -294,6 +297,7 @@ def run_record(
         tcp_poses=plan.tcp,
         wrench_base=plan.wrench_base,
         joint_names=tuple(f"joint_{i + 1}" for i in range(robot.n_joints)),
+        summary_is_json=summary_is_json,
     )
 
 
@@ -462,7 +466,8 @@ def record_of(planned: PlannedTask) -> RunRecord:
     exact = index_spec(task.objective.kind).unbounded_at is None or stand_ins is not None
     held = planned.problem.values if exact else None
     heatmap = heat_map(task, planned.grid, name, valid, planned.realised, path_b, held, stand_ins)
-    record = run_record(task, summary_of(planned), planned.realised, heatmap, settings_of(planned), __version__)
+    summary, settings = summary_of(planned), settings_of(planned)
+    record = run_record(task, summary, planned.realised, heatmap, settings, __version__, summary_is_json=True)
     if task.environment is None or name == "clearance_m" or planned.grid.clearance_m is None:
         return record
     clearance = heat_map(task, planned.grid, "clearance_m", valid, planned.realised, path_b)

@@ -3,7 +3,8 @@
 A heat map's column at pose ``p`` (``values[p]``, ``(B, K)``: parameter sample ``b``,
 branch ``k``) is the ``data`` of a ``foxglove.Grid`` (schema version 6): the cells as
 little-endian IEEE 754 float64 in row-major order (row ``b``, then branch ``k``),
-base64-encoded as Foxglove's JSON schemas encode ``bytes``, with ``column_count = K``,
+base64-encoded as Foxglove's JSON schemas encode ``bytes`` (standard alphabet, padded; written with
+``pybase64``, whose output is that of :func:`base64.b64encode`), with ``column_count = K``,
 ``cell_stride = 8``, ``row_stride = 8 K`` and one ``FLOAT64`` field named after the
 index. Every value is kept exactly: NaN (infeasible; written as the quiet NaN
 ``0x7FF8000000000000``), ±inf, -0.0 and subnormals. What the rows and columns stand
@@ -19,6 +20,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import pybase64
 
 from pipeline.record.channels import POSE_PERIOD_NS
 from pipeline.record.json_codec import canonical_bytes
@@ -84,7 +86,7 @@ def grid_messages(heatmap: HeatMap) -> Callable[[int], bytes]:
             block[:] = [start, _quiet(np.array(values[start : start + _BLOCK_POSES], dtype=CELL_DTYPE))]
         sec, nsec = divmod(p * POSE_PERIOD_NS, 1_000_000_000)
         stamp = b'{"nsec":%d,"sec":%d}}' % (nsec, sec)
-        return b"".join((head, base64.b64encode(block[1][p - start].tobytes()), middle, stamp))
+        return b"".join((head, pybase64.b64encode(block[1][p - start]), middle, stamp))
 
     return message
 

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.record.json_rows import SCALAR_TEXT, row_texts
+from pipeline.record.json_rows import SCALAR_TEXT, RowTable, row_texts
 
 NULL_REASONS = "null_reasons"
 
@@ -193,19 +193,31 @@ def _indented(value: JsonValue, step: str, here: str, out: list[str]) -> None:
             _indented(item, step, inner, out)
         out.append("\n" + here + "]")
     elif kind is dict and value:
-        out.append("{\n" + inner)
-        for index, key in enumerate(sorted(value)):
-            if type(key) is not str:
-                raise TypeError(f"JSON object keys must be strings, got {key!r}")
-            out.append(("," + "\n" + inner if index else "") + encode_basestring(key) + ": ")
-            _indented(value[key], step, inner, out)
-        out.append("\n" + here + "}")
+        _indented_object(value, step, here, out, {})
     elif kind is list or kind is tuple:
         out.append("[]")
     elif kind is dict:
         out.append("{}")
     else:
         out.append(_scalar_text(value))
+
+
+def _indented_object(
+    value: dict[str, JsonValue], step: str, here: str, out: list[str], written: dict[str, str]
+) -> None:
+    """Append the indented text of the non-empty object ``value`` (see :func:`_indented`), the fields
+    in ``written`` as the texts given there."""
+    inner = here + step
+    out.append("{\n" + inner)
+    for index, key in enumerate(sorted(value)):
+        if type(key) is not str:
+            raise TypeError(f"JSON object keys must be strings, got {key!r}")
+        out.append(("," + "\n" + inner if index else "") + encode_basestring(key) + ": ")
+        if key in written:
+            out.append(written[key])
+        else:
+            _indented(value[key], step, inner, out)
+    out.append("\n" + here + "}")
 
 
 def _indented_text(value: JsonValue, step: str, here: str) -> str:
@@ -224,6 +236,23 @@ def canonical_bytes(value: JsonValue, *, indent: int | None = None) -> bytes:
         return text.encode("utf-8")
     out: list[str] = []
     _indented(value, " " * indent, "", out)
+    return ("".join(out) + "\n").encode("utf-8")
+
+
+def indented_bytes_with_rows(value: dict[str, JsonValue], key: str, table: RowTable, *, indent: int = 2) -> bytes:
+    """``canonical_bytes(value, indent=indent)`` of an object whose field ``key`` is the list of rows
+    of ``table`` (:class:`~pipeline.record.json_rows.RowTable`), the rows written from the table's
+    column texts (shared with the rows' other layouts). An empty list is written as it is."""
+    rows = value[key]
+    if not (type(rows) is list and rows):
+        return canonical_bytes(value, indent=indent)
+    step = " " * indent
+    inner = step + step
+    texts = table.texts(inner, step, lambda item, at: _indented_text(item, step, at))
+    if len(texts) != len(rows):
+        raise ValueError(f"the table holds {len(texts)} rows, the object's {key!r} {len(rows)}")
+    out: list[str] = []
+    _indented_object(value, step, "", out, {key: "[\n" + inner + (",\n" + inner).join(texts) + "\n" + step + "]"})
     return ("".join(out) + "\n").encode("utf-8")
 
 

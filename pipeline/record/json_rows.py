@@ -93,32 +93,80 @@ class _Layout:
         return "{\n" + self.inner + (",\n" + self.inner).join(fields) + "\n" + self.here + "}"
 
 
-def _group_texts(rows: Sequence[dict[str, Any]], layout: _Layout) -> list[str]:
-    """The texts of rows that have the same keys in the same order."""
-    keys = sorted(rows[0])
-    if not all(type(key) is str for key in keys):
-        return [layout.value_text(row, 0) for row in rows]
-    columns: list[list[str]] = []
-    widths: list[int | None] = []
-    for key in keys:
-        values = [row[key] for row in rows]
-        texts = _scalar_texts(values)
-        if texts is not None:
-            columns.append(texts)
-            widths.append(None)
-            continue
-        lengths = set(map(len, values)) if all(type(value) is list for value in values) else set()
-        if len(lengths) == 1:
-            (width,) = lengths
-            flat = _scalar_texts(list(chain.from_iterable(values)))
-            if flat is not None:
-                columns.extend(flat[i::width] for i in range(width))
-                widths.append(width)
+class _Group:
+    """Rows that have the same keys in the same order, with the texts of their scalar columns.
+
+    ``columns`` holds one entry per ``%s`` of a row's format, in order: the texts of a
+    scalar column (or of one element of a column of equally long lists), or ``None`` where
+    the field (``keys[field]``) is written whole per row by the layout's general encoder.
+    """
+
+    def __init__(self, rows: list[dict[str, Any]]) -> None:
+        self.rows = rows
+        self.keys = sorted(rows[0])
+        self.plain = all(type(key) is str for key in self.keys)
+        self.widths: list[int | None] = []
+        self.columns: list[list[str] | None] = []
+        self.nested: list[str] = []  # the key of each ``None`` column, in order
+        if not self.plain:
+            return
+        for key in self.keys:
+            values = [row[key] for row in rows]
+            texts = _scalar_texts(values)
+            if texts is not None:
+                self.columns.append(texts)
+                self.widths.append(None)
                 continue
-        columns.append([layout.value_text(value, 1) for value in values])  # written whole, row by row
-        widths.append(None)
-    form = layout.row_format(keys, widths)
-    return [form % texts for texts in zip(*columns, strict=True)] if columns else [form % ()] * len(rows)
+            lengths = set(map(len, values)) if all(type(value) is list for value in values) else set()
+            if len(lengths) == 1:
+                (width,) = lengths
+                flat = _scalar_texts(list(chain.from_iterable(values)))
+                if flat is not None:
+                    self.columns.extend(flat[i::width] for i in range(width))
+                    self.widths.append(width)
+                    continue
+            self.columns.append(None)
+            self.nested.append(key)
+            self.widths.append(None)
+
+    def texts(self, layout: _Layout) -> list[str]:
+        """The rows' texts in ``layout``."""
+        rows = self.rows
+        if not self.plain:
+            return [layout.value_text(row, 0) for row in rows]
+        columns: list[list[str]] = []
+        nested = iter(self.nested)
+        for column in self.columns:
+            if column is None:  # written whole, row by row
+                key = next(nested)
+                column = [layout.value_text(row[key], 1) for row in rows]
+            columns.append(column)
+        form = layout.row_format(self.keys, self.widths)
+        return [form % texts for texts in zip(*columns, strict=True)] if columns else [form % ()] * len(rows)
+
+
+class RowTable:
+    """The rows of a table and the texts of their scalar columns, written once and laid out as often as
+    asked: compact (the ``/plan/poses`` messages) and indented (``summary.json``) share the
+    ``float.__repr__`` of every value. Raises ``TypeError`` for a row that is not an object."""
+
+    def __init__(self, rows: Sequence[dict[str, Any]]) -> None:
+        groups: dict[tuple[Any, ...], list[int]] = {}
+        for index, row in enumerate(rows):
+            if type(row) is not dict:
+                raise TypeError(f"row {index} is a {type(row).__name__}, not a JSON object")
+            groups.setdefault(tuple(row), []).append(index)
+        self._count = len(rows)
+        self._groups = [(indices, _Group([rows[i] for i in indices])) for indices in groups.values()]
+
+    def texts(self, here: str = "", step: str | None = None, nested: Nested = _compact) -> list[str]:
+        """The canonical JSON text of every row, in order, as :func:`row_texts` writes it."""
+        layout = _Layout(here, step, nested)
+        out: list[str] = [""] * self._count
+        for indices, group in self._groups:
+            for index, text in zip(indices, group.texts(layout), strict=True):
+                out[index] = text
+        return out
 
 
 def row_texts(
@@ -128,14 +176,4 @@ def row_texts(
     ``canonical_bytes(row)``) or indented by ``step`` with the row's braces at indentation
     ``here`` (the text ``canonical_bytes`` writes for the row inside an indented document;
     ``nested`` then writes the fields that are not columns, as the indented encoder does)."""
-    groups: dict[tuple[Any, ...], list[int]] = {}
-    for index, row in enumerate(rows):
-        if type(row) is not dict:
-            raise TypeError(f"row {index} is a {type(row).__name__}, not a JSON object")
-        groups.setdefault(tuple(row), []).append(index)
-    layout = _Layout(here, step, nested)
-    out: list[str] = [""] * len(rows)
-    for indices in groups.values():
-        for index, text in zip(indices, _group_texts([rows[i] for i in indices], layout), strict=True):
-            out[index] = text
-    return out
+    return RowTable(rows).texts(here, step, nested)

@@ -51,6 +51,7 @@ from pipeline.record.channels import (
     schema_bytes,
 )
 from pipeline.record.heatmap_grid import grid_column
+from pipeline.record.json_rows import RowTable
 from pipeline.record.mcap_writer import ArchiveWriter
 from pipeline.record.messages import archive_topics, encoded_messages
 from pipeline.record.output_dir import atomic_path
@@ -99,12 +100,14 @@ def archive_metadata(record: RunRecord) -> dict[str, str]:
     }
 
 
-def write_archive(path: Path, record: RunRecord) -> Path:
+def write_archive(path: Path, record: RunRecord, pose_rows: RowTable | None = None) -> Path:
     """Write the MCAP archive of ``record`` at ``path`` (atomically); returns ``path``.
 
-    Raises :class:`~pipeline.exceptions.OutputError` when ``path`` cannot be written.
+    ``pose_rows``: the :class:`~pipeline.record.json_rows.RowTable` of the summary's pose rows
+    when ``summary.json`` was written from it (its texts are shared). Raises
+    :class:`~pipeline.exceptions.OutputError` when ``path`` cannot be written.
     """
-    messages = encoded_messages(record)
+    messages = encoded_messages(record, pose_rows)
     topics = archive_topics(record)
     with atomic_path(Path(path)) as temporary, open(temporary, "wb") as stream, ArchiveWriter(stream) as writer:
         writer.start(profile="", library=f"plan {record.software_version}")

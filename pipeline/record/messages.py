@@ -25,7 +25,7 @@ from pipeline.record import json_codec
 from pipeline.record.channels import BASE_FRAME, CHANNELS, POSE_PERIOD_NS, PlanConfig, RobotMessage, TaskMessage
 from pipeline.record.heatmap_grid import axes_object, grid_messages
 from pipeline.record.json_codec import canonical_bytes
-from pipeline.record.json_rows import row_texts
+from pipeline.record.json_rows import RowTable, row_texts
 from pipeline.record.json_template import JsonTemplate, constant_columns, float_texts, slot
 from pipeline.record.run_record import RunRecord
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
@@ -128,9 +128,16 @@ def _transforms(record: RunRecord) -> PoseMessage:
     return numbers.messages({"transforms": entries})
 
 
-def _row_messages(rows: list[dict[str, Any]]) -> PoseMessage:
-    """Pose ``p``'s ``/plan/poses`` row as canonical JSON bytes, written a block of poses at a time
-    (:func:`~pipeline.record.json_rows.row_texts`; poses are asked for in path order)."""
+def _row_messages(rows: list[dict[str, Any]], table: RowTable | None) -> PoseMessage:
+    """Pose ``p``'s ``/plan/poses`` row as canonical JSON bytes: the compact texts of ``table`` (the
+    rows' :class:`~pipeline.record.json_rows.RowTable`, shared with ``summary.json``), or without one
+    written a block of poses at a time (:func:`~pipeline.record.json_rows.row_texts`; poses are asked
+    for in path order)."""
+    if table is not None:
+        texts = table.texts()
+        if len(texts) != len(rows):
+            raise ValueError(f"the pose-row table holds {len(texts)} rows, the summary {len(rows)}")
+        return lambda p: texts[p].encode("utf-8")
     block: list[Any] = [-1, []]  # first pose of the block written, its rows' texts
 
     def message(p: int) -> bytes:
@@ -143,7 +150,7 @@ def _row_messages(rows: list[dict[str, Any]]) -> PoseMessage:
     return message
 
 
-def _pose_messages(record: RunRecord) -> dict[str, PoseMessage]:
+def _pose_messages(record: RunRecord, pose_rows: RowTable | None) -> dict[str, PoseMessage]:
     """The message of every per-pose channel for pose ``p``, by topic."""
     rows = record.json_summary["poses"]
     names = list(record.joint_names)
@@ -159,7 +166,7 @@ def _pose_messages(record: RunRecord) -> dict[str, PoseMessage]:
     tcp = _Numbers("tcp_poses", np.hstack([record.tcp_poses.reshape(-1, 16), record.wrench_base]))
     matrix = tcp.columns(0, 16)
     messages = {
-        "/plan/poses": _row_messages(rows),
+        "/plan/poses": _row_messages(rows, pose_rows),
         "/plan/tcp": tcp.messages(
             {
                 "pose_index": _POSE,
@@ -246,14 +253,16 @@ def archive_topics(record: RunRecord) -> list[str]:
     return [spec.topic for spec in CHANNELS if spec.required or optional.get(spec.topic) is not None]
 
 
-def encoded_messages(record: RunRecord) -> Iterator[tuple[str, int, bytes]]:
-    """``(topic, sequence, canonical JSON bytes)`` of every archive message, in write order.
+def encoded_messages(record: RunRecord, pose_rows: RowTable | None = None) -> Iterator[tuple[str, int, bytes]]:
+    """``(topic, sequence, canonical JSON bytes)`` of every archive message, in write order
+    (``pose_rows``: the :class:`~pipeline.record.json_rows.RowTable` of the summary's pose rows,
+    when ``summary.json`` was written from it).
 
     Raises ``ValueError`` when the record does not fit the channel models (a bug in
     whatever built it, not a user error), before any message is given.
     """
     singles = _single_messages(record)
-    per_pose = _pose_messages(record)
+    per_pose = _pose_messages(record, pose_rows)
     topics = archive_topics(record)
     for topic in topics:
         if topic in singles:

@@ -70,7 +70,10 @@ class RunRecord:
     ``(P, 7)`` at the planned configurations (N·m), ``tcp_poses`` ``(P, 4, 4)`` in the
     base frame (m), ``wrench_base`` ``(P, 6)`` the force (N) and moment about the TCP
     (N·m) the tool applies, base frame. ``tau_max_nm`` ``(7,)`` are the torque limits;
-    ``joint_names`` the URDF names of the actuated joints, in order.
+    ``joint_names`` the URDF names of the actuated joints, in order. ``summary_is_json``
+    says that ``summary`` is already what :func:`~pipeline.record.json_codec.json_ready`
+    makes of it (plain JSON types, nulls with their reasons), as
+    :func:`~pipeline.record.assemble.summary_of` builds it: it is then not converted again.
     """
 
     task_name: str
@@ -88,6 +91,7 @@ class RunRecord:
     wrench_base: FloatArray
     joint_names: tuple[str, ...]
     clearance_heatmap: HeatMap | None = None  # clearance (m) over the grid, with a cell when it is not the objective
+    summary_is_json: bool = False
 
     def __post_init__(self) -> None:
         poses = self.summary.get("poses")
@@ -112,8 +116,9 @@ class RunRecord:
     @cached_property
     def json_summary(self) -> dict[str, JsonValue]:
         """:attr:`summary` as plain JSON, non-finite floats null with their reasons (converted once;
-        see :attr:`typed_summary` for the check against the models)."""
-        ready: dict[str, JsonValue] = json_ready(self.summary)
+        see :attr:`typed_summary` for the check against the models); ``summary`` itself when
+        ``summary_is_json``."""
+        ready: dict[str, JsonValue] = self.summary if self.summary_is_json else json_ready(self.summary)
         return ready
 
     @cached_property

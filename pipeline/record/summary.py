@@ -23,7 +23,8 @@ from typing import Annotated, Any, Literal, Protocol
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from pipeline.record.json_codec import NULL_REASONS, JsonValue, canonical_bytes, json_ready
+from pipeline.record.json_codec import NULL_REASONS, JsonValue, canonical_bytes, indented_bytes_with_rows, json_ready
+from pipeline.record.json_rows import RowTable
 from pipeline.record.output_dir import atomic_write_bytes
 
 BASELINE_NAMES = (
@@ -347,8 +348,12 @@ class ReadySummary(Protocol):
     def typed_summary(self) -> Summary: ...
 
 
-def write_ready_summary(path: Path, record: ReadySummary) -> Path:
+def write_ready_summary(path: Path, record: ReadySummary, pose_rows: RowTable | None = None) -> Path:
     """:func:`write_summary` of a run record's summary without converting and checking it again:
-    the record checks it once (``typed_summary``) and the archive's messages use that check too."""
+    the record checks it once (``typed_summary``) and the archive's messages use that check too.
+    ``pose_rows``: the :class:`~pipeline.record.json_rows.RowTable` of the summary's pose rows,
+    whose column texts the ``/plan/poses`` messages use too (made here when not given)."""
     record.typed_summary  # noqa: B018 (raises for a summary that does not fit the models)
-    return atomic_write_bytes(path, canonical_bytes(record.json_summary, indent=2))
+    summary = record.json_summary
+    table = pose_rows if pose_rows is not None else RowTable(summary["poses"])
+    return atomic_write_bytes(path, indented_bytes_with_rows(summary, "poses", table, indent=2))

@@ -14,6 +14,7 @@ from datetime import datetime
 from pathlib import Path
 
 from pipeline.record.export import DEFAULT_SPEED, Exporter, write_exports
+from pipeline.record.json_rows import RowTable
 from pipeline.record.mcap_archive import write_archive
 from pipeline.record.output_dir import DEFAULT_OUTPUTS, default_run_dir, run_directory
 from pipeline.record.rerun_recording import ViewerSink, write_recording
@@ -64,9 +65,13 @@ def write_run(
     report = progress if progress is not None else (lambda done, total: None)
     with run_directory(final, force=force, on_publish=on_publish) as staging:
         report(0, 4)
-        write_ready_summary(staging / SUMMARY_NAME, record)
+        # The pose rows' value texts, written once for summary.json and the /plan/poses messages,
+        # and let go before the recording (the writing's peak of memory).
+        pose_rows = RowTable(record.json_summary["poses"])
+        write_ready_summary(staging / SUMMARY_NAME, record, pose_rows)
         report(1, 4)
-        write_archive(staging / MCAP_NAME, record)
+        write_archive(staging / MCAP_NAME, record, pose_rows)
+        del pose_rows
         report(2, 4)
         exported = write_exports(record, staging, exports, speed)
         report(3, 4)

@@ -24,7 +24,7 @@ from pipeline.record.assemble import (
     summary_of,
     typed_summary,
 )
-from pipeline.record.json_codec import canonical_bytes
+from pipeline.record.json_codec import canonical_bytes, json_ready
 from pipeline.record.summary import Clearance
 from pipeline.sampling.grid_index import SolvedIndex
 from pipeline.sampling.realise import Realised
@@ -215,3 +215,19 @@ def test_the_summary_equals_the_one_dumped_from_its_models(name: str, tmp_path: 
     assert got == expected
     assert canonical_bytes(got, indent=2) == canonical_bytes(expected, indent=2)
     assert (name == "zero force") is any("null_reasons" in row for row in got["poses"])
+    # what lets the record take the summary as it is (summary_is_json): json_ready changes nothing, types included
+    assert _same_json(json_ready(got), got)
+    record = record_of(planned)
+    assert record.summary_is_json and record.json_summary is record.summary
+    assert _same_json(record.summary, json_ready(record.summary))
+
+
+def _same_json(a: object, b: object) -> bool:
+    """Equal JSON values of the same Python types at every level (a numpy float is not a float here)."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same_json(a[key], b[key]) for key in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same_json(x, y) for x, y in zip(a, b, strict=True))
+    return a == b

@@ -1,4 +1,4 @@
-"""row_texts: the canonical JSON of every row, compact or indented, whatever the rows hold."""
+"""row_texts and RowTable: the canonical JSON of every row, compact or indented, whatever the rows hold."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pipeline.record.json_codec import canonical_bytes
-from pipeline.record.json_rows import row_texts
+from pipeline.record.json_codec import canonical_bytes, indented_bytes_with_rows
+from pipeline.record.json_rows import RowTable, row_texts
 
 _SCALARS = st.one_of(
     st.floats(allow_nan=False, allow_infinity=False),
@@ -58,6 +58,34 @@ def test_an_indented_table_is_json_dumps_text(rows: list[dict[str, Any]]) -> Non
     document = {"poses": rows, "other": [1.5, None]}
     expected = json.dumps(document, sort_keys=True, allow_nan=False, ensure_ascii=False, indent=2) + "\n"
     assert canonical_bytes(document, indent=2) == expected.encode("utf-8")
+
+
+def _dumps(document: dict[str, Any]) -> bytes:
+    return (json.dumps(document, sort_keys=True, allow_nan=False, ensure_ascii=False, indent=2) + "\n").encode()
+
+
+@settings(max_examples=300, deadline=None)
+@given(rows=_rows(), compact_first=st.booleans())
+def test_one_table_laid_out_both_ways_gives_each_layout_s_text(rows: list[dict[str, Any]], compact_first: bool) -> None:
+    # summary.json and the /plan/poses messages share one table: the order they are written in must not matter
+    document = {"poses": rows, "other": [1.5, None], "z": {"poses": 1}}
+    table = RowTable(rows)
+    compact = [canonical_bytes(row) for row in rows]
+    if compact_first:
+        assert [text.encode() for text in table.texts()] == compact
+    assert indented_bytes_with_rows(document, "poses", table) == _dumps(document)
+    assert [text.encode() for text in table.texts()] == compact
+    assert indented_bytes_with_rows(document, "poses", table) == canonical_bytes(document, indent=2)
+
+
+def test_an_empty_table_writes_an_empty_list() -> None:
+    document: dict[str, Any] = {"poses": [], "a": 1}
+    assert indented_bytes_with_rows(document, "poses", RowTable([])) == _dumps(document)
+
+
+def test_a_table_of_other_rows_is_refused() -> None:
+    with pytest.raises(ValueError, match="the table holds 1 rows, the object's 'poses' 2"):
+        indented_bytes_with_rows({"poses": [{"x": 1}, {"x": 2}]}, "poses", RowTable([{"x": 1}]))
 
 
 def test_pose_like_rows_with_and_without_null_reasons() -> None:

@@ -21,6 +21,7 @@ from pipeline.record.channels import (
     Vector2,
     Vector3,
 )
+from pipeline.record.heatmap_grid import grid_messages
 from pipeline.record.json_codec import canonical_bytes
 from pipeline.record.messages import encoded_messages
 from pipeline.record.run_record import HeatMap, RunRecord
@@ -72,6 +73,23 @@ def test_heat_map_messages_equal_their_models_byte_for_byte() -> None:
     assert record.heatmap is not None
     got = [data for topic, _, data in encoded_messages(record) if topic == "/plan/heatmap"]
     assert got == [_model_bytes(record.heatmap, p) for p in range(record.pose_count)]
+
+
+@pytest.mark.parametrize(("rows", "branches"), [(1, 1), (2, 1), (1, 2), (3, 8), (180, 8), (37, 5)])
+def test_heat_map_messages_of_any_size_equal_their_models(rows: int, branches: int) -> None:
+    # 8 rows branches bytes of cells: every remainder modulo 3, so every base64 padding
+    rng = np.random.default_rng(rows * 10 + branches)
+    values = rng.normal(size=(300, rows, branches))
+    values[rng.random(values.shape) < 0.2] = np.nan
+    heatmap = HeatMap(
+        index_name="lambda_sat",
+        values=values,
+        parameter_rad=np.linspace(-np.pi, np.pi, rows, endpoint=False),
+        path_parameter_index=rng.integers(0, rows, 300),
+        path_branch=rng.integers(0, branches, 300),
+    )
+    message = grid_messages(heatmap)
+    assert [message(p) for p in range(300)] == [_model_bytes(heatmap, p) for p in range(300)]
 
 
 def test_heat_map_cells_decode_to_the_record_values_bit_for_bit() -> None:

@@ -10,9 +10,10 @@ import pytest
 
 from pipeline.exceptions import OutputError
 from pipeline.record import writer
-from pipeline.record.mcap_archive import read_plan_poses
+from pipeline.record.json_codec import canonical_bytes
+from pipeline.record.mcap_archive import read_plan_poses, write_archive
 from pipeline.record.run_record import RunRecord
-from pipeline.record.summary import summary_bytes
+from pipeline.record.summary import summary_bytes, write_ready_summary
 from pipeline.record.writer import write_run
 
 pytestmark = pytest.mark.filterwarnings("error")
@@ -33,6 +34,14 @@ def test_the_same_plan_twice_gives_identical_summary_and_archive(record: RunReco
     second = write_run(record, tmp_path / "two")
     assert first.summary.read_bytes() == second.summary.read_bytes()
     assert first.mcap.read_bytes() == second.mcap.read_bytes()
+
+
+def test_the_files_written_from_one_row_table_equal_those_written_alone(record: RunRecord, tmp_path: Path) -> None:
+    # summary.json and /plan/poses share the pose rows' texts in write_run; alone, each writes its own
+    files = write_run(record, tmp_path / "run")
+    assert files.summary.read_bytes() == canonical_bytes(record.json_summary, indent=2)
+    assert files.summary.read_bytes() == write_ready_summary(tmp_path / "alone.json", record).read_bytes()
+    assert files.mcap.read_bytes() == write_archive(tmp_path / "alone.mcap", record).read_bytes()
 
 
 def test_an_existing_out_folder_is_refused_unless_forced(record: RunRecord, tmp_path: Path) -> None:
