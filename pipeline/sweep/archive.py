@@ -22,12 +22,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from mcap.writer import CompressionType, Writer
 from pydantic import BaseModel, ConfigDict, Field
 
 from pipeline import __version__
 from pipeline.record.channels import schema_bytes
 from pipeline.record.json_codec import canonical_bytes, json_ready
+from pipeline.record.mcap_writer import ArchiveWriter
 from pipeline.record.output_dir import atomic_path
 from pipeline.record.summary import NullReasons
 from pipeline.sweep.outcome import VariantResult
@@ -119,10 +119,13 @@ def archive_messages(study: Study, results: Sequence[VariantResult]) -> tuple[di
 
 
 def write_study_archive(path: Path, study: Study, results: Sequence[VariantResult]) -> Path:
-    """Write the study's MCAP archive at ``path`` atomically; returns ``path``."""
+    """Write the study's MCAP archive at ``path`` atomically; returns ``path``.
+
+    Written with :class:`~pipeline.record.mcap_writer.ArchiveWriter`: the bytes of ``mcap``'s
+    ``Writer(stream, compression=ZSTD, enable_data_crcs=True)`` for the same calls.
+    """
     document, rows = archive_messages(study, results)
-    with atomic_path(Path(path)) as temporary, open(temporary, "wb") as stream:
-        writer = Writer(stream, compression=CompressionType.ZSTD, enable_data_crcs=True)
+    with atomic_path(Path(path)) as temporary, open(temporary, "wb") as stream, ArchiveWriter(stream) as writer:
         writer.start(profile="", library=f"plan {__version__}")
         channels = {}
         for topic, model in ((STUDY_TOPIC, StudyMessage), (VARIANTS_TOPIC, VariantMessage)):
@@ -130,18 +133,9 @@ def write_study_archive(path: Path, study: Study, results: Sequence[VariantResul
                 name=str(model.model_config["title"]), encoding="jsonschema", data=schema_bytes(model)
             )
             channels[topic] = writer.register_channel(topic=topic, message_encoding="json", schema_id=schema)
-        writer.add_message(
-            channel_id=channels[STUDY_TOPIC], log_time=0, publish_time=0, sequence=0, data=canonical_bytes(document)
-        )
+        writer.add_message(channels[STUDY_TOPIC], 0, 0, canonical_bytes(document))
         for i, row in enumerate(rows):
-            time_ns = i * VARIANT_PERIOD_NS
-            writer.add_message(
-                channel_id=channels[VARIANTS_TOPIC],
-                log_time=time_ns,
-                publish_time=time_ns,
-                sequence=i,
-                data=canonical_bytes(row),
-            )
+            writer.add_message(channels[VARIANTS_TOPIC], i, i * VARIANT_PERIOD_NS, canonical_bytes(row))
         writer.add_metadata(
             METADATA_NAME,
             {

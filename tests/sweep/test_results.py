@@ -17,10 +17,21 @@ import pyarrow.parquet as pq
 import pytest
 import rerun as rr
 from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
 
+from pipeline import __version__
 from pipeline.exceptions import OutputError
+from pipeline.record.channels import schema_bytes
+from pipeline.record.json_codec import canonical_bytes
 from pipeline.record.mcap_archive import JsonDecoderFactory
-from pipeline.sweep.archive import METADATA_NAME, STUDY_TOPIC, VARIANTS_TOPIC
+from pipeline.sweep.archive import (
+    METADATA_NAME,
+    STUDY_TOPIC,
+    VARIANTS_TOPIC,
+    StudyMessage,
+    VariantMessage,
+    archive_messages,
+)
 from pipeline.sweep.execute import prepare_folder, run_study
 from pipeline.sweep.journal import JOURNAL_NAME, Journal
 from pipeline.sweep.outcome import VariantResult
@@ -117,6 +128,46 @@ def test_the_archive_validates_and_round_trips(
         assert back.to_json() == result.to_json()
     assert metadata[METADATA_NAME]["fingerprint"] == study.fingerprint()
     assert metadata[METADATA_NAME]["variant_count"] == "6"
+
+
+def _archive_with_mcap_writer(path: Path, study: Study, results: tuple[VariantResult, ...]) -> bytes:
+    """The study archive as it was written with mcap's own Writer (the reference of the bytes)."""
+    document, rows = archive_messages(study, results)
+    with open(path, "wb") as stream:
+        writer = Writer(stream, compression=CompressionType.ZSTD, enable_data_crcs=True)
+        writer.start(profile="", library=f"plan {__version__}")
+        channels = {}
+        for topic, model in ((STUDY_TOPIC, StudyMessage), (VARIANTS_TOPIC, VariantMessage)):
+            schema = writer.register_schema(
+                name=str(model.model_config["title"]), encoding="jsonschema", data=schema_bytes(model)
+            )
+            channels[topic] = writer.register_channel(topic=topic, message_encoding="json", schema_id=schema)
+        writer.add_message(channels[STUDY_TOPIC], log_time=0, data=canonical_bytes(document), publish_time=0)
+        for i, row in enumerate(rows):
+            time_ns = i * 1_000_000_000
+            writer.add_message(
+                channels[VARIANTS_TOPIC], log_time=time_ns, data=canonical_bytes(row), publish_time=time_ns, sequence=i
+            )
+        writer.add_metadata(
+            METADATA_NAME,
+            {
+                "schema_version": "1",
+                "software_version": __version__,
+                "study_name": study.name,
+                "fingerprint": document["fingerprint"],
+                "task_file_sha256": study.task_file_sha256,
+                "variant_count": str(len(rows)),
+            },
+        )
+        writer.finish()
+    return path.read_bytes()
+
+
+def test_the_archive_is_byte_for_byte_the_one_of_mcap_s_writer(
+    planned: tuple[Study, tuple[VariantResult, ...]], files: StudyFiles, tmp_path: Path
+) -> None:
+    study, results = planned
+    assert files.mcap.read_bytes() == _archive_with_mcap_writer(tmp_path / "reference.mcap", study, results)
 
 
 def test_the_journal_cuts_a_torn_line_and_distrusts_corrupt_rows(
