@@ -81,10 +81,51 @@ def _finite_numbers(items: Sequence[Any], kinds: set[type]) -> bool:
     return math.isfinite(sum(numbers))  # a NaN or an infinity makes the sum non-finite
 
 
+_PLAIN_SCALARS = frozenset({str, int, bool, type(None)})
+_PLAIN_FIELDS = _PLAIN_SCALARS | {float}
+_DICT = frozenset({dict})
+
+
+def _plain_column(values: list[Any]) -> bool:
+    """Whether ``json_ready`` leaves every value of a table column as it is (up to copying lists):
+    scalars with every float finite, or lists (and ``None``) of finite floats or of lists of them."""
+    kinds = set(map(type, values))
+    if kinds <= _PLAIN_FIELDS:
+        floats = values if kinds == {float} else [value for value in values if type(value) is float]
+        return math.isfinite(sum(floats))
+    if not kinds <= {list, type(None)}:
+        return False
+    flat = list(chain.from_iterable(value for value in values if value is not None))
+    inner = set(map(type, flat))
+    if inner == _LIST:
+        flat = list(chain.from_iterable(flat))
+        inner = set(map(type, flat))
+    return inner <= {float} and math.isfinite(sum(flat))
+
+
+def _copied(value: Any) -> Any:
+    """A plain field as ``json_ready`` returns it: lists (and lists of lists) copied."""
+    if type(value) is not list:
+        return value
+    return [list(item) for item in value] if value and type(value[0]) is list else list(value)
+
+
+def _plain_table(items: Sequence[dict[Any, Any]]) -> list[dict[str, JsonValue]] | None:
+    """Objects with the same string keys whose every column :func:`_plain_column` passes (the task's
+    poses), converted column by column: what item-by-item conversion gives. ``None`` otherwise."""
+    keys = tuple(items[0])
+    if NULL_REASONS in keys or not all(type(key) is str for key in keys) or any(tuple(item) != keys for item in items):
+        return None
+    if not all(_plain_column([item[key] for item in items]) for key in keys):
+        return None
+    return [{key: _copied(value) for key, value in item.items()} for item in items]
+
+
 def _convert_sequence(items: Sequence[Any], here: str, reasons: dict[str, str]) -> list[JsonValue]:
     """A list or tuple as a list. A run of plain floats and ``None`` (a heat-map column) is
-    checked at once (its sum is finite only if every float is); otherwise item by item, the
-    common items taking no call and an item's path built only when it is needed."""
+    checked at once (its sum is finite only if every float is), a table of plain objects column
+    by column; otherwise item by item, the common items taking no call and an item's path built
+    only when it is needed."""
     kinds = set(map(type, items))
     if kinds <= _PLAIN_NUMBERS and _finite_numbers(items, kinds):
         return list(items)
@@ -92,6 +133,10 @@ def _convert_sequence(items: Sequence[Any], here: str, reasons: dict[str, str]) 
         flat = list(chain.from_iterable(items))
         if _finite_numbers(flat, set(map(type, flat))):
             return [list(row) for row in items]
+    if kinds == _DICT:
+        table = _plain_table(items)
+        if table is not None:
+            return table
     out: list[JsonValue] = []
     append = out.append
     for index, item in enumerate(items):

@@ -34,8 +34,10 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -176,6 +178,19 @@ def _log_robot(rec: rr.RecordingStream, record: RunRecord) -> None:
         )
 
 
+_MAT3X3 = pa.list_(pa.field("item", pa.float32(), nullable=False), 9)  # rerun's Mat3x3 component
+
+
+def mat3x3_array(matrices: FloatArray) -> pa.Array[Any]:
+    """``(N, 3, 3)`` matrices as rerun's ``Mat3x3`` Arrow array: float32, each matrix column by column.
+
+    The values ``rr.Transform3D.columns(mat3x3=matrices)`` gives, built at once: from an array of
+    matrices rerun converts them one ``Mat3x3`` object at a time."""
+    flat = np.ascontiguousarray(np.asarray(matrices, dtype=np.float32).transpose(0, 2, 1)).reshape(-1)
+    array: pa.Array[Any] = pa.FixedSizeListArray.from_arrays(pa.array(flat, type=pa.float32()), 9)
+    return array.cast(_MAT3X3)  # its items not nullable, as rerun's type has them
+
+
 def _arrow_vectors(vectors: FloatArray) -> FloatArray:
     largest = float(np.max(np.linalg.norm(vectors, axis=-1)))
     return vectors * (_ARROW_LENGTH_M / largest) if largest > 0 else vectors
@@ -224,7 +239,7 @@ def _log_path(rec: rr.RecordingStream, record: RunRecord) -> None:
         indexes=[_time_column(count)],
         columns=rr.Transform3D.columns(
             translation=positions,
-            mat3x3=record.tcp_poses[:, :3, :3],
+            mat3x3=mat3x3_array(record.tcp_poses[:, :3, :3]),
             parent_frame=[BASE_FRAME] * count,
             child_frame=[TCP_FRAME] * count,
         ),

@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from pipeline.record import json_codec
 from pipeline.record.json_codec import canonical_bytes, decode, json_ready
 
 
@@ -112,3 +113,63 @@ def test_indented_bytes_refuse_what_json_cannot_hold() -> None:
         canonical_bytes({"a": {1: 2.0}}, indent=2)
     with pytest.raises(TypeError, match="ndarray is not JSON serializable"):
         canonical_bytes([np.zeros(2)], indent=2)
+
+
+_FIELD = st.one_of(
+    st.floats(width=32),  # with ±inf and NaN
+    st.integers(-3, 3),
+    st.booleans(),
+    st.none(),
+    st.text(max_size=2),
+    st.lists(st.floats(width=32), max_size=3),
+    st.lists(st.lists(st.floats(allow_nan=False, allow_infinity=False), max_size=3), max_size=2),
+    st.lists(st.integers(0, 3), max_size=2),
+    st.dictionaries(st.sampled_from("ab"), st.floats(width=32), max_size=2),
+)
+
+
+def _item_by_item(value: object) -> object:
+    """json_ready without the column-by-column path for tables: each object converted alone."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(json_codec, "_plain_table", lambda items: None)
+        return json_ready(value)
+
+
+def _aliases(a: object, b: object) -> bool:
+    """Whether a list or object of ``a`` is the same Python object as the one at its place in ``b``."""
+    if isinstance(a, (list, dict)) and a is b:
+        return True
+    if isinstance(a, dict) and isinstance(b, dict):
+        return any(_aliases(a[key], b[key]) for key in a if key in b)
+    if isinstance(a, list) and isinstance(b, list):
+        return any(_aliases(x, y) for x, y in zip(a, b, strict=False))
+    return False
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    keys=st.lists(st.sampled_from(["name", "position_m", "rotation", "x"]), unique=True, max_size=4),
+    data=st.data(),
+)
+def test_a_table_converted_column_by_column_equals_one_converted_object_by_object(
+    keys: list[str], data: st.DataObject
+) -> None:
+    # the task's poses: objects with the same keys, converted at once when every field is plain
+    fields = {"float": st.floats(allow_nan=False, allow_infinity=False), "int": st.integers(-3, 3), "any": _FIELD}
+    row = st.fixed_dictionaries({key: fields[data.draw(st.sampled_from(sorted(fields)), label=key)] for key in keys})
+    rows = data.draw(st.lists(st.one_of(row, st.dictionaries(st.sampled_from(keys or ["x"]), _FIELD)), max_size=5))
+    document = {"poses": rows, "n": 1}
+    got = json_ready(document)
+    assert repr(got) == repr(_item_by_item(document))  # repr: NaN-free, types and key order shown
+    assert not _aliases(got, document)
+
+
+def test_a_plain_table_of_task_poses_is_copied_not_shared() -> None:
+    rows = [{"name": f"p{i}", "position_m": [0.1 * i, 0.0, 0.5], "rotation": [[1.0, 0.0], [0.0, 1.0]], "wrench": None}
+            for i in range(3)]  # fmt: skip
+    assert json_codec._plain_table(rows) is not None  # taken column by column
+    assert json_codec._plain_table([*rows, {**rows[0], "null_reasons": {"x": "nan"}}]) is None
+    got = json_ready({"poses": rows})["poses"]
+    assert got == rows and got is not rows
+    assert all(a is not b and a["position_m"] is not b["position_m"] for a, b in zip(got, rows, strict=True))
+    assert all(a["rotation"][0] is not b["rotation"][0] for a, b in zip(got, rows, strict=True))

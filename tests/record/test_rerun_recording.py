@@ -9,7 +9,13 @@ import pytest
 import rerun as rr
 
 from pipeline.record.rerun_heatmap import column_width
-from pipeline.record.rerun_recording import LABEL_SPACING_M, branches_shown, spaced_labels, write_recording
+from pipeline.record.rerun_recording import (
+    LABEL_SPACING_M,
+    branches_shown,
+    mat3x3_array,
+    spaced_labels,
+    write_recording,
+)
 from pipeline.record.run_record import RunRecord
 from pipeline.record.summary import BASELINE_NAMES
 from pipeline.record.urdf_frames import joint_transforms, parse_joints
@@ -60,6 +66,20 @@ def test_joint_transforms_animate_the_urdf_frames(saved: tuple[RunRecord, Path])
         np.testing.assert_allclose([v[0] for _, v in translations], transforms[:, j, :3, 3], atol=1e-7)
         frames = column(path, f"/robot/joints/{name}", "Transform3D:child_frame")
         assert {tuple(v) for _, v in frames} == {(f"link_{j + 1}",)}
+
+
+def test_the_tcp_rotations_are_rerun_s_own_mat3x3_values(saved: tuple[RunRecord, Path]) -> None:
+    record, path = saved
+    rotations = record.tcp_poses[:, :3, :3]
+    ours = rr.Transform3D.columns(mat3x3=mat3x3_array(rotations))
+    theirs = rr.Transform3D.columns(mat3x3=rotations)  # rerun's conversion, matrix by matrix
+    (a,) = [c.as_arrow_array() for c in ours if "mat3x3" in str(c.component_descriptor())]
+    (b,) = [c.as_arrow_array() for c in theirs if "mat3x3" in str(c.component_descriptor())]
+    assert a.equals(b)
+    logged = column(path, "/path/tcp_transform", "Transform3D:mat3x3")
+    assert [pose for pose, _ in logged] == list(range(record.pose_count))
+    columns_first = rotations.astype(np.float32).transpose(0, 2, 1).reshape(-1, 9)
+    np.testing.assert_array_equal(np.array([v[0] for _, v in logged], dtype=np.float32), columns_first)
 
 
 def test_series_follow_the_summary_with_gaps_for_non_finite_values(saved: tuple[RunRecord, Path]) -> None:
