@@ -16,7 +16,10 @@ resolved edge by edge).
 The baseline is :func:`pipeline.planning.edgewise.solve_edgewise`, the same two
 recursions checking every edge, run in the same process on the first poses of the
 same problem and extrapolated per pose; its answer on that slice is compared with the
-planner's (``agree``). ``seconds`` is the planner's wall time for the whole problem
+planner's (``agree``). ``at_least_seconds`` (and ``at_least_cpu_seconds``) time the same problem solved again
+knowing the plan's worst value (``solve(at_least=...)``: only the states reaching it are
+targets), ``at_least_agree`` says that its plan is the same, ties included.
+``seconds`` is the planner's wall time for the whole problem
 (building and validating the problem excluded: ``build_seconds``; both:
 ``seconds_with_build``; a 2-pose problem built and planned first, untimed, loads the
 compiled kernels of both), ``cpu_seconds`` its process CPU time (what a busy shared
@@ -149,6 +152,11 @@ def _run(name: str, sizes: tuple[int, int, int, int], joint_step_rad: float, bas
         cpu_seconds = time.process_time() - cpu_start
         with measure() as traced:
             solve(problem)
+        # Known the plan's worst value, the states below it are left out of the search: few targets.
+        at_least_cpu = time.process_time()
+        with measure(trace_memory=False) as bounded:
+            bounded_plan = solve(problem, at_least=plan.worst_value) if plan.feasible else plan
+        at_least_cpu = time.process_time() - at_least_cpu
         head = problem.head(baseline_poses)
         with measure(trace_memory=False) as reference:
             baseline = solve_edgewise(head)
@@ -186,6 +194,13 @@ def _run(name: str, sizes: tuple[int, int, int, int], joint_step_rad: float, bas
             "edge_checked_fraction": _edge_checked_fraction(problem),
             "worst_value": plan.worst_value,
             "agree": agree,
+            "at_least_seconds": bounded.seconds,
+            "at_least_cpu_seconds": at_least_cpu,
+            "at_least_agree": bool(
+                np.array_equal(bounded_plan.path, plan.path)
+                and bounded_plan.worst_value == plan.worst_value
+                and bounded_plan.total_motion_rad == plan.total_motion_rad
+            ),
         },
     )
 

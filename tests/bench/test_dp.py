@@ -30,6 +30,8 @@ FIGURES = (
     "angles_mib_not_stored",
     "seconds_with_build",
     "edge_checked_fraction",
+    "at_least_seconds",
+    "at_least_cpu_seconds",
 )
 
 
@@ -38,10 +40,11 @@ def test_quick_benchmark_agrees_with_its_baseline(name: str) -> None:
     result = registry()[name](True)
     entry = result.as_json()
     json.dumps(entry, allow_nan=False)  # strict JSON
-    assert set(entry) == {"unit", "description", "baseline_poses", "worst_value", "agree", *FIGURES}
+    assert set(entry) == {"unit", "description", "baseline_poses", "worst_value", "agree", "at_least_agree", *FIGURES}
     assert entry["unit"] == "poses" and isinstance(entry["description"], str)
     assert all(isinstance(entry[key], float) and math.isfinite(entry[key]) for key in FIGURES)
     assert entry["agree"] is True
+    assert entry["at_least_agree"] is True
     sizes, joint_step, baseline_poses = QUICK[name]
     assert entry["baseline_poses"] == baseline_poses
     assert entry["ratio"] == pytest.approx(entry["per_second"] / entry["baseline_per_second"], rel=1e-12)
