@@ -98,7 +98,7 @@ def forward_run(  # pragma: no cover - compiled
         row = np.empty(extended, dtype=np.int64)
         current = np.empty(parameters, dtype=np.int64)
         for b in range(parameters):
-            current[b] = 1 if previous[b, k] else 0
+            current[b] = previous[b, k]
         for i in range(layers):
             b = parameters - radius
             for e in range(extended):
@@ -111,8 +111,10 @@ def forward_run(  # pragma: no cover - compiled
                 count += row[e]
             for b in range(parameters):
                 count += row[b + width - 1]  # the window rows b … b + 2r
-                qualifies = usable[i, b, k] and sign * values[i, b, k] >= threshold and bounds[i, b, k] >= floor
-                reached = qualifies and count > 0
+                # Without short cuts (no branches to mispredict): usable, score and bound, and a window hit.
+                reached = (
+                    usable[i, b, k] & (sign * values[i, b, k] >= threshold) & (bounds[i, b, k] >= floor) & (count > 0)
+                )
                 count -= row[b]
-                current[b] = 1 if reached else 0
+                current[b] = reached
                 out[i, b, k] = reached
