@@ -58,3 +58,27 @@ def gravity_torques(
     torque_z = axes[..., 0] * lever[..., 1] - axes[..., 1] * lever[..., 0]
     out: FloatArray = gravity_m_s2 * torque_z
     return out
+
+
+def gravity_torque_bound(
+    arm: SerialArm, masses: MassSet, tool: Tool, gravity_m_s2: float = STANDARD_GRAVITY_M_S2
+) -> FloatArray:
+    """An upper bound of ``|τ_g,j|`` (N·m) over every configuration, shape ``(n,)``.
+
+    From :func:`gravity_torques`, ``|τ_j| ≤ g |L_j| ≤ g Σ_{i≥j} m_i |c_i − o_j|`` (``z_j`` and
+    ``e_z`` are unit vectors). Each joint origin sits at a fixed distance from the one
+    before (``o_l = o_{l−1} + R_{l−1} t_l``, ``t_l`` the joint's origin translation), and each
+    centre of mass at a fixed distance from its link's origin, so ``|c_i − o_j| ≤ Σ_{j<l≤i}
+    |t_l| + |c_i^{local}|`` whatever the angles; the tool rides on link n.
+    """
+    mass, com_local = link_masses_and_coms(arm, masses, tool)
+    n = arm.n_joints
+    step = np.linalg.norm(arm.origin_translations(), axis=1)  # |t_l|
+    reach = np.linalg.norm(com_local, axis=1)  # |c_i^{local}|, the tool's last
+    out = np.empty(n)
+    for j in range(n):
+        # Distance bound from o_j to link i's origin, i = j … n − 1, then to each centre of mass.
+        to_origin = np.concatenate([[0.0], np.cumsum(step[j + 1 :])])
+        links = mass[j:n] * (to_origin + reach[j:n])
+        out[j] = gravity_m_s2 * (links.sum() + mass[n] * (to_origin[-1] + reach[n]))
+    return out

@@ -24,7 +24,9 @@ less, so :func:`grid_states` does less, with the same values:
 - **Asked fields only.** Given ``needed``, the condition number (a kernel per Jacobian) is
   evaluated only for it or ``singular``, ``C_x`` only for the stiffness or the deflection,
   ``Jᵀ w`` and the capacities only for λ_sat or its joint (gravity's check against the
-  limits is always made), the clearance only for itself; a field left out holds NaN
+  limits is always made, from the torques unless a bound over every configuration,
+  :func:`~pipeline.kinematics.gravity.gravity_torque_bound`, proves it passes), the
+  clearance only for itself; a field left out holds NaN
   (``singular`` False, ``saturating_joint`` and ``clearance_pair`` −1). The sampler asks
   for the fields it stores and those the task's constraints read
   (:func:`~pipeline.sampling.constraints.fields_read`); a lazily read field asks for itself.
@@ -52,6 +54,7 @@ from pipeline.indices import (
 )
 from pipeline.kinematics.branches import N_BRANCHES, branch_gravity_torques, branch_signs, flip
 from pipeline.kinematics.forward import chain_frames, tcp_jacobians
+from pipeline.kinematics.gravity import gravity_torque_bound
 from pipeline.robots import serial_arm
 from pipeline.sampling.sampler import SINGULAR_CONDITION_NUMBER, TaskArrays, solve_targets, wrench_and_direction
 from pipeline.tasks.task import Parameterisation, Task
@@ -122,7 +125,6 @@ def grid_states(
     frames = chain_frames(robot, reference)
     flips = tuple(int(k) for k in groups[0] ^ groups[0, 0])
     signs = branch_signs(robot)
-    tau_g = branch_gravity_torques(robot, task.masses, tool, frames, signs, flips=flips)  # (M, flips, n)
     axis_signs = signs.joint_axes[list(flips)]
     columns = groups[group]  # (M, flips): the branch of each flip
     jac = tcp_jacobians(robot, tool, reference, frames)
@@ -130,10 +132,14 @@ def grid_states(
     tau_max = np.asarray(robot.tau_max_nm)
     want_capacity = "lambda_sat" in needed or "saturating_joint" in needed
     if want_capacity:
+        tau_g = branch_gravity_torques(robot, task.masses, tool, frames, signs, flips=flips)  # (M, flips, n)
         tau_w = joint_torques_per_wrench(jac, wrench_base)[:, None, :] * axis_signs
         cap = force_capacity_from_torques(tau_w, tau_g, -tau_max, tau_max)
         gravity_infeasible = cap.gravity_infeasible
+    elif np.all(gravity_torque_bound(robot, task.masses, tool) < tau_max):
+        gravity_infeasible = np.zeros((state.size, len(flips)), dtype=bool)  # proven for every configuration
     else:
+        tau_g = branch_gravity_torques(robot, task.masses, tool, frames, signs, flips=flips)
         gravity_infeasible = gravity_outside_limits(tau_g, -tau_max, tau_max)
     want_cond = "condition_number" in needed or "singular" in needed
     cond = condition_number(jac) if want_cond else np.full(state.size, np.nan)

@@ -81,3 +81,18 @@ def test_upright_arm_needs_no_torque_on_vertical_axes() -> None:
     arm = ROBOTS["iiwa14"]
     tau = gravity_torques(arm, arm.mass_set(), Tool(), np.zeros(7))
     np.testing.assert_allclose(tau[[0, 2, 4, 6]], 0.0, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(("arm", "masses", "tool"), CASES)
+def test_the_bound_holds_at_every_configuration(arm: SerialArm, masses: MassSet, tool: Tool | None) -> None:
+    """No sampled configuration (±π on every joint, stretched ones included) exceeds the bound, which
+    is within 1.5× of the largest torque seen on the loaded joints 2 and 4."""
+    from pipeline.kinematics.gravity import gravity_torque_bound
+
+    tool = Tool() if tool is None else tool
+    bound = gravity_torque_bound(arm, masses, tool)
+    q = _random_q(31, (50_000,))
+    q[:10, 1], q[:10, 3] = math.pi / 2, 0.0  # the upper arm horizontal, the arm stretched
+    seen = np.abs(gravity_torques(arm, masses, tool, q)).max(axis=0)
+    assert np.all(seen <= bound)
+    assert np.all(bound[[1, 3]] <= 1.5 * seen[[1, 3]])

@@ -161,3 +161,30 @@ def test_values_do_not_depend_on_the_number_of_blas_threads(contact: Task) -> No
         one = grid_states(contact, arrays, pose, tool, e1)
     for field in GRID_STATE_FIELDS:
         assert getattr(one, field).tobytes() == getattr(two, field).tobytes(), field
+
+
+@pytest.mark.parametrize("tool_mass_kg", [0.5, 100.0])
+def test_gravity_check_without_the_torques_where_a_bound_proves_it(
+    contact: Task, tool_mass_kg: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Without λ_sat the gravity check is skipped where the bound over every configuration stays below
+    the limits (a light tool), and made from the torques otherwise (a 100 kg tool, which gravity alone
+    takes past a joint's limit in some states); either way as the capacity pass decides it."""
+    from pipeline.sampling import grid_states as module
+
+    task = dataclasses.replace(contact, tool=dataclasses.replace(contact.tool, mass_kg=tool_mass_kg))
+    arrays = task_arrays(task)
+    pose, tool, parameter = _states(task, 1500, seed=47)
+    full = grid_states(task, arrays, pose, tool, parameter)
+    calls: list[bool] = []
+    real = module.branch_gravity_torques
+
+    def counted(*args: object, **kwargs: object) -> np.ndarray:
+        calls.append(True)
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(module, "branch_gravity_torques", counted)
+    part = grid_states(task, arrays, pose, tool, parameter, {"valid", "condition_number"})
+    assert part.gravity_infeasible.tobytes() == full.gravity_infeasible.tobytes()
+    assert bool(calls) == (tool_mass_kg > 1.0)
+    assert full.gravity_infeasible.any() == (tool_mass_kg > 1.0)
