@@ -28,7 +28,6 @@ from pipeline.record.json_codec import canonical_bytes
 from pipeline.record.json_rows import RowTable, row_texts
 from pipeline.record.json_template import JsonTemplate, constant_columns, float_texts, slot
 from pipeline.record.run_record import RunRecord
-from pipeline.record.urdf_frames import joint_transforms, parse_joints
 from pipeline.types import FloatArray
 
 PoseMessage = Callable[[int], bytes]  # pose index -> the message's bytes
@@ -109,12 +108,10 @@ _STAMP = {"nsec": _NSEC, "sec": _SEC}
 def _transforms(record: RunRecord) -> PoseMessage:
     """Pose ``p``'s ``foxglove.FrameTransforms``: every URDF joint's parent-from-child transform
     (a revolute joint's translation and a fixed joint's whole transform are the same at every pose)."""
-    joints = parse_joints(record.urdf)
-    transforms = joint_transforms(joints, record.joint_names, record.q_rad)  # (P, J, 4, 4)
-    values = np.concatenate([transforms[..., :3, 3], quaternions_xyzw(transforms[..., :3, :3])], axis=2)
-    numbers = _Numbers("tcp_poses (joint transforms)", values)  # (P, J x [x y z, qx qy qz qw])
+    frames = record.joint_frames
+    numbers = _Numbers("tcp_poses (joint transforms)", frames.values)  # (P, J x [x y z, qx qy qz qw])
     entries = []
-    for j, joint in enumerate(joints):
+    for j, joint in enumerate(frames.joints):
         x, y, z, qx, qy, qz, qw = numbers.columns(7 * j, 7 * j + 7)
         entries.append(
             {

@@ -41,7 +41,6 @@ import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
-from pipeline.geometry import quaternions_xyzw
 from pipeline.indices.registry import ALWAYS_REPORTED, INDEX_SPECS
 from pipeline.record.channels import BASE_FRAME
 from pipeline.record.output_dir import atomic_write_bytes
@@ -56,7 +55,6 @@ from pipeline.record.rerun_heatmap import (
 )
 from pipeline.record.run_record import RunRecord
 from pipeline.record.summary import BASELINE_NAMES
-from pipeline.record.urdf_frames import joint_transforms, parse_joints
 from pipeline.types import FloatArray
 
 APPLICATION_ID = "plan"
@@ -159,19 +157,18 @@ def _log_robot(rec: rr.RecordingStream, record: RunRecord) -> None:
     rec.log_file_from_contents(
         f"{record.robot_name}.urdf", record.urdf.encode("utf-8"), entity_path_prefix="robot", static=True
     )
-    joints = parse_joints(record.urdf)
-    transforms = joint_transforms(joints, record.joint_names, record.q_rad)
-    quats = quaternions_xyzw(transforms[..., :3, :3])
+    frames = record.joint_frames
+    record.forget_joint_frames()  # the archive, written first, used them too; the recording's last use
     count = record.pose_count
-    for j, joint in enumerate(joints):
+    for j, joint in enumerate(frames.joints):
         if not joint.moving:
             continue
         rec.send_columns(
             f"robot/joints/{joint.name}",
             indexes=[_time_column(count)],
             columns=rr.Transform3D.columns(
-                translation=transforms[:, j, :3, 3],
-                quaternion=quats[:, j],
+                translation=frames.values[:, j, :3],
+                quaternion=frames.values[:, j, 3:],
                 parent_frame=[joint.parent] * count,
                 child_frame=[joint.child] * count,
             ),

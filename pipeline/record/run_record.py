@@ -16,6 +16,7 @@ import numpy as np
 
 from pipeline.record.json_codec import JsonValue, json_ready
 from pipeline.record.summary import Summary
+from pipeline.record.urdf_frames import JointFrames, joint_frames
 from pipeline.types import FloatArray, IntArray
 
 
@@ -125,6 +126,17 @@ class RunRecord:
     def typed_summary(self) -> Summary:
         """:attr:`json_summary` as its typed models (checked once)."""
         return Summary.model_validate(self.json_summary)
+
+    @cached_property
+    def joint_frames(self) -> JointFrames:
+        """The URDF joints' frames along the plan (computed once: the archive's ``/tf`` and the
+        recording's joint transforms both show them)."""
+        return joint_frames(self.urdf, self.joint_names, self.q_rad)
+
+    def forget_joint_frames(self) -> None:
+        """Let go of the cached :attr:`joint_frames` (56 floats a pose; computed again if asked for):
+        the recording does once it has logged them, before the memory peak of its encoding."""
+        self.__dict__.pop("joint_frames", None)
 
     @property
     def pose_count(self) -> int:

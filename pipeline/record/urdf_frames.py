@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.geometry import axis_angle_matrix, rpy_matrix
+from pipeline.geometry import axis_angle_matrix, quaternions_xyzw, rpy_matrix
 from pipeline.types import FloatArray
 
 _MOVING = ("revolute", "continuous")
@@ -108,3 +108,20 @@ def joint_transforms(joints: tuple[UrdfJoint, ...], joint_names: tuple[str, ...]
         motion[..., 3, 3] = 1.0
         out[..., j, :, :] = joint.origin @ motion
     return out
+
+
+@dataclass(frozen=True, eq=False)
+class JointFrames:
+    """Every URDF joint's parent-from-child transform along a path: ``values[p, j]`` is joint
+    ``joints[j]``'s translation (m) and rotation quaternion (x, y, z, w) at pose ``p``."""
+
+    joints: tuple[UrdfJoint, ...]
+    values: FloatArray  # (P, J, 7)
+
+
+def joint_frames(urdf: str, joint_names: tuple[str, ...], q: FloatArray) -> JointFrames:
+    """The :class:`JointFrames` of the URDF text ``urdf`` at the configurations ``q`` ``(P, n)`` (rad)."""
+    joints = parse_joints(urdf)
+    transforms = joint_transforms(joints, joint_names, q)  # (P, J, 4, 4)
+    values = np.concatenate([transforms[..., :3, 3], quaternions_xyzw(transforms[..., :3, :3])], axis=2)
+    return JointFrames(joints=joints, values=values)

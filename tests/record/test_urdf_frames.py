@@ -5,12 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pipeline.geometry import quaternions_xyzw
 from pipeline.kinematics.forward import chain_frames, tcp_poses
-from pipeline.record.urdf_frames import joint_transforms, parse_joints
+from pipeline.record.urdf_frames import joint_frames, joint_transforms, parse_joints
 from pipeline.robots.iiwa import IIWA14
 from pipeline.robots.urdf import arm_urdf
 
-from .conftest import JOINT_NAMES, TOOL
+from .conftest import JOINT_NAMES, TOOL, build_record
 
 
 def test_parsed_joints_follow_the_urdf() -> None:
@@ -64,3 +65,22 @@ def test_a_moving_joint_without_an_angle_is_reported() -> None:
 def test_malformed_urdf_is_refused(urdf: str, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         parse_joints(urdf)
+
+
+def test_joint_frames_are_each_transform_s_translation_and_quaternion() -> None:
+    record = build_record(seed=5, poses=7)
+    frames = joint_frames(record.urdf, record.joint_names, record.q_rad)
+    transforms = joint_transforms(parse_joints(record.urdf), record.joint_names, record.q_rad)
+    assert [joint.name for joint in frames.joints] == [joint.name for joint in parse_joints(record.urdf)]
+    np.testing.assert_array_equal(frames.values[..., :3], transforms[..., :3, 3])
+    np.testing.assert_array_equal(frames.values[..., 3:], quaternions_xyzw(transforms[..., :3, :3]))
+
+
+def test_a_record_computes_its_joint_frames_once_until_told_to_forget_them() -> None:
+    record = build_record(seed=5, poses=7)
+    first = record.joint_frames
+    assert record.joint_frames is first
+    record.forget_joint_frames()
+    again = record.joint_frames
+    assert again is not first
+    np.testing.assert_array_equal(again.values, first.values)
