@@ -23,20 +23,26 @@ from pipeline.planning.problem import PathProblem
 from pipeline.planning.window_edges import WindowEdges
 from pipeline.types import BoolArray, FloatArray, IntArray
 
-# Window edges of the targets per state of a chunk below which the targets' own windows are screened, with
-# the chunk's joint angles given and without (then only the windows' angles are solved, one state at a time).
-# Measured on dp_2d's problem (72 × 360 × 8 states, 55 edges per target, random targets, load 2.6, best of 7),
-# one pose, whole grid against targets alone, angles given: 0.53 edges per state 79 against 40 ms, 1.06: 64
-# against 60 ms, 2.65: 35 against 108 ms; angles solved: 0.16: 96 against 60 ms, 0.27: 109 against 159 ms.
+# Window edges of the targets per state of a chunk below which the targets' own windows are screened when the
+# chunk's joint angles are given. Measured on dp_2d's problem (72 × 360 × 8 states, 55 edges per target, random
+# targets, load 5.5, best of 7), one pose, whole grid against targets alone: 0.53 edges per state 80 against
+# 46 ms, 1.06: 88 against 89 ms, 2.65: 96 against 137 ms.
 CROSSOVER_ENTRIES_PER_STATE = 0.7
-CROSSOVER_ENTRIES_PER_STATE_SOLVED = 0.2
+# Without the chunk's angles, solving them (one inverse kinematics per (pose, a, b), every branch at once) costs
+# most in the pipeline's problems: the targets' windows are screened alone while they hold fewer (pose, a, b)
+# than the chunk, so no more angles are solved than for the whole chunk (the synthetic angles of dp_2d, cheap to
+# compute, would allow more: 1.06 edges per state 128 against 96 ms, 2.65: 124 against 160 ms).
+CROSSOVER_ENTRIES_PER_STATE_SOLVED = 1.0
 
 
 def few(targets: int, poses: int, edges: WindowEdges, *, angles_given: bool) -> bool:
     """Whether ``targets`` targets over ``poses`` poses are screened faster alone than the whole grid,
-    with the chunk's joint angles given or to be solved."""
-    crossover = CROSSOVER_ENTRIES_PER_STATE if angles_given else CROSSOVER_ENTRIES_PER_STATE_SOLVED
-    return targets * edges.count < crossover * poses * edges.problem.n_states
+    with the chunk's joint angles given, or to be solved (then compared by (pose, a, b) solved)."""
+    if angles_given:
+        return targets * edges.count < CROSSOVER_ENTRIES_PER_STATE * poses * edges.problem.n_states
+    rotations, parameters, _ = edges.problem.state_shape
+    solved = targets * (edges.count // edges.branch_offsets.size)  # at most, each (pose, a, b) of the windows
+    return solved < CROSSOVER_ENTRIES_PER_STATE_SOLVED * poses * rotations * parameters
 
 
 @dataclass(frozen=True)
