@@ -1,12 +1,11 @@
 """Sliding-window extrema along one axis of an array, periodic or not.
 
-All functions extend the array by the radius ``r`` on each side (wrapped on a periodic
-axis, padded with the neutral value otherwise) and work on slices of it, so each
-costs ``O(log r)`` whole-array operations.
+Both extend the array by the radius ``r`` on each side (wrapped on a periodic axis,
+padded with the neutral value otherwise).
 
-* :func:`window_max`: ``max_{|d| ≤ r} x[i + d]`` by a sparse table — maxima over
-  widths 1, 2, 4, … by halving overlaps, then the window of width ``2r + 1`` as the
-  larger of two overlapping power-of-two widths. Exact (maxima select elements).
+* :func:`window_max`: ``max_{|d| ≤ r} x[i + d]`` (float64) in one compiled pass, blocks
+  of prefix and suffix maxima (:mod:`pipeline.planning.window_kernels`). Exact (maxima
+  select elements).
 * :func:`window_min_linear`: ``min_{|d| ≤ r} x[i + d] + |d|·h``, by doubling the radius:
   with ``D_ρ`` the result for radius ``ρ`` and ``t ≤ ρ + 1``,
   ``D_{ρ+t}[i] = min(D_ρ[i], min(D_ρ[i − t], D_ρ[i + t]) + t·h)`` — every offset of the
@@ -38,16 +37,6 @@ def _extend(x: np.ndarray, radius: int, periodic: bool, fill: float | int) -> np
     return np.concatenate([pad, x, pad])
 
 
-def _sparse(table: np.ndarray, size: int, span: int, pick: np.ufunc) -> np.ndarray:
-    """Extremum over every window of width ``span`` along the first axis of ``table`` (sparse table)."""
-    width = 1
-    while 2 * width <= span:
-        table = pick(table[:-width], table[width:])
-        width *= 2
-    out: np.ndarray = pick(table[:size], table[span - width : span - width + size])
-    return out
-
-
 def window_max(x: FloatArray, radius: int, axis: int, periodic: bool) -> FloatArray:
     """Maximum over ``|d| ≤ radius`` along ``axis`` (−inf outside a non-periodic axis).
 
@@ -59,9 +48,14 @@ def window_max(x: FloatArray, radius: int, axis: int, periodic: bool) -> FloatAr
         return x
     if radius == (size // 2 if periodic else size - 1):
         return np.broadcast_to(x.max(axis=axis, keepdims=True), x.shape)
-    front = x.swapaxes(axis, 0)
-    out = _sparse(_extend(front, radius, periodic, -np.inf), size, 2 * radius + 1, np.maximum)
-    return out.swapaxes(0, axis)
+    from pipeline.planning import window_kernels  # loads numba on first use
+
+    contiguous = np.ascontiguousarray(x, dtype=np.float64)
+    outer = int(np.prod(x.shape[:axis], dtype=np.int64))
+    view = contiguous.reshape(outer, size, -1)
+    result = np.empty_like(view)
+    window_kernels.window_max(view, radius, periodic, result)
+    return result.reshape(x.shape)
 
 
 def window_min_linear(x: FloatArray, radius: int, axis: int, periodic: bool, step_cost: float) -> FloatArray:
