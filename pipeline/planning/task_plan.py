@@ -102,6 +102,8 @@ def evaluated_fields(task: Task) -> frozenset[str]:
     or a constraint of ``task`` reads: the only ones :func:`state_evaluator` evaluates."""
     objective = task.objective
     fields = {index_spec(objective.kind).field}
+    if objective.lambda_sat_min is not None:
+        fields.add("lambda_sat")
     if objective.condition_number_max is not None:
         fields.add("condition_number")
     if objective.stiffness_min_n_per_m is not None:

@@ -24,10 +24,11 @@ from pipeline.indices import (
     condition_number,
     directional_stiffness,
     force_capacity_from_torques,
+    gravity_outside_limits,
     joint_torques_per_wrench,
 )
 from pipeline.kinematics.forward import chain_frames, tcp_jacobians
-from pipeline.kinematics.gravity import gravity_torques
+from pipeline.kinematics.gravity import gravity_torque_bound, gravity_torques
 from pipeline.robots import serial_arm
 from pipeline.sampling.sampler import TaskArrays, solve_states, wrench_and_direction
 from pipeline.tasks.task import Task
@@ -53,8 +54,9 @@ class BranchStates:
         return np.asarray(getattr(self, name), dtype=float)
 
 
-# Indices that only some callers need; λ_sat and the gravity check are always evaluated (they share τ_g).
-OPTIONAL_FIELDS = frozenset({"stiffness_n_per_m", "condition_number", "clearance_m"})
+# Indices that only some callers need (``lambda_sat``: λ_sat and the per-joint λ_i); the gravity check is
+# always made, from τ_g unless a bound over every configuration proves it passes.
+OPTIONAL_FIELDS = frozenset({"lambda_sat", "stiffness_n_per_m", "condition_number", "clearance_m"})
 
 
 def branch_states(
@@ -84,9 +86,17 @@ def branch_states(
     wrench_base, eta = wrench_and_direction(arrays, pose_index[inside], tcp[inside])
     frames = chain_frames(robot, q_in)
     jac = tcp_jacobians(robot, tool, q_in, frames)
-    tau_g = gravity_torques(robot, task.masses, tool, q_in, frames)
     tau_max = np.asarray(robot.tau_max_nm)
-    cap = force_capacity_from_torques(joint_torques_per_wrench(jac, wrench_base), tau_g, -tau_max, tau_max)
+    lambda_sat, lambda_joint = np.full(inside.size, np.nan), np.full((inside.size, robot.n_joints), np.nan)
+    if "lambda_sat" in needed:
+        tau_g = gravity_torques(robot, task.masses, tool, q_in, frames)
+        cap = force_capacity_from_torques(joint_torques_per_wrench(jac, wrench_base), tau_g, -tau_max, tau_max)
+        gravity_infeasible, lambda_sat, lambda_joint = cap.gravity_infeasible, cap.lambda_sat, cap.lambda_joint
+    elif np.all(gravity_torque_bound(robot, task.masses, tool) < tau_max):
+        gravity_infeasible = np.zeros(inside.size, dtype=bool)  # proven for every configuration
+    else:
+        tau_g = gravity_torques(robot, task.masses, tool, q_in, frames)
+        gravity_infeasible = gravity_outside_limits(tau_g, -tau_max, tau_max)
 
     def spread(values: np.ndarray, fill: float | bool) -> np.ndarray:
         out: np.ndarray = np.full((pose_index.size,) + values.shape[1:], fill, dtype=values.dtype)
@@ -102,9 +112,9 @@ def branch_states(
     return BranchStates(
         q=q,
         valid=valid,
-        gravity_infeasible=spread(cap.gravity_infeasible, False),
-        lambda_sat=spread(cap.lambda_sat, np.nan),
-        lambda_joint=spread(cap.lambda_joint, np.nan),
+        gravity_infeasible=spread(gravity_infeasible, False),
+        lambda_sat=spread(lambda_sat, np.nan),
+        lambda_joint=spread(lambda_joint, np.nan),
         stiffness_n_per_m=spread(stiffness, np.nan),
         condition_number=spread(condition, np.nan),
         clearance_m=np.where(valid, clearance, np.nan),

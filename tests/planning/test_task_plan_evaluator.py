@@ -25,9 +25,9 @@ def _constrained(task: Task) -> Task:
 
 def test_the_fields_follow_the_objective_and_the_constraints() -> None:
     holes = load_task(TASKS / "holes.yaml")
-    assert evaluated_fields(holes) == frozenset()  # λ_sat, always evaluated
+    assert evaluated_fields(holes) == {"lambda_sat"}
     assert evaluated_fields(load_task(TASKS / "contact.yaml")) == {"condition_number"}
-    assert evaluated_fields(_constrained(holes)) == {"condition_number", "stiffness_n_per_m"}
+    assert evaluated_fields(_constrained(holes)) == {"lambda_sat", "condition_number", "stiffness_n_per_m"}
     fixture = load_task(TASKS / "holes_fixture.yaml")
     assert ("clearance_m" in evaluated_fields(fixture)) == (fixture.limits.min_clearance_m is not None)
 

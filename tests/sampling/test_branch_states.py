@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -40,9 +41,18 @@ def test_every_field_equals_the_eight_branch_evaluation(name: str) -> None:
         np.testing.assert_allclose(getattr(ours, field), expected, rtol=1e-9, atol=0, equal_nan=True, err_msg=field)
 
 
-@pytest.mark.parametrize("needed", [frozenset(), frozenset({"condition_number"}), frozenset({"clearance_m"})])
-def test_only_the_needed_optional_fields_are_evaluated_and_they_are_unchanged(needed: frozenset[str]) -> None:
+@pytest.mark.parametrize("tool_mass_kg", [None, 100.0])
+@pytest.mark.parametrize(
+    "needed", [frozenset(), frozenset({"condition_number"}), frozenset({"clearance_m"}), frozenset({"lambda_sat"})]
+)
+def test_only_the_needed_optional_fields_are_evaluated_and_they_are_unchanged(
+    needed: frozenset[str], tool_mass_kg: float | None
+) -> None:
+    """Without λ_sat the gravity check is the capacity pass's, from a bound (the shipped tool) or from
+    the torques (a 100 kg tool, too heavy for the bound)."""
     task = load_task(TASKS / "holes_fixture.yaml")
+    if tool_mass_kg is not None:
+        task = dataclasses.replace(task, tool=dataclasses.replace(task.tool, mass_kg=tool_mass_kg))
     arrays = task_arrays(task)
     rng = np.random.default_rng(3)
     n = 200
@@ -51,8 +61,13 @@ def test_only_the_needed_optional_fields_are_evaluated_and_they_are_unchanged(ne
     every = branch_states(task, arrays, pose, tool, parameter, branch)
     some = branch_states(task, arrays, pose, tool, parameter, branch, needed)
     assert every.valid.sum() > n // 10, "too few valid states to compare"
-    for field in ("q", "valid", "gravity_infeasible", "lambda_sat", "lambda_joint", *needed):
+    lambdas = ("lambda_sat", "lambda_joint") if "lambda_sat" in needed else ()
+    for field in ("q", "valid", "gravity_infeasible", *lambdas, *needed):
         np.testing.assert_array_equal(getattr(some, field), getattr(every, field), err_msg=field)
     for field in OPTIONAL_FIELDS - needed:
         assert np.isnan(getattr(some, field)).all(), field
         assert not np.isnan(getattr(every, field)[every.valid]).any(), field
+    if "lambda_sat" not in needed:
+        assert np.isnan(some.lambda_joint).all()
+    if tool_mass_kg is not None:
+        assert every.gravity_infeasible.any()
