@@ -187,9 +187,12 @@ class SyntheticAngles:
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
         """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``."""
         poses, a, b, k = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b, k))
-        distinct, row = np.unique(poses, return_inverse=True)
         out: FloatArray = np.empty((poses.size, self.shape[4]))
-        _state_angles(*self._factors(distinct.astype(float), self.tool_rotation_rad), row, a, b, k, out)
+        if poses.size == 0:
+            return out
+        low = int(poses.min())  # the factors of every pose from the first to the last asked
+        factors = self._factors(np.arange(low, int(poses.max()) + 1, dtype=float), self.tool_rotation_rad)
+        _state_angles(*factors, poses - low, a, b, k, out)
         return out
 
     def head(self, poses: int) -> SyntheticAngles:

@@ -11,8 +11,9 @@ bound every allowed path: a path whose worst score reaches ``t`` passes only sta
 ``F ≥ t`` and ``G ≥ t``, and no path beats ``U = max G_0``. Windows are symmetric, so
 the backward recursion has the same form as the forward one.
 
-:class:`RelaxedBounds` keeps ``G`` (float32, rounded up, so that a comparison with a
-threshold rounded down never drops a state that reaches it) and ``U``. For a threshold
+:class:`RelaxedBounds` keeps ``G`` (rounded to the nearest float32: rounding is monotone, so
+comparing it with the threshold rounded the same way never drops a state that reaches it)
+and ``U``. For a threshold
 ``t`` the *targets* are the states with ``F ≥ t`` and ``G ≥ t``: the states a relaxed
 path reaches from the first pose through states whose score and ``G`` reach ``t`` (on
 such a path every state's ``G`` reaches ``t`` when the last one's does), found by one
@@ -38,18 +39,6 @@ _CHUNK_ELEMENTS = 1 << 20
 _SAMPLE = 1 << 16
 
 
-def _rounded_up(x: FloatArray) -> np.ndarray:
-    """``x`` as float32, each element the smallest float32 not below it (−inf stays −inf)."""
-    out = x.astype(np.float32)
-    return np.where(out < x, np.nextafter(out, np.float32(np.inf)), out)
-
-
-def _rounded_down(x: float) -> np.float32:
-    """The largest float32 not above ``x``."""
-    out = np.float32(x)
-    return np.nextafter(out, np.float32(-np.inf)) if float(out) > x else out
-
-
 def _is_line(problem: PathProblem, rule: Rule) -> bool:
     return problem.state_shape[0] == 1 and not rule.branch_any
 
@@ -67,7 +56,7 @@ class RelaxedBounds:
     """The relaxed bounds of ``problem``'s states under ``rules`` (``rules[p − 1]``: into pose ``p``).
 
     ``usable`` ``(P, A, B, K)``: the states a plan may use (others score −inf). ``bounds``
-    ``(P, A, B, K)``: ``G`` rounded up to float32; ``upper``: ``U`` in score units (−inf: not
+    ``(P, A, B, K)``: ``G`` rounded to float32; ``upper``: ``U`` in score units (−inf: not
     even the relaxed problem has a path).
     """
 
@@ -106,7 +95,8 @@ class RelaxedBounds:
         problem = self.problem
         poses, rows = problem.n_poses, problem.state_shape[1:]
         last: FloatArray = self._score(poses - 1, poses)[0]
-        self.bounds[poses - 1] = _rounded_up(last)
+        with np.errstate(over="ignore"):  # beyond float32: +inf, still a bound
+            self.bounds[poses - 1] = last
         pose = poses - 2
         while pose >= 0:
             low, high = self._run(pose, backwards=True)
@@ -121,7 +111,8 @@ class RelaxedBounds:
                 last = first.reshape(problem.state_shape)
             else:
                 last = _general_step(last, rule, self._score(low, high)[0])
-                self.bounds[low] = _rounded_up(last)
+                with np.errstate(over="ignore"):
+                    self.bounds[low] = last
             pose = low - 1
         return last
 
@@ -132,7 +123,8 @@ class RelaxedBounds:
 
         problem = self.problem
         rows = problem.state_shape[1:]
-        floor = float(_rounded_down(threshold)) if math.isfinite(threshold) else -float(np.finfo(np.float32).max)
+        with np.errstate(over="ignore"):
+            floor = float(np.float32(threshold)) if math.isfinite(threshold) else -float(np.finfo(np.float32).max)
         out = np.empty(problem.values.shape, dtype=bool)
         with np.errstate(invalid="ignore"):
             out[0] = (self._score(0, 1)[0] >= threshold) & (self.bounds[0] >= floor)

@@ -11,22 +11,7 @@ import numba
 import numpy as np
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
-def _rounded_up(x: float, bits: np.ndarray, ints: np.ndarray) -> float:
-    """The smallest float32 not below ``x`` (as a float); ``bits``: a float32 scratch of one element,
-    ``ints`` its int32 view."""
-    bits[0] = x  # rounded to nearest
-    if bits[0] < x:  # then x > -inf and the float32 is finite: the next one up, by its bit pattern
-        if bits[0] > 0:
-            ints[0] += 1
-        elif bits[0] < 0:
-            ints[0] -= 1
-        else:
-            ints[0] = 1  # the smallest subnormal
-    return float(bits[0])
-
-
-@numba.njit(cache=True, nogil=True, parallel=True)
+@numba.njit(cache=True, nogil=True)
 def backward_run(  # pragma: no cover - compiled
     following: np.ndarray,
     values: np.ndarray,
@@ -38,43 +23,61 @@ def backward_run(  # pragma: no cover - compiled
 ) -> None:
     """The relaxed values ``G`` of poses ``m − 1`` down to 0, from ``following`` ``(B, K)`` (the pose after).
 
-    ``G_i(b, k) = min(score_i, max_{|d| ≤ r} G_{i+1}((b + d) mod B, k))``; each, rounded up to
-    float32, goes to ``bounds`` ``(m, B, K)``; ``first`` ``(B, K)`` gets pose 0's (float64).
-    Branches run in parallel; maxima and minima select elements, so the values are exact.
+    ``G_i(b, k) = min(score_i, max_{|d| ≤ r} G_{i+1}((b + d) mod B, k))``; each, rounded to the
+    nearest float32, goes to ``bounds`` ``(m, B, K)``; ``first`` ``(B, K)`` gets pose 0's (float64).
+    Rows of all branches at once (branches innermost, as laid out); maxima and minima select
+    elements, so the values are exact.
     """
     layers, parameters, branches = values.shape
     width = 2 * radius + 1
     extended = parameters + 2 * radius
-    for k in numba.prange(branches):
-        row = np.empty(extended)
-        prefix = np.empty(extended)
-        current = following[:, k].copy()
-        bits = np.empty(1, dtype=np.float32)
-        ints = bits.view(np.int32)
-        for i in range(layers - 1, -1, -1):
-            b = parameters - radius
-            for e in range(extended):
-                if b >= parameters:
-                    b -= parameters
-                row[e] = current[b]
-                b += 1
-            # van Herk–Gil-Werman over blocks of ``width``: prefix maxima, then suffix maxima in place.
-            for start in range(0, extended, width):
-                end = min(start + width, extended)
-                prefix[start] = row[start]
-                for e in range(start + 1, end):
-                    prefix[e] = max(row[e], prefix[e - 1])
-                for e in range(end - 2, start - 1, -1):
-                    row[e] = max(row[e], row[e + 1])
-            for b in range(parameters):
+    row = np.empty((extended, branches))
+    prefix = np.empty((extended, branches))
+    current = following.copy()
+    for i in range(layers - 1, -1, -1):
+        _wrapped(current, radius, row)
+        _block_extrema(row, width, prefix)
+        for b in range(parameters):
+            for k in range(branches):
                 score = sign * values[i, b, k] if usable[i, b, k] else -np.inf
-                value = min(score, max(row[b], prefix[b + width - 1]))
-                current[b] = value
-                bounds[i, b, k] = _rounded_up(value, bits, ints)
-        first[:, k] = current
+                value = min(score, max(row[b, k], prefix[b + width - 1, k]))
+                current[b, k] = value
+                bounds[i, b, k] = value
+    first[:] = current
 
 
-@numba.njit(cache=True, nogil=True, parallel=True)
+@numba.njit(cache=True, nogil=True, inline="always")
+def _wrapped(current: np.ndarray, radius: int, row: np.ndarray) -> None:
+    """``row`` ``(B + 2r, K)``: the rows ``b = −r … B − 1 + r`` of ``current`` ``(B, K)``, wrapped."""
+    parameters, branches = current.shape
+    b = parameters - radius
+    for e in range(row.shape[0]):
+        if b >= parameters:
+            b -= parameters
+        for k in range(branches):
+            row[e, k] = current[b, k]
+        b += 1
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _block_extrema(row: np.ndarray, width: int, prefix: np.ndarray) -> None:
+    """van Herk–Gil-Werman over blocks of ``width`` rows: ``prefix`` the maxima from each block's start,
+    ``row`` (in place) those to its end; the maximum over rows ``b … b + width − 1`` is then
+    ``max(row[b], prefix[b + width − 1])``."""
+    extended, branches = row.shape
+    for start in range(0, extended, width):
+        end = min(start + width, extended)
+        for k in range(branches):
+            prefix[start, k] = row[start, k]
+        for e in range(start + 1, end):
+            for k in range(branches):
+                prefix[e, k] = max(row[e, k], prefix[e - 1, k])
+        for e in range(end - 2, start - 1, -1):
+            for k in range(branches):
+                row[e, k] = max(row[e, k], row[e + 1, k])
+
+
+@numba.njit(cache=True, nogil=True)
 def forward_run(  # pragma: no cover - compiled
     previous: np.ndarray,
     values: np.ndarray,
@@ -87,34 +90,35 @@ def forward_run(  # pragma: no cover - compiled
     out: np.ndarray,
 ) -> None:
     """Which states of poses ``0 … m − 1`` a relaxed path reaches from the first pose through states that
-    *qualify* — usable, score ≥ ``threshold`` and ``bounds`` (G rounded up) ≥ ``floor`` — given
+    *qualify* — usable, score ≥ ``threshold`` and ``bounds`` (G as float32) ≥ ``floor`` — given
     ``previous`` ``(B, K)``, the pose before's: ``out`` ``(m, B, K)``. A state is reached when it
-    qualifies and some state of its window at the pose before is reached. Branches run in parallel.
-    """
+    qualifies and some state of its window at the pose before is reached (a running count over
+    the window, all branches at once)."""
     layers, parameters, branches = values.shape
     width = 2 * radius + 1
     extended = parameters + 2 * radius
-    for k in numba.prange(branches):
-        row = np.empty(extended, dtype=np.int64)
-        current = np.empty(parameters, dtype=np.int64)
+    row = np.empty((extended, branches), dtype=np.int64)
+    current = np.empty((parameters, branches), dtype=np.int64)
+    count = np.empty(branches, dtype=np.int64)
+    for b in range(parameters):
+        for k in range(branches):
+            current[b, k] = previous[b, k]
+    for i in range(layers):
+        _wrapped(current, radius, row)
+        count[:] = 0
+        for e in range(width - 1):
+            for k in range(branches):
+                count[k] += row[e, k]
         for b in range(parameters):
-            current[b] = previous[b, k]
-        for i in range(layers):
-            b = parameters - radius
-            for e in range(extended):
-                if b >= parameters:
-                    b -= parameters
-                row[e] = current[b]
-                b += 1
-            count = 0
-            for e in range(width - 1):
-                count += row[e]
-            for b in range(parameters):
-                count += row[b + width - 1]  # the window rows b … b + 2r
+            for k in range(branches):
+                count[k] += row[b + width - 1, k]  # the window rows b … b + 2r
                 # Without short cuts (no branches to mispredict): usable, score and bound, and a window hit.
                 reached = (
-                    usable[i, b, k] & (sign * values[i, b, k] >= threshold) & (bounds[i, b, k] >= floor) & (count > 0)
+                    usable[i, b, k]
+                    & (sign * values[i, b, k] >= threshold)
+                    & (bounds[i, b, k] >= floor)
+                    & (count[k] > 0)
                 )
-                count -= row[b]
-                current[b] = reached
+                count[k] -= row[b, k]
+                current[b, k] = reached
                 out[i, b, k] = reached
