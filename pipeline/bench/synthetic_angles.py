@@ -70,7 +70,7 @@ def _block_angles(
                         )
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _state_angles(
     sine: np.ndarray,
     cosine: np.ndarray,
@@ -85,8 +85,9 @@ def _state_angles(
     k: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """Angles ``out (N, n)`` (rad) of the states ``(p, a, b, k)`` ``(N,)``, ``p`` a row of ``cos_turn, sin_turn``."""
-    for j in range(out.shape[0]):
+    """Angles ``out (N, n)`` (rad) of the states ``(p, a, b, k)`` ``(N,)``, ``p`` a row of ``cos_turn, sin_turn``
+    (states in parallel)."""
+    for j in numba.prange(out.shape[0]):
         for i in range(out.shape[1]):
             out[j, i] = _angle(sine, cosine, cos_turn, sin_turn, amplitude, offset, tool, p[j], a[j], b[j], k[j], i)
 

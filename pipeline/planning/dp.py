@@ -31,7 +31,7 @@ import numpy as np
 from pipeline.exceptions import InputError
 from pipeline.planning import line_dp, sparse_line_dp
 from pipeline.planning.infeasible import explain
-from pipeline.planning.modes import Mode, Rule, transition_rules
+from pipeline.planning.modes import Mode, Rule, same_rule, transition_rules
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress, Stages, stage
 from pipeline.planning.relaxed_bounds import RelaxedBounds
@@ -81,7 +81,7 @@ class _Transitions:
         end = pose + 1
         lanes = 8 * -(-problem.n_joints // 8)  # as transitions.classify pads them
         limit = min(problem.n_poses, pose + max(1, _CLASSIFY_ELEMENTS // (problem.n_states * lanes) - 1))
-        while end < limit and self.rules[end - 1] == rule:
+        while end < limit and same_rule(self.rules[end - 1], rule):
             end += 1
         q = None
         if rule.checks_joints:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.planning.modes import Rule
+from pipeline.planning.modes import Rule, same_rule
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress
 from pipeline.planning.steps import best_predecessor, least_motion, least_motion_predecessor
@@ -50,7 +50,7 @@ def full_mask(rule: Rule) -> np.uint64:
 
 def mask_type(problem: PathProblem, rules: tuple[Rule, ...]) -> type[np.unsignedinteger[Any]]:
     """The narrowest unsigned integer holding the masks of every line rule of ``rules``."""
-    widths = [2 * rule.parameter_radius + 1 for rule in rules if is_line(problem, rule)]
+    widths = [2 * rule.parameter_radius + 1 for rule in set(rules) if is_line(problem, rule)]
     return next(kind for bits, kind in _MASK_TYPES if bits >= max(widths, default=1))
 
 
@@ -75,7 +75,7 @@ class LinePasses:
         while pose < problem.n_poses:
             rule, stop = rules[pose - 1], pose + 1
             if is_line(problem, rule):
-                while stop < min(problem.n_poses, pose + chunk) and rules[stop - 1] == rule:
+                while stop < min(problem.n_poses, pose + chunk) and same_rule(rules[stop - 1], rule):
                     stop += 1
             self.runs.append((pose, stop))
             pose = stop

@@ -119,6 +119,11 @@ class Rule:
         return math.isfinite(self.joint_limit_rad)
 
 
+def same_rule(first: Rule, second: Rule) -> bool:
+    """``first == second``, at once for one shared object (:func:`transition_rules` shares them)."""
+    return first is second or first == second
+
+
 def transition_rules(problem: PathProblem, mode: Mode) -> tuple[Rule, ...]:
     """The rules of every transition, ``[p − 1]`` into pose ``p``: :func:`transition_rule`'s, the two
     kinds (across a segment break or not) built once and shared."""

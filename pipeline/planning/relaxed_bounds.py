@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from pipeline.planning.modes import Rule
+from pipeline.planning.modes import Rule, same_rule
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.windows import window_max
 from pipeline.types import BoolArray, FloatArray
@@ -80,11 +80,11 @@ class RelaxedBounds:
             return pose, pose + 1
         if backwards:
             low = pose
-            while low > max(0, pose - self.chunk + 1) and rules[low - 1] == rule:
+            while low > max(0, pose - self.chunk + 1) and same_rule(rules[low - 1], rule):
                 low -= 1
             return low, pose + 1
         high = pose + 1
-        while high < min(problem.n_poses, pose + self.chunk) and rules[high - 1] == rule:
+        while high < min(problem.n_poses, pose + self.chunk) and same_rule(rules[high - 1], rule):
             high += 1
         return pose, high
 

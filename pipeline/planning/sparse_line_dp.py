@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.planning.line_dp import full_mask, is_line, mask_type
-from pipeline.planning.modes import Rule
+from pipeline.planning.modes import Rule, same_rule
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress
 from pipeline.planning.steps import best_predecessor, least_motion, least_motion_predecessor
@@ -51,7 +51,7 @@ class SparseLinePasses:
             if is_line(problem, rule):
                 while (
                     stop < poses
-                    and rules[stop - 1] == rule
+                    and same_rule(rules[stop - 1], rule)
                     and self.offsets[stop + 1] - self.offsets[pose] <= _RUN_TARGETS
                 ):
                     stop += 1
