@@ -41,7 +41,7 @@ from pipeline.planning.steps import (
     least_motion,
     least_motion_predecessor,
 )
-from pipeline.planning.transitions import JointStepLayer, classify
+from pipeline.planning.transitions import JointStepLayer, classify, resolves_alone
 from pipeline.planning.window_edges import WindowEdges
 from pipeline.types import BoolArray, FloatArray, IntArray
 
@@ -84,7 +84,9 @@ class _Transitions:
         while end < limit and same_rule(self.rules[end - 1], rule):
             end += 1
         q = None
-        if rule.checks_joints:
+        # A chunk whose targets are screened each alone solves only their windows' angles.
+        alone = resolves_alone(problem, self.valid[pose:end], self.edges[rule], angles_given=False)
+        if rule.checks_joints and not alone:
             if self.last is not None and self.last[0] == pose - 1:
                 q = np.concatenate([self.last[1], problem.q_block(pose, end)])
             else:

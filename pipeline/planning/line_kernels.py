@@ -110,6 +110,51 @@ def _window_max(row: np.ndarray, width: int, prefix: np.ndarray, out: np.ndarray
             out[i, k] = max(row[i, k], prefix[i + width - 1, k])
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def masked_best(
+    last: np.ndarray, mask: np.uint64, first: int, width: int, parameters: int, branches: int, k: int
+) -> float:
+    """The largest ``last`` ``(B·K,)`` value (a sentinel may follow) over the edges of ``mask``
+    (branch ``k``, the window from parameter ``first``, wrapped); −inf when none."""
+    best = -np.inf
+    source = first
+    for d in range(width):
+        if (mask >> np.uint64(d)) & np.uint64(1):
+            candidate = last[source * branches + k]
+            if candidate > best:
+                best = candidate
+        source += 1
+        if source == parameters:
+            source = 0
+    return best
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def masked_least(
+    last: np.ndarray,
+    mask: np.uint64,
+    first: int,
+    width: int,
+    parameters: int,
+    branches: int,
+    k: int,
+    edge_motion: np.ndarray,
+) -> float:
+    """The least ``last`` motion + the edge's motion over the edges of ``mask`` (as
+    :func:`masked_best`); +inf when none."""
+    least = np.inf
+    source = first
+    for d in range(width):
+        if (mask >> np.uint64(d)) & np.uint64(1):
+            candidate = last[source * branches + k] + edge_motion[d]
+            if candidate < least:
+                least = candidate
+        source += 1
+        if source == parameters:
+            source = 0
+    return least
+
+
 @numba.njit(cache=True, nogil=True)
 def bottleneck_run(  # pragma: no cover - compiled
     previous: np.ndarray,
@@ -142,19 +187,7 @@ def bottleneck_run(  # pragma: no cover - compiled
                     out[m, t] = -np.inf
                     continue
                 mask = masks[m, b, k]
-                if mask == full:
-                    best = window[b, k]
-                else:
-                    best = -np.inf
-                    source = first
-                    for d in range(width):
-                        if (mask >> np.uint64(d)) & np.uint64(1):
-                            candidate = last[source * branches + k]
-                            if candidate > best:
-                                best = candidate
-                        source += 1
-                        if source == parameters:
-                            source = 0
+                best = window[b, k] if mask == full else masked_best(last, mask, first, width, parameters, branches, k)
                 out[m, t] = min(sign * values[m, b, k], best)
 
 
@@ -211,19 +244,11 @@ def motion_run(  # pragma: no cover - compiled
                     motion[pose, t] = np.inf
                     continue
                 mask = masks[m, b, k]
-                if mask == full:
-                    least = row[b, k]
-                else:
-                    least = np.inf
-                    source = first
-                    for d in range(width):
-                        if (mask >> np.uint64(d)) & np.uint64(1):
-                            candidate = last[source * branches + k] + edge_motion[d]
-                            if candidate < least:
-                                least = candidate
-                        source += 1
-                        if source == parameters:
-                            source = 0
+                least = (
+                    row[b, k]
+                    if mask == full
+                    else masked_least(last, mask, first, width, parameters, branches, k, edge_motion)
+                )
                 motion[pose, t] = least + 0.0
 
 

@@ -133,7 +133,7 @@ class SparseLinePasses:
                 out = np.empty(problem.n_states)
                 best = sparse_line_kernels.bottleneck_run(
                     last, self.score[rows], self.flat[rows], self._relative_offsets(start, stop), self.masks[rows],
-                    parameters, rule.parameter_radius, full_mask(rule), out,
+                    parameters, rule.parameter_radius, out,
                 )  # fmt: skip
                 last = out
             else:

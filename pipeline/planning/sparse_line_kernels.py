@@ -13,6 +13,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from pipeline.planning.line_kernels import masked_best, masked_least
+
 
 @numba.njit(cache=True, nogil=True)
 def gathered_states(  # pragma: no cover - compiled
@@ -124,13 +126,12 @@ def bottleneck_run(  # pragma: no cover - compiled
     masks: np.ndarray,
     parameters: int,
     radius: int,
-    full: np.uint64,
     out: np.ndarray,
 ) -> float:
     """Pass 1 over the listed targets of poses ``1 … m``: ``min(score, largest previous value over
-    the passing edges)``, ``score`` per target. ``previous`` ``(B·K,)``: the values of pose 0
-    (dense, −inf off the targets); on return ``out`` ``(B·K,)`` holds pose ``m``'s, dense.
-    Returns the largest value of pose ``m`` (−inf: nothing reached)."""
+    the passing edges)``, ``score`` per target (a whole window's mask has every bit). ``previous``
+    ``(B·K,)``: the values of pose 0 (dense, −inf off the targets); on return ``out`` ``(B·K,)``
+    holds pose ``m``'s, dense. Returns the largest value of pose ``m`` (−inf: nothing reached)."""
     branches = previous.size // parameters
     width = 2 * radius + 1
     last = previous.copy()
@@ -141,18 +142,8 @@ def bottleneck_run(  # pragma: no cover - compiled
         for j in range(offsets[i], offsets[i + 1]):
             target = flat[j]
             b, k = target // branches, target % branches
-            mask = masks[j]
-            best = -np.inf
-            source = b - radius + (parameters if b < radius else 0)
-            for d in range(width):
-                if mask == full or (mask >> np.uint64(d)) & np.uint64(1):
-                    candidate = last[source * branches + k]
-                    if candidate > best:
-                        best = candidate
-                source += 1
-                if source == parameters:
-                    source = 0
-            current[j] = min(score[j], best)
+            first = b - radius + (parameters if b < radius else 0)
+            current[j] = min(score[j], masked_best(last, masks[j], first, width, parameters, branches, k))
             if current[j] > best_of_pose:
                 best_of_pose = current[j]
         _advance(last, flat, offsets, i, current, -np.inf)
@@ -217,16 +208,7 @@ def motion_run(  # pragma: no cover - compiled
                     covered += t
                 least = local[0]
             else:
-                least = np.inf
-                source = first
-                for d in range(width):
-                    if (mask >> np.uint64(d)) & np.uint64(1):
-                        candidate = last[source * branches + k] + edge_motion[d]
-                        if candidate < least:
-                            least = candidate
-                    source += 1
-                    if source == parameters:
-                        source = 0
+                least = masked_least(last, mask, first, width, parameters, branches, k, edge_motion)
             motion[j] = least + 0.0
         _advance(last, flat, offsets, i, motion, np.inf)
     out[:] = last

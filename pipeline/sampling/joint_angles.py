@@ -115,9 +115,18 @@ class GridJointAngles:
         return np.stack([self._kept[p] for p in poses.tolist()])
 
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
-        """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``; each ``(pose, a, b)`` solved once
-        (the inverse kinematics gives every branch of it)."""
+        """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``: read where the poses are kept, else
+        each ``(pose, a, b)`` solved once (the inverse kinematics gives every branch of it)."""
         poses, a, b, k = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b, k))
+        distinct = np.unique(poses).tolist() if self._kept else []
+        if self._kept and all(p in self._kept for p in distinct):
+            kept = np.empty((poses.size, self.n_joints))
+            order = np.argsort(poses, kind="stable")
+            bounds = np.searchsorted(poses[order], distinct + [self.shape[0]])
+            for p, low, high in zip(distinct, bounds[:-1], bounds[1:], strict=True):
+                rows = order[low:high]
+                kept[rows] = self._kept[p][a[rows], b[rows], k[rows]]
+            return kept
         _, rotations, parameters = self.shape[:3]
         columns, row = np.unique((poses * rotations + a) * parameters + b, return_inverse=True)
         pose_of, rest = np.divmod(columns, rotations * parameters)

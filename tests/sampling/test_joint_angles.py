@@ -48,6 +48,8 @@ def test_a_small_grid_solves_each_pose_once(monkeypatch: pytest.MonkeyPatch) -> 
     sampled = grid.q
     monkeypatch.setattr(sampled, "_solve", lambda *_: pytest.fail("the sampler's angles are kept"))
     assert sampled.block(0, 4).shape[0] == 4 and sampled.rotation_block(1, 3, 0).shape[0] == 2
+    states = (np.array([3, 0, 3, 1]), np.array([0, 1, 0, 0]), np.array([5, 0, 9, 2]), np.array([0, 7, 3, 1]))
+    assert np.array_equal(sampled.states(*states), sampled.block(0, 4)[states], equal_nan=True)
     q = joint_angles.GridJointAngles(task, task_arrays(task), grid.parameter_rad, grid.tool_rotation_rad)
     solved: list[int] = []
     solve = q._solve
