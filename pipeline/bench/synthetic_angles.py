@@ -70,7 +70,7 @@ def _block_angles(
                         )
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def _state_angles(
     sine: np.ndarray,
     cosine: np.ndarray,
@@ -85,8 +85,9 @@ def _state_angles(
     k: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """Angles ``out (N, n)`` (rad) of the states ``(p, a, b, k)`` ``(N,)``, ``p`` a row of ``cos_turn, sin_turn``."""
-    for j in range(out.shape[0]):
+    """Angles ``out (N, n)`` (rad) of the states ``(p, a, b, k)`` ``(N,)``, ``p`` a row of ``cos_turn, sin_turn``
+    (states in parallel)."""
+    for j in numba.prange(out.shape[0]):
         for i in range(out.shape[1]):
             out[j, i] = _angle(sine, cosine, cos_turn, sin_turn, amplitude, offset, tool, p[j], a[j], b[j], k[j], i)
 
@@ -187,9 +188,12 @@ class SyntheticAngles:
     def states(self, poses: np.ndarray, a: np.ndarray, b: np.ndarray, k: np.ndarray) -> FloatArray:
         """Angles ``(N, n)`` of the states ``(poses, a, b, k)`` ``(N,)``."""
         poses, a, b, k = (np.asarray(x, dtype=np.int64).ravel() for x in (poses, a, b, k))
-        distinct, row = np.unique(poses, return_inverse=True)
         out: FloatArray = np.empty((poses.size, self.shape[4]))
-        _state_angles(*self._factors(distinct.astype(float), self.tool_rotation_rad), row, a, b, k, out)
+        if poses.size == 0:
+            return out
+        low = int(poses.min())  # the factors of every pose from the first to the last asked
+        factors = self._factors(np.arange(low, int(poses.max()) + 1, dtype=float), self.tool_rotation_rad)
+        _state_angles(*factors, poses - low, a, b, k, out)
         return out
 
     def head(self, poses: int) -> SyntheticAngles:
