@@ -12,6 +12,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from pipeline.planning.window_kernels import block_maxima
+
 
 @numba.njit(cache=True, nogil=True, parallel=True)
 def edge_masks(  # pragma: no cover - compiled
@@ -76,7 +78,7 @@ def edge_masks(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def _wrapped(flat: np.ndarray, radius: int, out: np.ndarray) -> None:
+def wrapped(flat: np.ndarray, radius: int, out: np.ndarray) -> None:
     """``flat`` ``(B·K,)`` as rows ``(B + 2·radius, K)`` of ``b = −radius … B − 1 + radius``, wrapped."""
     extended, branches = out.shape
     parameters = extended - 2 * radius
@@ -87,27 +89,6 @@ def _wrapped(flat: np.ndarray, radius: int, out: np.ndarray) -> None:
         for k in range(branches):
             out[i, k] = flat[b * branches + k]
         b += 1
-
-
-@numba.njit(cache=True, nogil=True, inline="always")
-def _window_max(row: np.ndarray, width: int, prefix: np.ndarray, out: np.ndarray) -> None:
-    """Maxima over every ``width`` consecutive rows of ``row`` ``(B + width − 1, K)`` into ``out`` ``(B, K)``
-    (van Herk–Gil-Werman: block prefix maxima into the scratch ``prefix``, block suffix maxima in place)."""
-    rows, branches = row.shape
-    for i in range(rows):
-        if i % width:
-            for k in range(branches):
-                prefix[i, k] = max(row[i, k], prefix[i - 1, k])
-        else:
-            for k in range(branches):
-                prefix[i, k] = row[i, k]
-    for i in range(rows - 2, -1, -1):
-        if (i + 1) % width:
-            for k in range(branches):
-                row[i, k] = max(row[i, k], row[i + 1, k])
-    for i in range(out.shape[0]):
-        for k in range(branches):
-            out[i, k] = max(row[i, k], prefix[i + width - 1, k])
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -177,8 +158,8 @@ def bottleneck_run(  # pragma: no cover - compiled
     window = np.empty((parameters, branches))
     for m in range(layers):
         last = previous if m == 0 else out[m - 1]
-        _wrapped(last, radius, row)
-        _window_max(row, width, prefix, window)
+        wrapped(last, radius, row)
+        block_maxima(row, width, prefix, window)
         for b in range(parameters):
             first = b - radius + (parameters if b < radius else 0)
             for k in range(branches):
@@ -221,7 +202,7 @@ def motion_run(  # pragma: no cover - compiled
     for m in range(layers):
         pose = start + m
         last = motion[pose - 1]
-        _wrapped(last, radius, table)
+        wrapped(last, radius, table)
         size, covered = extended, 0
         current, spare = table, scratch
         while covered < radius:

@@ -10,6 +10,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from pipeline.planning.line_kernels import wrapped
+from pipeline.planning.window_kernels import block_maxima
+
 
 @numba.njit(cache=True, nogil=True)
 def backward_run(  # pragma: no cover - compiled
@@ -33,48 +36,18 @@ def backward_run(  # pragma: no cover - compiled
     extended = parameters + 2 * radius
     row = np.empty((extended, branches))
     prefix = np.empty((extended, branches))
+    window = np.empty((parameters, branches))
     current = following.copy()
     for i in range(layers - 1, -1, -1):
-        _wrapped(current, radius, row)
-        _block_extrema(row, width, prefix)
+        wrapped(current.reshape(-1), radius, row)
+        block_maxima(row, width, prefix, window)
         for b in range(parameters):
             for k in range(branches):
                 score = sign * values[i, b, k] if usable[i, b, k] else -np.inf
-                value = min(score, max(row[b, k], prefix[b + width - 1, k]))
+                value = min(score, window[b, k])
                 current[b, k] = value
                 bounds[i, b, k] = value
     first[:] = current
-
-
-@numba.njit(cache=True, nogil=True, inline="always")
-def _wrapped(current: np.ndarray, radius: int, row: np.ndarray) -> None:
-    """``row`` ``(B + 2r, K)``: the rows ``b = −r … B − 1 + r`` of ``current`` ``(B, K)``, wrapped."""
-    parameters, branches = current.shape
-    b = parameters - radius
-    for e in range(row.shape[0]):
-        if b >= parameters:
-            b -= parameters
-        for k in range(branches):
-            row[e, k] = current[b, k]
-        b += 1
-
-
-@numba.njit(cache=True, nogil=True, inline="always")
-def _block_extrema(row: np.ndarray, width: int, prefix: np.ndarray) -> None:
-    """van Herk–Gil-Werman over blocks of ``width`` rows: ``prefix`` the maxima from each block's start,
-    ``row`` (in place) those to its end; the maximum over rows ``b … b + width − 1`` is then
-    ``max(row[b], prefix[b + width − 1])``."""
-    extended, branches = row.shape
-    for start in range(0, extended, width):
-        end = min(start + width, extended)
-        for k in range(branches):
-            prefix[start, k] = row[start, k]
-        for e in range(start + 1, end):
-            for k in range(branches):
-                prefix[e, k] = max(row[e, k], prefix[e - 1, k])
-        for e in range(end - 2, start - 1, -1):
-            for k in range(branches):
-                row[e, k] = max(row[e, k], row[e + 1, k])
 
 
 @numba.njit(cache=True, nogil=True)
@@ -104,7 +77,7 @@ def forward_run(  # pragma: no cover - compiled
         for k in range(branches):
             current[b, k] = previous[b, k]
     for i in range(layers):
-        _wrapped(current, radius, row)
+        wrapped(current.reshape(-1), radius, row)
         count[:] = 0
         for e in range(width - 1):
             for k in range(branches):

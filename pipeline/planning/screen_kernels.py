@@ -109,6 +109,32 @@ def parameter_extrema(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def branch_verdict(  # pragma: no cover - compiled
+    high: np.ndarray,
+    low: np.ndarray,
+    value: np.ndarray,
+    sure_pass: np.float32,
+    sure_fail: np.float32,
+    lanes_pass: bool,
+) -> tuple[bool, bool]:
+    """(every edge passes, none does) for one source branch, by the float32 screening (module docstring),
+    from the window's extrema ``high``/``low`` ``(n,)`` and the target's angles ``value`` ``(n,)`` (float64);
+    a window with no source (``high[0]`` −inf: NaN in float32) is neither."""
+    if high[0] == -np.inf:
+        return False, False
+    every, nothing = lanes_pass, False
+    for j in range(value.size):
+        target = np.float32(value[j])
+        up = np.float32(high[j]) - target
+        down = target - np.float32(low[j])
+        if not max(up, down) <= sure_pass:
+            every = False
+        if min(up, down) < sure_fail:
+            nothing = True
+    return every, nothing
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _verdicts(  # pragma: no cover - compiled
     high: np.ndarray,
     low: np.ndarray,
@@ -129,18 +155,10 @@ def _verdicts(  # pragma: no cover - compiled
     any_mixed = False
     for source in range(branches if per_branch else 1):
         column = (source if per_branch else k) * joints
-        every, nothing = lanes_pass, False
-        if high[column] == -np.inf:  # no source in the window: NaN in float32
-            every = False
-        else:
-            for j in range(joints):
-                value = np.float32(target_q[layer, a, b, k, j])
-                up = np.float32(high[column + j]) - value
-                down = value - np.float32(low[column + j])
-                if not max(up, down) <= sure_pass:
-                    every = False
-                if min(up, down) < sure_fail:
-                    nothing = True
+        window = slice(column, column + joints)
+        every, nothing = branch_verdict(
+            high[window], low[window], target_q[layer, a, b, k], sure_pass, sure_fail, lanes_pass
+        )
         if per_branch:
             all_ok[layer, a, b, k, source] = every
             any_mixed = any_mixed or (not every and not nothing)

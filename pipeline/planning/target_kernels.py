@@ -17,7 +17,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from pipeline.planning.screen_kernels import EMPTY_ROW, PARTIAL_ROW, WHOLE_ROW
+from pipeline.planning.screen_kernels import EMPTY_ROW, PARTIAL_ROW, WHOLE_ROW, branch_verdict
 
 _TARGETS_PER_CHUNK = 64
 
@@ -53,31 +53,20 @@ def _verdict(  # pragma: no cover - compiled
     sure_fail: np.float32,
     lanes_pass: bool,
     all_ok: np.ndarray,
+    window_high: np.ndarray,
+    window_low: np.ndarray,
 ) -> bool:
     """Whether the target of angles ``value`` (n,) is mixed, from its rows' extrema; ``all_ok`` (S,) per source
-    branch with ``per_branch``."""
+    branch with ``per_branch``; ``window_high``/``window_low`` (n,): scratch for one branch's window extrema."""
     rows, sources, joints = high.shape
     any_mixed = False
     for s in range(sources):
-        every, nothing = lanes_pass, False
-        largest = -np.inf
-        for i in range(rows):
-            largest = max(largest, high[i, s, 0])
-        if largest == -np.inf:  # no source in the window: NaN in float32
-            every = False
-        else:
-            for j in range(joints):
-                window_high, window_low = -np.inf, np.inf
-                for i in range(rows):
-                    window_high = max(window_high, high[i, s, j])
-                    window_low = min(window_low, low[i, s, j])
-                target = np.float32(value[j])
-                up = np.float32(window_high) - target
-                down = target - np.float32(window_low)
-                if not max(up, down) <= sure_pass:
-                    every = False
-                if min(up, down) < sure_fail:
-                    nothing = True
+        for j in range(joints):
+            window_high[j], window_low[j] = -np.inf, np.inf
+            for i in range(rows):
+                window_high[j] = max(window_high[j], high[i, s, j])
+                window_low[j] = min(window_low[j], low[i, s, j])
+        every, nothing = branch_verdict(window_high, window_low, value, sure_pass, sure_fail, lanes_pass)
         if per_branch:
             all_ok[s] = every
             any_mixed = any_mixed or (not every and not nothing)
@@ -163,11 +152,14 @@ def screen(  # pragma: no cover - compiled
     for chunk in numba.prange(chunks):
         high = np.empty((rows, sources, joints))
         low = np.empty((rows, sources, joints))
+        window_high, window_low = np.empty(joints), np.empty(joints)
         failing = np.zeros((sources, joints), dtype=np.int64)
         counts = np.zeros(sources, dtype=np.int64)
         for m in range(chunk * _TARGETS_PER_CHUNK, min(targets, (chunk + 1) * _TARGETS_PER_CHUNK)):
             _row_extrema(source_q, index, m, high, low)
             value = target_q[m]
-            mixed[m] = _verdict(high, low, value, per_branch, sure_pass, sure_fail, lanes_pass, all_ok[m])
+            mixed[m] = _verdict(
+                high, low, value, per_branch, sure_pass, sure_fail, lanes_pass, all_ok[m], window_high, window_low
+            )
             if mixed[m]:
                 _bits(source_q, index, m, value, high, low, limit, packed[m], codes[m], failing, counts)

@@ -57,7 +57,7 @@ def window_max(x: np.ndarray, radius: int, periodic: bool, out: np.ndarray) -> N
         _direct(x, radius, periodic, out)
         return
     extended = size + 2 * radius
-    suffix = np.empty((extended, lanes))
+    row = np.empty((extended, lanes))
     prefix = np.empty((extended, lanes))
     for o in range(outer):
         for i in range(extended):
@@ -69,20 +69,29 @@ def window_max(x: np.ndarray, radius: int, periodic: bool, out: np.ndarray) -> N
                     source -= size
             if 0 <= source < size:
                 for c in range(lanes):
-                    suffix[i, c] = x[o, source, c]
+                    row[i, c] = x[o, source, c]
             else:
                 for c in range(lanes):
-                    suffix[i, c] = -np.inf
-            if i % width:
-                for c in range(lanes):
-                    prefix[i, c] = _larger(suffix[i, c], prefix[i - 1, c])
-            else:
-                for c in range(lanes):
-                    prefix[i, c] = suffix[i, c]
-        for i in range(extended - 2, -1, -1):
-            if (i + 1) % width:
-                for c in range(lanes):
-                    suffix[i, c] = _larger(suffix[i, c], suffix[i + 1, c])
-        for i in range(size):
+                    row[i, c] = -np.inf
+        block_maxima(row, width, prefix, out[o])
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def block_maxima(row: np.ndarray, width: int, prefix: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
+    """Maxima over every ``width`` consecutive rows of ``row`` ``(n + width − 1, C)`` into ``out`` ``(n, C)``:
+    van Herk–Gil-Werman, per block of ``width`` rows the prefix maxima into the scratch ``prefix`` and
+    the suffix maxima in ``row`` itself, each window then the larger of one suffix and one prefix."""
+    extended, lanes = row.shape
+    for start in range(0, extended, width):
+        end = min(start + width, extended)
+        for c in range(lanes):
+            prefix[start, c] = row[start, c]
+        for e in range(start + 1, end):
             for c in range(lanes):
-                out[o, i, c] = _larger(suffix[i, c], prefix[i + width - 1, c])
+                prefix[e, c] = _larger(row[e, c], prefix[e - 1, c])
+        for e in range(end - 2, start - 1, -1):
+            for c in range(lanes):
+                row[e, c] = _larger(row[e, c], row[e + 1, c])
+    for i in range(out.shape[0]):
+        for c in range(lanes):
+            out[i, c] = _larger(row[i, c], prefix[i + width - 1, c])
