@@ -60,8 +60,8 @@ class _Transitions:
     problem: PathProblem
     valid: BoolArray
     rules: tuple[Rule, ...]  # rules[p - 1] governs the transition into pose p
-    # The states taking part as sources in the classification: ``valid``, or more when states
-    # are left out of the search only (``solve``'s ``at_least``).
+    # The states taking part as sources in the classification: ``valid`` (the targets), or more
+    # when states are left out of the search only (a threshold's targets, ``solve``).
     sources: BoolArray
 
     def __post_init__(self) -> None:
