@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from pipeline.planning.window_kernels import block_maxima
+from pipeline.planning.window_kernels import window_maxima, wrapped
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
@@ -78,20 +78,6 @@ def edge_masks(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def wrapped(flat: np.ndarray, radius: int, out: np.ndarray) -> None:
-    """``flat`` ``(B·K,)`` as rows ``(B + 2·radius, K)`` of ``b = −radius … B − 1 + radius``, wrapped."""
-    extended, branches = out.shape
-    parameters = extended - 2 * radius
-    b = parameters - radius
-    for i in range(extended):
-        if b >= parameters:
-            b -= parameters
-        for k in range(branches):
-            out[i, k] = flat[b * branches + k]
-        b += 1
-
-
-@numba.njit(cache=True, nogil=True, inline="always")
 def masked_best(
     last: np.ndarray, mask: np.uint64, first: int, width: int, parameters: int, branches: int, k: int
 ) -> float:
@@ -154,12 +140,12 @@ def bottleneck_run(  # pragma: no cover - compiled
     width = 2 * radius + 1
     extended = parameters + 2 * radius
     row = np.empty((extended, branches))
-    prefix = np.empty((extended, branches))
+    scratch = np.empty((extended, branches))
     window = np.empty((parameters, branches))
     for m in range(layers):
         last = previous if m == 0 else out[m - 1]
         wrapped(last, radius, row)
-        block_maxima(row, width, prefix, window)
+        window_maxima(row, width, scratch, window)
         for b in range(parameters):
             first = b - radius + (parameters if b < radius else 0)
             for k in range(branches):

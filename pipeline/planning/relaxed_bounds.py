@@ -134,10 +134,11 @@ class RelaxedBounds:
             rule = self.rules[low - 1]
             if _is_line(problem, rule):
                 relaxed_kernels.forward_run(
-                    np.ascontiguousarray(out[low - 1].reshape(rows)), problem.values[low:high].reshape((-1,) + rows),
-                    self.usable[low:high].reshape((-1,) + rows), self.sign, threshold,
+                    np.ascontiguousarray(out[low - 1].reshape(rows)).view(np.uint8),
+                    problem.values[low:high].reshape((-1,) + rows),
+                    self.usable[low:high].reshape((-1,) + rows).view(np.uint8), self.sign, threshold,
                     self.bounds[low:high].reshape((-1,) + rows), floor, rule.parameter_radius,
-                    out[low:high].reshape((-1,) + rows),
+                    out[low:high].reshape((-1,) + rows).view(np.uint8),
                 )  # fmt: skip
             else:
                 with np.errstate(invalid="ignore"):

@@ -10,8 +10,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from pipeline.planning.line_kernels import wrapped
-from pipeline.planning.window_kernels import block_maxima
+from pipeline.planning.window_kernels import window_maxima, wrapped
 
 
 @numba.njit(cache=True, nogil=True)
@@ -28,26 +27,25 @@ def backward_run(  # pragma: no cover - compiled
 
     ``G_i(b, k) = min(score_i, max_{|d| ≤ r} G_{i+1}((b + d) mod B, k))``; each, rounded to the
     nearest float32, goes to ``bounds`` ``(m, B, K)``; ``first`` ``(B, K)`` gets pose 0's (float64).
-    Rows of all branches at once (branches innermost, as laid out); maxima and minima select
-    elements, so the values are exact.
+    Rows of all branches at once (flat ``b·K + k``, unsigned indices: see
+    :mod:`~pipeline.planning.window_kernels`); maxima and minima select elements, so the values are exact.
     """
     layers, parameters, branches = values.shape
     width = 2 * radius + 1
     extended = parameters + 2 * radius
     row = np.empty((extended, branches))
-    prefix = np.empty((extended, branches))
-    window = np.empty((parameters, branches))
-    current = following.copy()
+    scratch = np.empty((extended, branches))
+    window = np.empty(parameters * branches)
+    current = following.copy().reshape(-1)
     for i in range(layers - 1, -1, -1):
-        wrapped(current.reshape(-1), radius, row)
-        block_maxima(row, width, prefix, window)
-        for b in range(parameters):
-            for k in range(branches):
-                score = sign * values[i, b, k] if usable[i, b, k] else -np.inf
-                value = min(score, window[b, k])
-                current[b, k] = value
-                bounds[i, b, k] = value
-    first[:] = current
+        wrapped(current, radius, row)
+        window_maxima(row, width, scratch, window.reshape((parameters, branches)))
+        score, ok, bound = values[i].reshape(-1), usable[i].reshape(-1), bounds[i].reshape(-1)
+        for j in range(np.uint64(current.size)):
+            value = min(sign * score[j] if ok[j] else -np.inf, window[j])
+            current[j] = value
+            bound[j] = value
+    first[:] = current.reshape((parameters, branches))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -64,34 +62,22 @@ def forward_run(  # pragma: no cover - compiled
 ) -> None:
     """Which states of poses ``0 … m − 1`` a relaxed path reaches from the first pose through states that
     *qualify* — usable, score ≥ ``threshold`` and ``bounds`` (G as float32) ≥ ``floor`` — given
-    ``previous`` ``(B, K)``, the pose before's: ``out`` ``(m, B, K)``. A state is reached when it
-    qualifies and some state of its window at the pose before is reached (a running count over
-    the window, all branches at once)."""
+    ``previous`` ``(B, K)``, the pose before's: ``out`` ``(m, B, K)`` (0 or 1). A state is reached when it
+    qualifies and some state of its window at the pose before is reached (the window's maximum).
+    ``previous``, ``usable`` and ``out`` as uint8 (views of the boolean arrays)."""
     layers, parameters, branches = values.shape
     width = 2 * radius + 1
     extended = parameters + 2 * radius
-    row = np.empty((extended, branches), dtype=np.int64)
-    current = np.empty((parameters, branches), dtype=np.int64)
-    count = np.empty(branches, dtype=np.int64)
-    for b in range(parameters):
-        for k in range(branches):
-            current[b, k] = previous[b, k]
+    row = np.empty((extended, branches), dtype=np.uint8)
+    scratch = np.empty((extended, branches), dtype=np.uint8)
+    window = np.empty(parameters * branches, dtype=np.uint8)
+    last = previous.reshape(-1)
     for i in range(layers):
-        wrapped(current.reshape(-1), radius, row)
-        count[:] = 0
-        for e in range(width - 1):
-            for k in range(branches):
-                count[k] += row[e, k]
-        for b in range(parameters):
-            for k in range(branches):
-                count[k] += row[b + width - 1, k]  # the window rows b … b + 2r
-                # Without short cuts (no branches to mispredict): usable, score and bound, and a window hit.
-                reached = (
-                    usable[i, b, k]
-                    & (sign * values[i, b, k] >= threshold)
-                    & (bounds[i, b, k] >= floor)
-                    & (count[k] > 0)
-                )
-                count[k] -= row[b, k]
-                current[b, k] = reached
-                out[i, b, k] = reached
+        wrapped(last, radius, row)
+        window_maxima(row, width, scratch, window.reshape((parameters, branches)))
+        score, ok, bound = values[i].reshape(-1), usable[i].reshape(-1), bounds[i].reshape(-1)
+        reached = out[i].reshape(-1)
+        for j in range(np.uint64(reached.size)):
+            # Without short cuts (no branches to mispredict): usable, score and bound, and a window hit.
+            reached[j] = ok[j] & (sign * score[j] >= threshold) & (bound[j] >= floor) & window[j]
+        last = reached

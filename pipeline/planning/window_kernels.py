@@ -1,12 +1,16 @@
 """The compiled sliding-window maximum of :func:`pipeline.planning.windows.window_max` (numba), in a module
 of its own so that loading numba waits until a DP first takes a window.
 
-Narrow windows take every offset of each row in turn; wider ones van Herk–Gil-Werman:
-per block of ``2r + 1`` entries of the extended axis, prefix maxima and suffix maxima,
-then each window as the larger of one suffix and one prefix — about three comparisons
-per entry whatever the radius.
-Maxima select elements, so the result is the sparse table's (signed zeros aside, which
+Narrow windows take every offset of each row in turn; wider ones double the span:
+levels of maxima over 1, 2, 4, … consecutive rows, then each window as the larger of two
+overlapping spans — ``⌈log2 W⌉`` comparisons per entry, each level one contiguous pass
+over the rows laid end to end (all lanes at once).
+Maxima select elements, so every method gives the same values (signed zeros aside, which
 compare equal).
+
+Index arithmetic in the contiguous passes is unsigned: numba wraps negative signed
+indices, and that check keeps LLVM from vectorising a pass whose offset it cannot prove
+non-negative (measured: 3.3 against 0.4 ns per entry for one level).
 """
 
 from __future__ import annotations
@@ -58,40 +62,55 @@ def window_max(x: np.ndarray, radius: int, periodic: bool, out: np.ndarray) -> N
         return
     extended = size + 2 * radius
     row = np.empty((extended, lanes))
-    prefix = np.empty((extended, lanes))
+    scratch = np.empty((extended, lanes))
     for o in range(outer):
-        for i in range(extended):
-            source = i - radius
-            if periodic:
-                if source < 0:
-                    source += size
-                elif source >= size:
-                    source -= size
-            if 0 <= source < size:
-                for c in range(lanes):
-                    row[i, c] = x[o, source, c]
-            else:
-                for c in range(lanes):
-                    row[i, c] = -np.inf
-        block_maxima(row, width, prefix, out[o])
+        if periodic:
+            wrapped(x[o].reshape(-1), radius, row)
+        else:
+            row[:radius] = -np.inf
+            row[radius : radius + size] = x[o]
+            row[radius + size :] = -np.inf
+        window_maxima(row, width, scratch, out[o])
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
-def block_maxima(row: np.ndarray, width: int, prefix: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
-    """Maxima over every ``width`` consecutive rows of ``row`` ``(n + width − 1, C)`` into ``out`` ``(n, C)``:
-    van Herk–Gil-Werman, per block of ``width`` rows the prefix maxima into the scratch ``prefix`` and
-    the suffix maxima in ``row`` itself, each window then the larger of one suffix and one prefix."""
+def wrapped(flat: np.ndarray, radius: int, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``flat`` ``(B·K,)`` (a sentinel may follow) as rows ``out`` ``(B + 2·radius, K)`` of
+    ``b = −radius … B − 1 + radius``, wrapped."""
+    rows = out.reshape(-1)
+    extended, lanes = out.shape
+    size = np.uint64((extended - 2 * radius) * lanes)
+    lead = np.uint64(radius * lanes)
+    start = size - lead
+    for j in range(lead):
+        rows[j] = flat[start + j]
+    for j in range(size):
+        rows[lead + j] = flat[j]
+    end = lead + size
+    for j in range(lead):
+        rows[end + j] = flat[j]
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def window_maxima(row: np.ndarray, width: int, scratch: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
+    """Maxima over every ``width`` consecutive rows of ``row`` ``(n + width − 1, C)`` into ``out`` ``(n, C)``
+    (any ordered dtype; ``row`` is overwritten, ``scratch`` is its size): levels over spans 1, 2, 4, … up
+    to the largest power of two ``s ≤ width``, then ``out[i] = max(level[i], level[i + width − s])``."""
     extended, lanes = row.shape
-    for start in range(0, extended, width):
-        end = min(start + width, extended)
-        for c in range(lanes):
-            prefix[start, c] = row[start, c]
-        for e in range(start + 1, end):
-            for c in range(lanes):
-                prefix[e, c] = _larger(row[e, c], prefix[e - 1, c])
-        for e in range(end - 2, start - 1, -1):
-            for c in range(lanes):
-                row[e, c] = _larger(row[e, c], row[e + 1, c])
-    for i in range(out.shape[0]):
-        for c in range(lanes):
-            out[i, c] = _larger(row[i, c], prefix[i + width - 1, c])
+    source, target = row.reshape(-1), scratch.reshape(-1)
+    result = out.reshape(-1)
+    filled = np.uint64(extended * lanes)
+    stride = np.uint64(lanes)
+    span = 1
+    while 2 * span <= width:
+        filled -= stride
+        for j in range(filled):
+            a, b = source[j], source[j + stride]
+            target[j] = a if a >= b else b
+        source, target = target, source
+        stride += stride
+        span += span
+    shift = np.uint64((width - span) * lanes)
+    for j in range(np.uint64(result.size)):
+        a, b = source[j], source[j + shift]
+        result[j] = a if a >= b else b
