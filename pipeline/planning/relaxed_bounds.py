@@ -11,12 +11,13 @@ bound every allowed path: a path whose worst score reaches ``t`` passes only sta
 ``F ≥ t`` and ``G ≥ t``, and no path beats ``U = max G_0``. Windows are symmetric, so
 the backward recursion has the same form as the forward one.
 
-:class:`RelaxedBounds` keeps ``G`` (rounded to the nearest float32: rounding is monotone, so
-comparing it with the threshold rounded the same way never drops a state that reaches it)
-and ``U``. For a threshold
-``t`` the *targets* are the states with ``F ≥ t`` and ``G ≥ t``: the states a relaxed
-path reaches from the first pose through states whose score and ``G`` reach ``t`` (on
-such a path every state's ``G`` reaches ``t`` when the last one's does), found by one
+:class:`RelaxedBounds` keeps ``U`` and, of ``G``, 16-bit codes (:mod:`pipeline.planning.bound_codes`,
+spanning the range of a sample of the scores: two bytes a state). The codes are monotone in
+the values, so comparing them with the threshold's code never drops a state whose ``G``
+reaches it; it may keep a few more, of ``G`` just below. For a threshold ``t`` the
+*targets* are the states with ``F ≥ t`` and a code of ``G`` reaching ``t``'s: the states a
+relaxed path reaches from the first pose through states whose score and code reach ``t``'s
+(on such a path every state's ``G`` reaches ``t`` when the last one's does), found by one
 forward pass of reachability. The planner's recursions give the same plan over these
 targets alone when the optimum reaches ``t``: every state an optimal path uses, and
 every predecessor with a finite value of such a state, is one (:mod:`pipeline.planning.dp`).
@@ -24,10 +25,9 @@ every predecessor with a finite value of such a state, is one (:mod:`pipeline.pl
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from pipeline.planning.bound_codes import BoundCodes
 from pipeline.planning.modes import Rule, same_rule
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.windows import window_max
@@ -35,7 +35,8 @@ from pipeline.types import BoolArray, FloatArray
 
 # Score elements per chunk of poses of the compiled line step (8 MB of float64).
 _CHUNK_ELEMENTS = 1 << 20
-# Bounds sampled to place the thresholds after the first (evenly strided, so deterministic).
+# Scores sampled to span the codes, and codes to place the thresholds after the first (evenly strided, so
+# deterministic).
 _SAMPLE = 1 << 16
 
 
@@ -55,17 +56,25 @@ def _general_step(last: FloatArray, rule: Rule, score: FloatArray) -> FloatArray
 class RelaxedBounds:
     """The relaxed bounds of ``problem``'s states under ``rules`` (``rules[p − 1]``: into pose ``p``).
 
-    ``usable`` ``(P, A, B, K)``: the states a plan may use (others score −inf). ``bounds``
-    ``(P, A, B, K)``: ``G`` rounded to float32; ``upper``: ``U`` in score units (−inf: not
-    even the relaxed problem has a path).
+    ``usable`` ``(P, A, B, K)``: the states a plan may use (others score −inf). ``codes``
+    ``(P, A, B, K)``: the codes of ``G`` under ``coding``; ``upper``: ``U`` in score units (−inf:
+    not even the relaxed problem has a path).
     """
 
     def __init__(self, problem: PathProblem, rules: tuple[Rule, ...], usable: BoolArray) -> None:
         self.problem, self.rules, self.usable = problem, rules, usable
         self.sign = 1.0 if problem.maximise else -1.0
         self.chunk = max(1, _CHUNK_ELEMENTS // problem.n_states)
-        self.bounds = np.empty(problem.values.shape, dtype=np.float32)
+        self.coding = self._coding()
+        self.codes = np.empty(problem.values.shape, dtype=np.uint16)
         self.upper = float(self._backward().max())
+
+    def _coding(self) -> BoundCodes:
+        """Codes spanning the usable scores of an evenly strided sample of the states."""
+        stride = max(1, self.problem.values.size // _SAMPLE)
+        values, usable = self.problem.values.reshape(-1)[::stride], self.usable.reshape(-1)[::stride]
+        scores = self.sign * values[usable & np.isfinite(values)]
+        return BoundCodes.spanning(float(scores.min()), float(scores.max())) if scores.size else BoundCodes(0, 0)
 
     def _score(self, start: int, stop: int) -> FloatArray:
         values, usable = self.problem.values[start:stop], self.usable[start:stop]
@@ -89,14 +98,13 @@ class RelaxedBounds:
         return pose, high
 
     def _backward(self) -> FloatArray:
-        """``G`` of every pose into ``bounds``; returns pose 0's ``(A, B, K)``."""
+        """The codes of ``G`` of every pose into ``codes``; returns pose 0's ``G`` ``(A, B, K)``."""
         from pipeline.planning import relaxed_kernels  # loads numba on first use
 
         problem = self.problem
         poses, rows = problem.n_poses, problem.state_shape[1:]
         last: FloatArray = self._score(poses - 1, poses)[0]
-        with np.errstate(over="ignore"):  # beyond float32: +inf, still a bound
-            self.bounds[poses - 1] = last
+        self.codes[poses - 1] = self.coding.encode(last)
         pose = poses - 2
         while pose >= 0:
             low, high = self._run(pose, backwards=True)
@@ -106,28 +114,26 @@ class RelaxedBounds:
                 relaxed_kernels.backward_run(
                     np.ascontiguousarray(last.reshape(rows)), problem.values[low:high].reshape((-1,) + rows),
                     self.usable[low:high].reshape((-1,) + rows), self.sign, rule.parameter_radius,
-                    self.bounds[low:high].reshape((-1,) + rows), first,
+                    self.coding.base, self.coding.shift, self.codes[low:high].reshape((-1,) + rows), first,
                 )  # fmt: skip
                 last = first.reshape(problem.state_shape)
             else:
                 last = _general_step(last, rule, self._score(low, high)[0])
-                with np.errstate(over="ignore"):
-                    self.bounds[low] = last
+                self.codes[low] = self.coding.encode(last)
             pose = low - 1
         return last
 
     def targets(self, threshold: float) -> BoolArray:
-        """The states ``(P, A, B, K)`` with ``F`` and ``G`` reaching ``threshold`` (score units; −inf: every
-        state with finite ``F`` and ``G``)."""
+        """The states ``(P, A, B, K)`` with ``F`` reaching ``threshold`` (score units) and a code of ``G``
+        reaching its (−inf: every state with finite ``F`` and ``G``)."""
         from pipeline.planning import relaxed_kernels  # loads numba on first use
 
         problem = self.problem
         rows = problem.state_shape[1:]
-        with np.errstate(over="ignore"):
-            floor = float(np.float32(threshold)) if math.isfinite(threshold) else -float(np.finfo(np.float32).max)
+        floor = self.coding.floor(threshold)
         out = np.empty(problem.values.shape, dtype=bool)
         with np.errstate(invalid="ignore"):
-            out[0] = (self._score(0, 1)[0] >= threshold) & (self.bounds[0] >= floor)
+            out[0] = (self._score(0, 1)[0] >= threshold) & (self.codes[0] >= floor)
         pose = 1
         while pose < problem.n_poses:
             low, high = self._run(pose, backwards=False)
@@ -137,14 +143,12 @@ class RelaxedBounds:
                     np.ascontiguousarray(out[low - 1].reshape(rows)).view(np.uint8),
                     problem.values[low:high].reshape((-1,) + rows),
                     self.usable[low:high].reshape((-1,) + rows).view(np.uint8), self.sign, threshold,
-                    self.bounds[low:high].reshape((-1,) + rows), floor, rule.parameter_radius,
+                    self.codes[low:high].reshape((-1,) + rows), floor, rule.parameter_radius,
                     out[low:high].reshape((-1,) + rows).view(np.uint8),
                 )  # fmt: skip
             else:
                 with np.errstate(invalid="ignore"):
-                    qualifies = (
-                        self.usable[low] & (self._score(low, high)[0] >= threshold) & (self.bounds[low] >= floor)
-                    )
+                    qualifies = self.usable[low] & (self._score(low, high)[0] >= threshold) & (self.codes[low] >= floor)
                 reached = np.where(out[low - 1], 0.0, -np.inf)
                 out[low] = _general_step(reached, rule, np.where(qualifies, 0.0, -np.inf)) == 0.0
             pose = high
@@ -152,21 +156,20 @@ class RelaxedBounds:
 
     def thresholds(self, floor: float) -> list[float]:
         """Thresholds to try in turn, from ``U`` down to ``floor`` (score units), each about eight times
-        as many states' ``G`` reaching it as the one before."""
+        as many states' codes reaching it as the one before (the least value of a code)."""
         if not self.upper > floor:
             return [floor]
-        flat = self.bounds.reshape(-1)
-        stride = max(1, flat.size // _SAMPLE)
-        sample = np.sort(flat[::stride].astype(np.float64))[::-1]
-        sample = sample[sample > floor]
+        flat = self.codes.reshape(-1)
+        sample = np.sort(flat[:: max(1, flat.size // _SAMPLE)])[::-1]
+        sample = sample[sample >= self.coding.floor(floor)]
         out = [self.upper]
-        kept = max(1, int(np.count_nonzero(sample >= self.upper)))
+        kept = max(1, int(np.count_nonzero(sample >= self.coding.floor(self.upper))))
         while True:
             kept *= 8
-            if kept >= sample.size:
+            if kept >= sample.size or sample[kept] < 2:
                 break
-            value = float(sample[kept])
-            if value < out[-1]:
+            value = self.coding.lower_edge(int(sample[kept]))
+            if floor < value < out[-1]:
                 out.append(value)
         out.append(floor)
         return out

@@ -89,8 +89,9 @@ class SparseLinePasses:
         capacity = (rows.stop - rows.start) * (2 * rule.parameter_radius + 2)
         pose_index, b, k = (np.empty(capacity, dtype=np.int64) for _ in range(3))
         offsets = self._relative_offsets(start, stop)
+        listed = np.ascontiguousarray(self.targets[start - 1 : stop]).reshape(count + 1, parameters, branches)
         gathered = sparse_line_kernels.gathered_states(
-            self.flat[rows], offsets, taking_part, rule.parameter_radius, row_of, pose_index, b, k
+            listed.view(np.uint8), taking_part.view(np.uint8), rule.parameter_radius, row_of, pose_index, b, k
         )
         pose_index, b, k = pose_index[:gathered], b[:gathered], k[:gathered]
         q = problem.q_states(pose_index + (start - 1), np.zeros_like(b), b, k)

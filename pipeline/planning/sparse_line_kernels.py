@@ -14,12 +14,12 @@ import numba
 import numpy as np
 
 from pipeline.planning.line_kernels import masked_best, masked_least
+from pipeline.planning.window_kernels import window_maxima, wrapped
 
 
 @numba.njit(cache=True, nogil=True)
 def gathered_states(  # pragma: no cover - compiled
-    flat: np.ndarray,
-    offsets: np.ndarray,
+    targets: np.ndarray,
     source_ok: np.ndarray,
     radius: int,
     row_of: np.ndarray,
@@ -27,30 +27,44 @@ def gathered_states(  # pragma: no cover - compiled
     parameter: np.ndarray,
     branch: np.ndarray,
 ) -> int:
-    """Numbers the states whose joint angles :func:`edge_masks` reads: the listed targets of poses
-    ``1 … m`` and the sources taking part in their windows (``source_ok`` ``(m, B, K)``, poses
-    ``0 … m − 1``). ``row_of`` ``(m + 1, B, K)`` gets each one's row (in the order of their first
-    use), −1 elsewhere; ``pose``, ``parameter``, ``branch`` (capacity: targets × (W + 1)) the states of
-    the rows. Returns their count."""
+    """Numbers the states whose joint angles :func:`edge_masks` reads: the targets of poses
+    ``1 … m`` (``targets`` ``(m + 1, B, K)``, poses ``0 … m``; pose 0's are not read) and the
+    sources taking part (``source_ok`` ``(m, B, K)``, poses ``0 … m − 1``) in their windows, found
+    per pose as the window maxima of the next pose's targets. Both as uint8. ``row_of``
+    ``(m + 1, B, K)`` gets each one's row (pose by pose, ascending flat index), −1 elsewhere;
+    ``pose``, ``parameter``, ``branch`` (capacity: their count) the states of the rows.
+    Returns their count."""
     layers, parameters, branches = source_ok.shape
-    row_of[:] = -1
+    width = 2 * radius + 1
+    extended = parameters + 2 * radius
+    row = np.empty((extended, branches), dtype=np.uint8)
+    scratch = np.empty((extended, branches), dtype=np.uint8)
+    states = parameters * branches
+    words = (states + 7) // 8
+    window = np.empty(states, dtype=np.uint8)
+    kept = np.zeros(8 * words, dtype=np.uint8)
+    packed = kept.view(np.uint64)  # eight states a word: most words of a pose hold no kept state
     count = 0
-    for i in range(layers):
-        for j in range(offsets[i], offsets[i + 1]):
-            b, k = flat[j] // branches, flat[j] % branches
-            if row_of[i + 1, b, k] < 0:
-                row_of[i + 1, b, k] = count
-                pose[count], parameter[count], branch[count] = i + 1, b, k
-                count += 1
-            source = b - radius + (parameters if b < radius else 0)
-            for _ in range(2 * radius + 1):
-                if source_ok[i, source, k] and row_of[i, source, k] < 0:
-                    row_of[i, source, k] = count
-                    pose[count], parameter[count], branch[count] = i, source, k
-                    count += 1
-                source += 1
-                if source == parameters:
-                    source = 0
+    for i in range(layers + 1):
+        listed = targets[i].reshape(-1)
+        if i < layers:
+            wrapped(targets[i + 1].reshape(-1), radius, row)
+            window_maxima(row, width, scratch, window.reshape((parameters, branches)))
+            sources = source_ok[i].reshape(-1)
+            own = np.uint8(i > 0)
+            for j in range(np.uint64(states)):
+                kept[j] = (listed[j] & own) | (sources[j] & window[j])
+        else:
+            kept[:states] = listed
+        rows = row_of[i].reshape(-1)
+        rows[:] = -1
+        for w in range(words):
+            if packed[w]:
+                for j in range(8 * w, 8 * w + 8):
+                    if kept[j]:
+                        rows[j] = count
+                        pose[count], parameter[count], branch[count] = i, j // branches, j % branches
+                        count += 1
     return count
 
 

@@ -47,22 +47,18 @@ def _reference(problem: PathProblem, mode: Mode) -> tuple[np.ndarray, np.ndarray
     return forward.reshape(shape), backward.reshape(shape), float(forward[-1].max())
 
 
-def _assert_rounded(bounds: np.ndarray, expected: np.ndarray) -> None:
-    assert bounds.dtype == np.float32
-    assert np.array_equal(bounds, expected.astype(np.float32))
-
-
 def _check(problem: PathProblem, mode: Mode) -> None:
-    """G as float32, U exact, and the targets of thresholds at, between and below the states' values."""
+    """G's codes, U exact, and the targets of thresholds at, between and below the states' values."""
     forward, backward, upper = _reference(problem, mode)
     bounds = _bounds(problem, mode)
     assert bounds.upper == upper
-    _assert_rounded(bounds.bounds, backward)
+    assert bounds.codes.dtype == np.uint16
+    assert np.array_equal(bounds.codes, bounds.coding.encode(backward))
     usable = plan_valid(problem, mode)
     finite = np.unique(backward[np.isfinite(backward)])
     for threshold in [*finite[-4:], *(finite[-4:] - 1e-9), -math.inf]:
-        floor = np.float32(threshold) if np.isfinite(threshold) else -np.inf
-        expected = usable & (forward >= threshold) & (bounds.bounds >= floor) & np.isfinite(forward + backward)
+        floor = bounds.coding.floor(float(threshold))
+        expected = usable & (forward >= threshold) & (bounds.codes >= floor) & np.isfinite(forward + backward)
         assert np.array_equal(bounds.targets(float(threshold)), expected), threshold
 
 
@@ -73,8 +69,8 @@ def _bounds(problem: PathProblem, mode: Mode) -> RelaxedBounds:
 
 @pytest.mark.parametrize("seed", range(60))
 def test_bounds_match_the_recursions_over_explicit_pairs(seed: int) -> None:
-    """Each bound is G rounded to the nearest float32; the targets are the states whose F reaches the
-    threshold and whose bound reaches it rounded the same way."""
+    """Each code is G's; the targets are the states whose F reaches the threshold and whose code reaches
+    the threshold's."""
     problem = random_problem(seed, max_poses=6, max_rotations=3, max_parameters=7, max_branches=3)
     problem.values[problem.valid] += np.random.default_rng(seed).uniform(-0.3, 0.3, int(problem.valid.sum()))
     for mode in modes_for(problem, seed):
