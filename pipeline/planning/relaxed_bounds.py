@@ -8,17 +8,17 @@ rule's windows (tool rotation, parameter, branch), so the relaxed bottleneck val
 
 (score = the value, negated for a minimised index; −inf where the state may not be used)
 bound every allowed path: a path whose worst score reaches ``t`` passes only states with
-``F ≥ t`` and ``G ≥ t``, and no path beats ``U = max G_0``. Windows are symmetric, so
-the backward recursion has the same form as the forward one.
+``F ≥ t`` and ``G ≥ t``, and no path beats ``U = max F_{P−1}``. Windows are symmetric, so
+a path of the relaxed problem read backwards is one too.
 
-:class:`RelaxedBounds` keeps ``U`` and, of ``G``, 16-bit codes (:mod:`pipeline.planning.bound_codes`,
-spanning the range of a sample of the scores: two bytes a state). The codes are monotone in
-the values, so comparing them with the threshold's code never drops a state whose ``G``
-reaches it; it may keep a few more, of ``G`` just below. For a threshold ``t`` the
-*targets* are the states with ``F ≥ t`` and a code of ``G`` reaching ``t``'s: the states a
-relaxed path reaches from the first pose through states whose score and code reach ``t``'s
-(on such a path every state's ``G`` reaches ``t`` when the last one's does), found by one
-forward pass of reachability. The planner's recursions give the same plan over these
+:class:`RelaxedBounds` computes ``F`` once, keeping ``U`` and an evenly strided sample of
+the states' ``F`` (to place the thresholds), nothing per state. For a threshold ``t`` the
+*targets* are the states with ``F ≥ t`` and ``G ≥ t``: ``F ≥ t`` holds exactly where a
+relaxed path from the first pose through states whose score reaches ``t`` arrives (one
+forward pass of reachability), and of those, ``G ≥ t`` exactly where such a path goes on
+through them to the last pose (every state of a path from a state with ``F ≥ t`` on, all
+of whose scores reach ``t``, has ``F ≥ t`` itself: one backward pass of reachability
+inside the first pass's states). The planner's recursions give the same plan over these
 targets alone when the optimum reaches ``t``: every state an optimal path uses, and
 every predecessor with a finite value of such a state, is one (:mod:`pipeline.planning.dp`).
 """
@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.planning.bound_codes import BoundCodes
 from pipeline.planning.modes import Rule, same_rule
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.windows import window_max
@@ -35,8 +34,7 @@ from pipeline.types import BoolArray, FloatArray
 
 # Score elements per chunk of poses of the compiled line step (8 MB of float64).
 _CHUNK_ELEMENTS = 1 << 20
-# Scores sampled to span the codes, and codes to place the thresholds after the first (evenly strided, so
-# deterministic).
+# States of F sampled to place the thresholds after the first (evenly strided, so deterministic).
 _SAMPLE = 1 << 16
 
 
@@ -53,28 +51,26 @@ def _general_step(last: FloatArray, rule: Rule, score: FloatArray) -> FloatArray
     return out
 
 
+def _indicator(kept: BoolArray) -> FloatArray:
+    """0 where ``kept``, −inf elsewhere: reachability as relaxed values."""
+    return np.where(kept, 0.0, -np.inf)
+
+
 class RelaxedBounds:
     """The relaxed bounds of ``problem``'s states under ``rules`` (``rules[p − 1]``: into pose ``p``).
 
-    ``usable`` ``(P, A, B, K)``: the states a plan may use (others score −inf). ``codes``
-    ``(P, A, B, K)``: the codes of ``G`` under ``coding``; ``upper``: ``U`` in score units (−inf:
-    not even the relaxed problem has a path).
+    ``usable`` ``(P, A, B, K)``: the states a plan may use (others score −inf). ``upper``: ``U`` in
+    score units (−inf: not even the relaxed problem has a path); ``sample``: ``F`` of every
+    ``stride``-th state (flat index over the whole problem).
     """
 
     def __init__(self, problem: PathProblem, rules: tuple[Rule, ...], usable: BoolArray) -> None:
         self.problem, self.rules, self.usable = problem, rules, usable
         self.sign = 1.0 if problem.maximise else -1.0
         self.chunk = max(1, _CHUNK_ELEMENTS // problem.n_states)
-        self.coding = self._coding()
-        self.codes = np.empty(problem.values.shape, dtype=np.uint16)
-        self.upper = float(self._backward().max())
-
-    def _coding(self) -> BoundCodes:
-        """Codes spanning the usable scores of an evenly strided sample of the states."""
-        stride = max(1, self.problem.values.size // _SAMPLE)
-        values, usable = self.problem.values.reshape(-1)[::stride], self.usable.reshape(-1)[::stride]
-        scores = self.sign * values[usable & np.isfinite(values)]
-        return BoundCodes.spanning(float(scores.min()), float(scores.max())) if scores.size else BoundCodes(0, 0)
+        self.stride = max(1, problem.values.size // _SAMPLE)
+        self.sample = np.empty((problem.values.size - 1) // self.stride + 1)
+        self.upper = float(self._forward().max())
 
     def _score(self, start: int, stop: int) -> FloatArray:
         values, usable = self.problem.values[start:stop], self.usable[start:stop]
@@ -97,79 +93,110 @@ class RelaxedBounds:
             high += 1
         return pose, high
 
-    def _backward(self) -> FloatArray:
-        """The codes of ``G`` of every pose into ``codes``; returns pose 0's ``G`` ``(A, B, K)``."""
-        from pipeline.planning import relaxed_kernels  # loads numba on first use
+    def _keep_sample(self, pose: int, values: FloatArray) -> None:
+        """The sampled states of pose ``pose`` from its values ``(A, B, K)``."""
+        states = self.problem.n_states
+        first = pose * states
+        offsets = np.arange((-first) % self.stride, states, self.stride)
+        self.sample[(first + offsets) // self.stride] = values.reshape(-1)[offsets]
 
-        problem = self.problem
-        poses, rows = problem.n_poses, problem.state_shape[1:]
-        last: FloatArray = self._score(poses - 1, poses)[0]
-        self.codes[poses - 1] = self.coding.encode(last)
-        pose = poses - 2
-        while pose >= 0:
-            low, high = self._run(pose, backwards=True)
-            rule = self.rules[low]
-            if _is_line(problem, rule):
-                first = np.empty(rows)
-                relaxed_kernels.backward_run(
-                    np.ascontiguousarray(last.reshape(rows)), problem.values[low:high].reshape((-1,) + rows),
-                    self.usable[low:high].reshape((-1,) + rows), self.sign, rule.parameter_radius,
-                    self.coding.base, self.coding.shift, self.codes[low:high].reshape((-1,) + rows), first,
-                )  # fmt: skip
-                last = first.reshape(problem.state_shape)
-            else:
-                last = _general_step(last, rule, self._score(low, high)[0])
-                self.codes[low] = self.coding.encode(last)
-            pose = low - 1
-        return last
-
-    def targets(self, threshold: float) -> BoolArray:
-        """The states ``(P, A, B, K)`` with ``F`` reaching ``threshold`` (score units) and a code of ``G``
-        reaching its (−inf: every state with finite ``F`` and ``G``)."""
+    def _forward(self) -> FloatArray:
+        """``F`` pose by pose, sampled; returns the last pose's ``(A, B, K)``."""
         from pipeline.planning import relaxed_kernels  # loads numba on first use
 
         problem = self.problem
         rows = problem.state_shape[1:]
-        floor = self.coding.floor(threshold)
-        out = np.empty(problem.values.shape, dtype=bool)
-        with np.errstate(invalid="ignore"):
-            out[0] = (self._score(0, 1)[0] >= threshold) & (self.codes[0] >= floor)
+        last: FloatArray = self._score(0, 1)[0]
+        self._keep_sample(0, last)
         pose = 1
         while pose < problem.n_poses:
             low, high = self._run(pose, backwards=False)
             rule = self.rules[low - 1]
             if _is_line(problem, rule):
-                relaxed_kernels.forward_run(
+                following = np.empty(rows)
+                relaxed_kernels.relaxed_run(
+                    np.ascontiguousarray(last.reshape(rows)), problem.values[low:high].reshape((-1,) + rows),
+                    self.usable[low:high].reshape((-1,) + rows), self.sign, rule.parameter_radius,
+                    low * problem.n_states, self.stride, self.sample, following,
+                )  # fmt: skip
+                last = following.reshape(problem.state_shape)
+            else:
+                last = _general_step(last, rule, self._score(low, high)[0])
+                self._keep_sample(low, last)
+            pose = high
+        return last
+
+    def targets(self, threshold: float) -> BoolArray:
+        """The states ``(P, A, B, K)`` with ``F`` and ``G`` reaching ``threshold`` (score units; −inf: every
+        state with finite ``F`` and ``G``)."""
+        out = self._reached_forward(threshold)
+        self._reached_backward(out)
+        return out
+
+    def _reached_forward(self, threshold: float) -> BoolArray:
+        """The states with ``F`` reaching ``threshold`` (above −inf)."""
+        from pipeline.planning import relaxed_kernels  # loads numba on first use
+
+        problem = self.problem
+        rows = problem.state_shape[1:]
+        out = np.empty(problem.values.shape, dtype=bool)
+        with np.errstate(invalid="ignore"):
+            first = self._score(0, 1)[0]
+            out[0] = (first >= threshold) & (first > -np.inf)
+        pose = 1
+        while pose < problem.n_poses:
+            low, high = self._run(pose, backwards=False)
+            rule = self.rules[low - 1]
+            if _is_line(problem, rule):
+                relaxed_kernels.reached_forward(
                     np.ascontiguousarray(out[low - 1].reshape(rows)).view(np.uint8),
                     problem.values[low:high].reshape((-1,) + rows),
                     self.usable[low:high].reshape((-1,) + rows).view(np.uint8), self.sign, threshold,
-                    self.codes[low:high].reshape((-1,) + rows), floor, rule.parameter_radius,
-                    out[low:high].reshape((-1,) + rows).view(np.uint8),
+                    rule.parameter_radius, out[low:high].reshape((-1,) + rows).view(np.uint8),
                 )  # fmt: skip
             else:
                 with np.errstate(invalid="ignore"):
-                    qualifies = self.usable[low] & (self._score(low, high)[0] >= threshold) & (self.codes[low] >= floor)
-                reached = np.where(out[low - 1], 0.0, -np.inf)
-                out[low] = _general_step(reached, rule, np.where(qualifies, 0.0, -np.inf)) == 0.0
+                    score = self._score(low, high)[0]
+                    qualifies = (score >= threshold) & (score > -np.inf)
+                out[low] = _general_step(_indicator(out[low - 1]), rule, _indicator(qualifies)) == 0.0
             pose = high
         return out
 
+    def _reached_backward(self, out: BoolArray) -> None:
+        """Keeps of ``out`` (in place) the states from which a relaxed path through kept states reaches the
+        last pose."""
+        from pipeline.planning import relaxed_kernels  # loads numba on first use
+
+        problem = self.problem
+        rows = problem.state_shape[1:]
+        pose = problem.n_poses - 2
+        while pose >= 0:
+            low, high = self._run(pose, backwards=True)
+            rule = self.rules[low]
+            if _is_line(problem, rule):
+                relaxed_kernels.reached_backward(
+                    np.ascontiguousarray(out[high].reshape(rows)).view(np.uint8), rule.parameter_radius,
+                    out[low:high].reshape((-1,) + rows).view(np.uint8),
+                )  # fmt: skip
+            else:
+                out[low] = _general_step(_indicator(out[low + 1]), rule, _indicator(out[low])) == 0.0
+            pose = low - 1
+
     def thresholds(self, floor: float) -> list[float]:
         """Thresholds to try in turn, from ``U`` down to ``floor`` (score units), each about eight times
-        as many states' codes reaching it as the one before (the least value of a code)."""
+        as many sampled states' ``F`` reaching it as the one before."""
         if not self.upper > floor:
             return [floor]
-        flat = self.codes.reshape(-1)
-        sample = np.sort(flat[:: max(1, flat.size // _SAMPLE)])[::-1]
-        sample = sample[sample >= self.coding.floor(floor)]
+        sample = np.sort(self.sample)[::-1]
+        sample = sample[sample > floor]
         out = [self.upper]
-        kept = max(1, int(np.count_nonzero(sample >= self.coding.floor(self.upper))))
+        kept = max(1, int(np.count_nonzero(sample >= self.upper)))
         while True:
             kept *= 8
-            if kept >= sample.size or sample[kept] < 2:
+            if kept >= sample.size:
                 break
-            value = self.coding.lower_edge(int(sample[kept]))
-            if floor < value < out[-1]:
+            value = float(sample[kept])
+            if value < out[-1]:
                 out.append(value)
         out.append(floor)
         return out

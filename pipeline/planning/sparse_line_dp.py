@@ -45,6 +45,7 @@ class SparseLinePasses:
         self.motion = np.empty(listed.size)
         self.layers: dict[int, JointStepLayer] = {}
         self.runs: list[tuple[int, int]] = []  # [start, stop) of the target poses of each step
+        self._gathering: tuple[np.ndarray, IntArray] | None = None
         pose = 1
         while pose < poses:
             rule, stop = rules[pose - 1], pose + 1
@@ -85,9 +86,8 @@ class SparseLinePasses:
         _, parameters, branches = problem.state_shape
         count = stop - start
         taking_part = np.ascontiguousarray(self.sources[start - 1 : stop - 1]).reshape(count, parameters, branches)
-        row_of = np.empty((count + 1, parameters, branches), dtype=np.int32)
-        capacity = (rows.stop - rows.start) * (2 * rule.parameter_radius + 2)
-        pose_index, b, k = (np.empty(capacity, dtype=np.int64) for _ in range(3))
+        row_of, indices = self._gathering_buffers(count + 1, (rows.stop - rows.start) * (2 * rule.parameter_radius + 2))
+        pose_index, b, k = indices
         offsets = self._relative_offsets(start, stop)
         listed = np.ascontiguousarray(self.targets[start - 1 : stop]).reshape(count + 1, parameters, branches)
         gathered = sparse_line_kernels.gathered_states(
@@ -106,6 +106,19 @@ class SparseLinePasses:
             full,
             self.masks[rows],
         )
+
+    def _gathering_buffers(self, poses: int, capacity: int) -> tuple[np.ndarray, IntArray]:
+        """Scratch of :func:`~pipeline.planning.sparse_line_kernels.gathered_states` for ``poses`` poses and
+        ``capacity`` states: ``row_of`` ``(poses, B, K)`` and the indices ``(3, capacity)``, kept from run to
+        run (fresh pages cost more than the work on them)."""
+        _, parameters, branches = self.problem.state_shape
+        held = self._gathering
+        if held is None or held[0].shape[0] < poses or held[1].shape[1] < capacity:
+            largest = max(poses, 0 if held is None else held[0].shape[0])
+            widest = max(capacity, 0 if held is None else held[1].shape[1])
+            held = np.empty((largest, parameters, branches), dtype=np.int32), np.empty((3, widest), dtype=np.int64)
+            self._gathering = held
+        return held[0][:poses], held[1][:, :capacity]
 
     def _layer(self, pose: int) -> JointStepLayer:
         """The general structure of the transition into ``pose`` (a rule other than a line rule)."""

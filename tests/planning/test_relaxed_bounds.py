@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.planning import Mode, PathProblem, dp, solve
+from pipeline.planning import Mode, PathProblem, dp, relaxed_bounds, solve
 from pipeline.planning.dp import plan_valid
 from pipeline.planning.modes import Rule, transition_rule
 from pipeline.planning.relaxed_bounds import RelaxedBounds
@@ -48,17 +48,15 @@ def _reference(problem: PathProblem, mode: Mode) -> tuple[np.ndarray, np.ndarray
 
 
 def _check(problem: PathProblem, mode: Mode) -> None:
-    """G's codes, U exact, and the targets of thresholds at, between and below the states' values."""
+    """U and the sample of F exact, and the targets of thresholds at, between and below the states' values."""
     forward, backward, upper = _reference(problem, mode)
     bounds = _bounds(problem, mode)
     assert bounds.upper == upper
-    assert bounds.codes.dtype == np.uint16
-    assert np.array_equal(bounds.codes, bounds.coding.encode(backward))
+    assert np.array_equal(bounds.sample, forward.reshape(-1)[:: bounds.stride])
     usable = plan_valid(problem, mode)
     finite = np.unique(backward[np.isfinite(backward)])
     for threshold in [*finite[-4:], *(finite[-4:] - 1e-9), -math.inf]:
-        floor = bounds.coding.floor(float(threshold))
-        expected = usable & (forward >= threshold) & (bounds.codes >= floor) & np.isfinite(forward + backward)
+        expected = usable & (forward >= threshold) & (backward >= threshold) & np.isfinite(forward + backward)
         assert np.array_equal(bounds.targets(float(threshold)), expected), threshold
 
 
@@ -69,8 +67,7 @@ def _bounds(problem: PathProblem, mode: Mode) -> RelaxedBounds:
 
 @pytest.mark.parametrize("seed", range(60))
 def test_bounds_match_the_recursions_over_explicit_pairs(seed: int) -> None:
-    """Each code is G's; the targets are the states whose F reaches the threshold and whose code reaches
-    the threshold's."""
+    """The targets are the states whose F and G reach the threshold."""
     problem = random_problem(seed, max_poses=6, max_rotations=3, max_parameters=7, max_branches=3)
     problem.values[problem.valid] += np.random.default_rng(seed).uniform(-0.3, 0.3, int(problem.valid.sum()))
     for mode in modes_for(problem, seed):
@@ -84,6 +81,21 @@ def test_line_runs_match_the_recursions_over_explicit_pairs(seed: int) -> None:
     problem.values[...] += np.random.default_rng(seed).uniform(-0.3, 0.3, problem.values.shape)
     for mode in (Mode.varying(), Mode.constant()):
         _check(problem, mode)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_sample_takes_every_strided_state(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With strides of 2–6 states, across line runs and general steps alike."""
+    if seed % 2:
+        problem = random_problem(seed, max_poses=6, max_rotations=3, max_parameters=7, max_branches=3)
+    else:
+        problem = _line_problem(seed, int(np.random.default_rng(seed).integers(0, 9)), parameters=24, poses=11)
+    monkeypatch.setattr(relaxed_bounds, "_SAMPLE", max(1, problem.values.size // (2 + seed % 5)))
+    for mode in modes_for(problem, seed) if seed % 2 else (Mode.varying(), Mode.constant()):
+        forward, _, _ = _reference(problem, mode)
+        bounds = _bounds(problem, mode)
+        assert bounds.stride > 1 or problem.values.size < 4
+        assert np.array_equal(bounds.sample, forward.reshape(-1)[:: bounds.stride])
 
 
 def test_no_plan_beats_the_relaxed_optimum_and_thresholds_descend() -> None:
