@@ -31,7 +31,7 @@ import numpy as np
 from pipeline.exceptions import InputError
 from pipeline.planning import line_dp, sparse_line_dp
 from pipeline.planning.infeasible import explain
-from pipeline.planning.modes import Mode, Rule, same_rule, transition_rules
+from pipeline.planning.modes import Mode, Rule, RuleRuns, distinct_rules, transition_rules
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress, Stages, stage
 from pipeline.planning.relaxed_bounds import RelaxedBounds
@@ -65,7 +65,8 @@ class _Transitions:
     sources: BoolArray
 
     def __post_init__(self) -> None:
-        self.edges = {rule: WindowEdges(self.problem, rule) for rule in set(self.rules)}
+        self.edges = {rule: WindowEdges(self.problem, rule) for rule in distinct_rules(self.rules)}
+        self.runs = RuleRuns(self.rules)
         self.layers: list[JointStepLayer | None] = [None] * self.problem.n_poses
         # The joint angles of the last pose classified, the first source pose of the next chunk:
         # solved once instead of once per chunk it belongs to.
@@ -78,11 +79,9 @@ class _Transitions:
             return cached
         problem = self.problem
         rule = self.rules[pose - 1]
-        end = pose + 1
         lanes = 8 * -(-problem.n_joints // 8)  # as transitions.classify pads them
         limit = min(problem.n_poses, pose + max(1, _CLASSIFY_ELEMENTS // (problem.n_states * lanes) - 1))
-        while end < limit and same_rule(self.rules[end - 1], rule):
-            end += 1
+        end = max(pose + 1, min(self.runs.end(pose - 1) + 1, limit))
         q = None
         # A chunk whose targets are screened each alone solves only their windows' angles.
         alone = resolves_alone(problem, self.valid[pose:end], self.edges[rule], angles_given=False)

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.planning.modes import Rule, same_rule
+from pipeline.planning.modes import Rule, RuleRuns, distinct_rules
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress
 from pipeline.planning.steps import best_predecessor, least_motion, least_motion_predecessor
@@ -50,7 +50,7 @@ def full_mask(rule: Rule) -> np.uint64:
 
 def mask_type(problem: PathProblem, rules: tuple[Rule, ...]) -> type[np.unsignedinteger[Any]]:
     """The narrowest unsigned integer holding the masks of every line rule of ``rules``."""
-    widths = [2 * rule.parameter_radius + 1 for rule in set(rules) if is_line(problem, rule)]
+    widths = [2 * rule.parameter_radius + 1 for rule in distinct_rules(rules) if is_line(problem, rule)]
     return next(kind for bits, kind in _MASK_TYPES if bits >= max(widths, default=1))
 
 
@@ -64,19 +64,19 @@ class LinePasses:
 
     def __init__(self, problem: PathProblem, rules: tuple[Rule, ...], sources: BoolArray, valid: BoolArray) -> None:
         self.problem, self.rules, self.sources, self.valid = problem, rules, sources, valid
-        self.edges = {rule: WindowEdges(problem, rule) for rule in set(rules)}
+        self.edges = {rule: WindowEdges(problem, rule) for rule in distinct_rules(rules)}
         _, parameters, branches = problem.state_shape
         self.masks = np.zeros((problem.n_poses, parameters, branches), dtype=mask_type(problem, rules))
         self.layers: dict[int, JointStepLayer] = {}
         self.sign = 1.0 if problem.maximise else -1.0
         chunk = max(1, _CHUNK_ELEMENTS // (problem.n_states * problem.n_joints))
         self.runs: list[tuple[int, int]] = []  # [start, stop) of the target poses of each step
+        same = RuleRuns(rules)
         pose = 1
         while pose < problem.n_poses:
-            rule, stop = rules[pose - 1], pose + 1
-            if is_line(problem, rule):
-                while stop < min(problem.n_poses, pose + chunk) and same_rule(rules[stop - 1], rule):
-                    stop += 1
+            stop = pose + 1
+            if is_line(problem, rules[pose - 1]):
+                stop = max(stop, min(same.end(pose - 1) + 1, pose + chunk))
             self.runs.append((pose, stop))
             pose = stop
 

@@ -119,9 +119,33 @@ class Rule:
         return math.isfinite(self.joint_limit_rad)
 
 
-def same_rule(first: Rule, second: Rule) -> bool:
-    """``first == second``, at once for one shared object (:func:`transition_rules` shares them)."""
-    return first is second or first == second
+def distinct_rules(rules: tuple[Rule, ...]) -> tuple[Rule, ...]:
+    """The different rules of ``rules``, in order of first use; a shared object (:func:`transition_rules`
+    shares them) is compared once."""
+    shared = {id(rule): rule for rule in rules}
+    return tuple(dict.fromkeys(shared.values()))
+
+
+class RuleRuns:
+    """The runs of consecutive transitions with the same rule, of ``rules`` (``rules[t]``: into pose ``t + 1``)."""
+
+    def __init__(self, rules: tuple[Rule, ...]) -> None:
+        number = {rule: n for n, rule in enumerate(distinct_rules(rules))}
+        of_object = {id(rule): number[rule] for rule in {id(rule): rule for rule in rules}.values()}
+        codes = np.array([of_object[id(rule)] for rule in rules], dtype=np.int64)
+        transitions = np.arange(codes.size)
+        changes = np.flatnonzero(codes[1:] != codes[:-1]) + 1  # transitions whose rule differs from the one before
+        self._start = np.maximum.accumulate(np.where(np.isin(transitions, changes), transitions, 0))
+        later = np.searchsorted(changes, transitions, side="right")
+        self._end = np.append(changes, codes.size)[later]
+
+    def start(self, transition: int) -> int:
+        """The first transition of ``transition``'s run."""
+        return int(self._start[transition])
+
+    def end(self, transition: int) -> int:
+        """The first transition after ``transition``'s run (the number of transitions after the last run)."""
+        return int(self._end[transition])
 
 
 def transition_rules(problem: PathProblem, mode: Mode) -> tuple[Rule, ...]:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.planning.modes import Rule, same_rule
+from pipeline.planning.modes import Rule, RuleRuns
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.windows import window_max
 from pipeline.types import BoolArray, FloatArray
@@ -66,6 +66,7 @@ class RelaxedBounds:
 
     def __init__(self, problem: PathProblem, rules: tuple[Rule, ...], usable: BoolArray) -> None:
         self.problem, self.rules, self.usable = problem, rules, usable
+        self.runs = RuleRuns(rules)
         self.sign = 1.0 if problem.maximise else -1.0
         self.chunk = max(1, _CHUNK_ELEMENTS // problem.n_states)
         self.stride = max(1, problem.values.size // _SAMPLE)
@@ -79,19 +80,12 @@ class RelaxedBounds:
     def _run(self, pose: int, backwards: bool) -> tuple[int, int]:
         """Poses ``[low, high)`` of the next step from ``pose``: one transition, or a run of transitions of
         the same line rule (the transition between poses ``p`` and ``p + 1`` has rule ``rules[p]``)."""
-        problem, rules = self.problem, self.rules
-        rule = rules[pose] if backwards else rules[pose - 1]
-        if not _is_line(problem, rule):
+        rule = self.rules[pose] if backwards else self.rules[pose - 1]
+        if not _is_line(self.problem, rule):
             return pose, pose + 1
         if backwards:
-            low = pose
-            while low > max(0, pose - self.chunk + 1) and same_rule(rules[low - 1], rule):
-                low -= 1
-            return low, pose + 1
-        high = pose + 1
-        while high < min(problem.n_poses, pose + self.chunk) and same_rule(rules[high - 1], rule):
-            high += 1
-        return pose, high
+            return max(self.runs.start(pose), pose - self.chunk + 1), pose + 1
+        return pose, min(self.runs.end(pose - 1) + 1, pose + self.chunk)
 
     def _keep_sample(self, pose: int, values: FloatArray) -> None:
         """The sampled states of pose ``pose`` from its values ``(A, B, K)``."""

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.planning.line_dp import full_mask, is_line, mask_type
-from pipeline.planning.modes import Rule, same_rule
+from pipeline.planning.modes import Rule, RuleRuns, distinct_rules
 from pipeline.planning.problem import PathProblem
 from pipeline.planning.progress import Progress
 from pipeline.planning.steps import best_predecessor, least_motion, least_motion_predecessor
@@ -40,22 +40,20 @@ class SparseLinePasses:
         self.flat = listed % states
         self.sign = 1.0 if problem.maximise else -1.0
         self.score = self.sign * problem.values.reshape(-1)[listed]
-        self.edges = {rule: WindowEdges(problem, rule) for rule in set(rules)}
+        self.edges = {rule: WindowEdges(problem, rule) for rule in distinct_rules(rules)}
         self.masks = np.zeros(listed.size, dtype=mask_type(problem, rules))
         self.motion = np.empty(listed.size)
         self.layers: dict[int, JointStepLayer] = {}
         self.runs: list[tuple[int, int]] = []  # [start, stop) of the target poses of each step
         self._gathering: tuple[np.ndarray, IntArray] | None = None
+        same = RuleRuns(rules)
         pose = 1
         while pose < poses:
-            rule, stop = rules[pose - 1], pose + 1
-            if is_line(problem, rule):
-                while (
-                    stop < poses
-                    and same_rule(rules[stop - 1], rule)
-                    and self.offsets[stop + 1] - self.offsets[pose] <= _RUN_TARGETS
-                ):
-                    stop += 1
+            stop = pose + 1
+            if is_line(problem, rules[pose - 1]):
+                # The largest stop with at most _RUN_TARGETS targets in poses pose … stop − 1, at least one pose.
+                fitting = int(np.searchsorted(self.offsets, self.offsets[pose] + _RUN_TARGETS, side="right")) - 1
+                stop = max(stop, min(same.end(pose - 1) + 1, fitting))
             self.runs.append((pose, stop))
             pose = stop
 

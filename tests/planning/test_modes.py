@@ -10,7 +10,7 @@ import pytest
 
 from pipeline.exceptions import InputError
 from pipeline.planning import Mode, ModeKind
-from pipeline.planning.modes import Rule, transition_rule
+from pipeline.planning.modes import Rule, RuleRuns, distinct_rules, transition_rule
 
 from .planning_instances import modes_for, random_problem
 from .planning_oracle import enumerate_paths
@@ -98,3 +98,25 @@ def test_transition_rules_are_each_transitions_rule() -> None:
         for mode in modes_for(problem, seed):
             expected = tuple(transition_rule(problem, mode, p) for p in range(1, problem.n_poses))
             assert transition_rules(problem, mode) == expected
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_rule_runs_are_the_runs_of_equal_rules(seed: int) -> None:
+    """Against a walk over the rules, with shared objects and equal copies mixed."""
+    rng = np.random.default_rng(seed)
+    kinds = [Rule(0, int(r), bool(r % 2), 0.1) for r in range(3)]
+    rules = tuple(
+        kinds[i]
+        if rng.random() < 0.5
+        else Rule(kinds[i].tool_radius, kinds[i].parameter_radius, kinds[i].branch_any, 0.1)
+        for i in rng.integers(0, 1 + seed % 3, int(rng.integers(1, 40)))
+    )
+    runs = RuleRuns(rules)
+    for t in range(len(rules)):
+        start, end = t, t + 1
+        while start > 0 and rules[start - 1] == rules[t]:
+            start -= 1
+        while end < len(rules) and rules[end] == rules[t]:
+            end += 1
+        assert (runs.start(t), runs.end(t)) == (start, end)
+    assert distinct_rules(rules) == tuple(dict.fromkeys(rules))
