@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from pipeline.planning.window_kernels import window_maxima, wrapped
+from pipeline.planning.window_kernels import window_of_row, window_scratch
 
 
 @numba.njit(cache=True, nogil=True)
@@ -37,15 +37,10 @@ def relaxed_run(  # pragma: no cover - compiled
     """
     layers, parameters, branches = values.shape
     states = parameters * branches
-    width = 2 * radius + 1
-    extended = parameters + 2 * radius
-    row = np.empty((extended, branches))
-    scratch = np.empty((extended, branches))
-    window = np.empty(states)
     current = previous.copy().reshape(-1)
+    row, scratch, window = window_scratch(parameters, branches, radius, current)
     for i in range(layers):
-        wrapped(current, radius, row)
-        window_maxima(row, width, scratch, window.reshape((parameters, branches)))
+        window_of_row(current, radius, row, scratch, window)
         score, ok = values[i].reshape(-1), usable[i].reshape(-1)
         for j in range(np.uint64(states)):
             current[j] = min(sign * score[j] if ok[j] else -np.inf, window[j])
@@ -73,15 +68,10 @@ def reached_forward(  # pragma: no cover - compiled
     its window at the pose before is reached (the window's maximum). ``previous``, ``usable`` and
     ``out`` as uint8 (views of the boolean arrays)."""
     layers, parameters, branches = values.shape
-    width = 2 * radius + 1
-    extended = parameters + 2 * radius
-    row = np.empty((extended, branches), dtype=np.uint8)
-    scratch = np.empty((extended, branches), dtype=np.uint8)
-    window = np.empty(parameters * branches, dtype=np.uint8)
     last = previous.reshape(-1)
+    row, scratch, window = window_scratch(parameters, branches, radius, last)
     for i in range(layers):
-        wrapped(last, radius, row)
-        window_maxima(row, width, scratch, window.reshape((parameters, branches)))
+        window_of_row(last, radius, row, scratch, window)
         score, ok = values[i].reshape(-1), usable[i].reshape(-1)
         reached = out[i].reshape(-1)
         for j in range(np.uint64(reached.size)):
@@ -97,15 +87,10 @@ def reached_backward(following: np.ndarray, radius: int, out: np.ndarray) -> Non
     kept states reaches the end: pose ``i``'s where some state of its window at pose ``i + 1`` is kept,
     from pose ``m − 1`` (against ``following`` ``(B, K)``, the pose after) down to 0. All uint8."""
     layers, parameters, branches = out.shape
-    width = 2 * radius + 1
-    extended = parameters + 2 * radius
-    row = np.empty((extended, branches), dtype=np.uint8)
-    scratch = np.empty((extended, branches), dtype=np.uint8)
-    window = np.empty(parameters * branches, dtype=np.uint8)
     last = following.reshape(-1)
+    row, scratch, window = window_scratch(parameters, branches, radius, last)
     for i in range(layers - 1, -1, -1):
-        wrapped(last, radius, row)
-        window_maxima(row, width, scratch, window.reshape((parameters, branches)))
+        window_of_row(last, radius, row, scratch, window)
         kept = out[i].reshape(-1)
         for j in range(np.uint64(kept.size)):
             kept[j] &= window[j]

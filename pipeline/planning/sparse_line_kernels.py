@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from pipeline.planning.line_kernels import masked_best, masked_least
-from pipeline.planning.window_kernels import window_maxima, wrapped
+from pipeline.planning.window_kernels import window_of_row, window_scratch
 
 
 @numba.njit(cache=True, nogil=True)
@@ -35,21 +35,16 @@ def gathered_states(  # pragma: no cover - compiled
     ``pose``, ``parameter``, ``branch`` (capacity: their count) the states of the rows.
     Returns their count."""
     layers, parameters, branches = source_ok.shape
-    width = 2 * radius + 1
-    extended = parameters + 2 * radius
-    row = np.empty((extended, branches), dtype=np.uint8)
-    scratch = np.empty((extended, branches), dtype=np.uint8)
     states = parameters * branches
     words = (states + 7) // 8
-    window = np.empty(states, dtype=np.uint8)
+    row, scratch, window = window_scratch(parameters, branches, radius, targets)
     kept = np.zeros(8 * words, dtype=np.uint8)
     packed = kept.view(np.uint64)  # eight states a word: most words of a pose hold no kept state
     count = 0
     for i in range(layers + 1):
         listed = targets[i].reshape(-1)
         if i < layers:
-            wrapped(targets[i + 1].reshape(-1), radius, row)
-            window_maxima(row, width, scratch, window.reshape((parameters, branches)))
+            window_of_row(targets[i + 1].reshape(-1), radius, row, scratch, window)
             sources = source_ok[i].reshape(-1)
             own = np.uint8(i > 0)
             for j in range(np.uint64(states)):

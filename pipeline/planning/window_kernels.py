@@ -114,3 +114,23 @@ def window_maxima(row: np.ndarray, width: int, scratch: np.ndarray, out: np.ndar
     for j in range(np.uint64(result.size)):
         a, b = source[j], source[j + shift]
         result[j] = a if a >= b else b
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def window_scratch(parameters: int, branches: int, radius: int, like: np.ndarray) -> tuple:  # type: ignore[type-arg]
+    """The scratch of :func:`window_of_row` for rows of ``parameters × branches`` entries of ``like``'s dtype:
+    the wrapped rows, their spare and the flat window maxima."""
+    extended = parameters + 2 * radius
+    return (
+        np.empty((extended, branches), like.dtype),
+        np.empty((extended, branches), like.dtype),
+        np.empty(parameters * branches, like.dtype),
+    )
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def window_of_row(flat: np.ndarray, radius: int, row: np.ndarray, scratch: np.ndarray, window: np.ndarray) -> None:
+    """``window`` ``(B·K,)``: the maxima of ``flat`` ``(B·K,)`` over each state's periodic window of ``±radius``
+    parameter steps, branch by branch (scratch from :func:`window_scratch`)."""
+    wrapped(flat, radius, row)
+    window_maxima(row, 2 * radius + 1, scratch, window.reshape((row.shape[0] - 2 * radius, row.shape[1])))
