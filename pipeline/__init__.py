@@ -15,6 +15,10 @@ import importlib
 from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
+from pipeline.kernel_cache import use_kernel_cache
+
+use_kernel_cache()  # before any kernel module loads numba
+
 try:
     __version__ = version("plan")
 except PackageNotFoundError:  # running from a source tree that is not installed

@@ -27,7 +27,7 @@ def test_every_exported_name_resolves_and_import_stays_light() -> None:
         assert getattr(pipeline, name) is not None
     script = "import sys, pipeline; print(sorted(m for m in sys.modules if m.startswith('pipeline')))"
     loaded = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
-    assert loaded.strip() == "['pipeline']"
+    assert loaded.strip() == "['pipeline', 'pipeline.kernel_cache']"  # the kernels' cache folder, set first
     with pytest.raises(AttributeError, match="has no attribute 'plan_tsk'"):
         _ = pipeline.plan_tsk  # type: ignore[attr-defined]
 

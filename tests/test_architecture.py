@@ -38,7 +38,7 @@ RANKS: dict[str, float] = {
     "tasks": 1.5,
     "robots": 1,
 }
-SHARED = {"exceptions", "run_warnings", "geometry", "types", "table_fit", "__version__"}
+SHARED = {"exceptions", "run_warnings", "geometry", "types", "table_fit", "kernel_cache", "__version__"}
 ANYTHING = {"bench"}  # imports any stage; imported by cli only
 FACADE = "__init__"  # pipeline/__init__.py: the public API, loaded lazily from every stage
 
