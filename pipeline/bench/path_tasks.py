@@ -33,6 +33,7 @@ class PathKind:
     orientation: dict[str, Any]
     wrench: dict[str, Any]
     tool: dict[str, Any]
+    per_pass: int = POSES_PER_PASS  # poses of a whole pass
 
 
 _PROBE = {
@@ -66,11 +67,11 @@ KINDS = {
         {"euler_deg": {"convention": "ZYX", "angles": [0.0, 90.0, -90.0]}},
         {"force_n": [30.0, 50.0, 0.0], "moment_nm": [0.0, 0.5, 0.0], "frame": "base"}, _SPINDLE,
     ),
-    # tasks/holes.yaml's plate, drilled as a raster of 10 mm pitch
+    # tasks/holes.yaml's plate, drilled as a raster of 10 mm pitch: passes of 40 holes along y, towards the base
     "drill": PathKind(
-        "drill", "holes", (0.58, -0.20, 0.74), (0.0, 1.0, 0.0), (0.01, 0.0, 0.0), 0.01,
+        "drill", "holes", (0.58, -0.20, 0.74), (0.0, 1.0, 0.0), (-1.0, 0.0, 0.0), 0.01,
         {"euler_deg": {"convention": "XYZ", "angles": [0.0, 0.0, -46.7132]}},
-        {"force_n": [0.0, 0.0, 200.0], "frame": "tcp"}, _DRILL,
+        {"force_n": [0.0, 0.0, 200.0], "frame": "tcp"}, _DRILL, 40,
     ),
     # the contact probe on concentric arcs about (0.55, 0, 0.30), from 0.10 m radius outwards
     "arc": PathKind(
@@ -88,19 +89,19 @@ def _point(
 
 
 def raster_entries(kind: PathKind, poses: int, name: str) -> list[dict[str, Any]]:
-    """``poses`` poses in serpentine passes of at most :data:`POSES_PER_PASS`, every step ``spacing_m``."""
+    """``poses`` poses in serpentine passes of at most ``kind.per_pass``, every step ``spacing_m``."""
     entries: list[dict[str, Any]] = []
     across_norm = math.sqrt(sum(c * c for c in kind.across))
     across = tuple(c / across_norm for c in kind.across)
     done, index = 0, 0
     while done < poses:
-        count = min(POSES_PER_PASS, poses - done)
+        count = min(kind.per_pass, poses - done)
         forward = index % 2 == 0
         length = (count - 1) * kind.spacing_m
         s0, s1 = (
             (0.0, length)
             if forward
-            else ((POSES_PER_PASS - 1) * kind.spacing_m, (POSES_PER_PASS - 1) * kind.spacing_m - length)
+            else ((kind.per_pass - 1) * kind.spacing_m, (kind.per_pass - 1) * kind.spacing_m - length)
         )
         t = index * kind.spacing_m
         first = _point(kind.start_m, kind.along, across, s0, t)
@@ -128,7 +129,7 @@ def _arc_entry(kind: PathKind, index: int, count: int, common: dict[str, Any]) -
     Steps are ``spacing_m`` on the first arc and grow with the radius (1.24 mm on the 25th).
     """
     radius = ARC_RADIUS_M + index * kind.spacing_m
-    full = (POSES_PER_PASS - 1) * kind.spacing_m / ARC_RADIUS_M  # rad swept by a whole pass of the first arc
+    full = (kind.per_pass - 1) * kind.spacing_m / ARC_RADIUS_M  # rad swept by a whole pass of the first arc
     start_angle = 0.0 if index % 2 == 0 else full
     cx, cy, cz = kind.start_m
     start = [round(cx + radius * math.cos(start_angle), 12), round(cy + radius * math.sin(start_angle), 12), cz]
@@ -137,7 +138,7 @@ def _arc_entry(kind: PathKind, index: int, count: int, common: dict[str, Any]) -
     # every pass sweeps the angle of a whole first pass (a shorter last one: its share), so that the passes
     # join; the arc length of a step grows with the radius, and the spacing is a hair above it so that ceil()
     # gives count − 1 steps
-    angle = full * (count - 1) / (POSES_PER_PASS - 1) * (1 if index % 2 == 0 else -1)
+    angle = full * (count - 1) / (kind.per_pass - 1) * (1 if index % 2 == 0 else -1)
     spacing = abs(angle) * radius / (count - 1) * (1.0 + 1e-9)
     arc = {"centre_m": list(kind.start_m), "start_m": start, "axis": [0.0, 0.0, 1.0], "angle_deg": math.degrees(angle),
            "spacing_m": spacing}  # fmt: skip

@@ -10,6 +10,7 @@ import pytest
 
 from pipeline.bench.path_tasks import KINDS, path_task
 from pipeline.bench.runs import fine_holes_task, long_contact_task
+from pipeline.sampling.reach import Annulus, wrist_distances
 from pipeline.sampling.sampler import grid_rotations
 from pipeline.tasks.task import load_task
 
@@ -43,3 +44,8 @@ def test_a_raster_has_exactly_the_poses_asked_for_at_its_spacing(tmp_path: Path,
         # arcs: the step grows with the radius, by 1 mm per pass of 400 poses (1.24 mm on the 25th)
         upper = spacing * (1 + 0.01 * (poses // 400 + 1)) if kind == "arc" else spacing * (1 + 1e-6)
         assert np.all(steps >= spacing * (1 - 1e-5)) and np.all(steps <= upper)
+    # Every pose inside the wrist annulus at some tool rotation (a raster beyond reach would stop the run).
+    ring = Annulus.of(task.robot)  # type: ignore[arg-type]
+    for pose in task.poses:
+        distances = wrist_distances(task, pose, grid_rotations(task))
+        assert np.any((distances >= ring.inner_m) & (distances <= ring.outer_m)), pose.name
