@@ -130,14 +130,14 @@ class RuleRuns:
     """The runs of consecutive transitions with the same rule, of ``rules`` (``rules[t]``: into pose ``t + 1``)."""
 
     def __init__(self, rules: tuple[Rule, ...]) -> None:
-        number = {rule: n for n, rule in enumerate(distinct_rules(rules))}
-        of_object = {id(rule): number[rule] for rule in {id(rule): rule for rule in rules}.values()}
+        shared = {id(rule): rule for rule in rules}
+        number = {rule: n for n, rule in enumerate(dict.fromkeys(shared.values()))}
+        of_object = {key: number[rule] for key, rule in shared.items()}  # each shared object hashed once
         codes = np.array([of_object[id(rule)] for rule in rules], dtype=np.int64)
-        transitions = np.arange(codes.size)
         changes = np.flatnonzero(codes[1:] != codes[:-1]) + 1  # transitions whose rule differs from the one before
-        self._start = np.maximum.accumulate(np.where(np.isin(transitions, changes), transitions, 0))
-        later = np.searchsorted(changes, transitions, side="right")
-        self._end = np.append(changes, codes.size)[later]
+        run = np.searchsorted(changes, np.arange(codes.size), side="right")  # the run of each transition
+        self._start = np.concatenate([[0], changes])[run]
+        self._end = np.append(changes, codes.size)[run]
 
     def start(self, transition: int) -> int:
         """The first transition of ``transition``'s run."""

@@ -25,6 +25,8 @@ every predecessor with a finite value of such a state, is one (:mod:`pipeline.pl
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from pipeline.planning.modes import Rule, RuleRuns
@@ -77,15 +79,29 @@ class RelaxedBounds:
         values, usable = self.problem.values[start:stop], self.usable[start:stop]
         return np.where(usable, self.sign * values, -np.inf)
 
-    def _run(self, pose: int, backwards: bool) -> tuple[int, int]:
-        """Poses ``[low, high)`` of the next step from ``pose``: one transition, or a run of transitions of
-        the same line rule (the transition between poses ``p`` and ``p + 1`` has rule ``rules[p]``)."""
-        rule = self.rules[pose] if backwards else self.rules[pose - 1]
-        if not _is_line(self.problem, rule):
-            return pose, pose + 1
-        if backwards:
-            return max(self.runs.start(pose), pose - self.chunk + 1), pose + 1
-        return pose, min(self.runs.end(pose - 1) + 1, pose + self.chunk)
+    def _steps(self, backwards: bool) -> Iterator[tuple[int, int, Rule, bool]]:
+        """The steps of a pass, in its order: poses ``[low, high)`` of one transition, or of a chunk of a run
+        of transitions with the same line rule, the rule, and whether the compiled line step takes them.
+        Forwards a step computes poses ``low … high − 1`` from the pose before; backwards, from the pose
+        after (the transition between poses ``p`` and ``p + 1`` has rule ``rules[p]``)."""
+        poses = self.problem.n_poses
+        pose = poses - 2 if backwards else 1
+        while 0 <= pose < poses:
+            rule = self.rules[pose] if backwards else self.rules[pose - 1]
+            line = _is_line(self.problem, rule)
+            if backwards:
+                low = max(self.runs.start(pose), pose - self.chunk + 1) if line else pose
+                yield low, pose + 1, rule, line
+                pose = low - 1
+            else:
+                high = min(self.runs.end(pose - 1) + 1, pose + self.chunk) if line else pose + 1
+                yield pose, high, rule, line
+                pose = high
+
+    def _line_block(self, low: int, high: int) -> tuple[FloatArray, np.ndarray]:
+        """Values ``(m, B, K)`` and usable states (uint8) of poses ``low … high − 1``, as the line kernels take them."""
+        shape = (high - low,) + self.problem.state_shape[1:]
+        return self.problem.values[low:high].reshape(shape), self.usable[low:high].reshape(shape).view(np.uint8)
 
     def _keep_sample(self, pose: int, values: FloatArray) -> None:
         """The sampled states of pose ``pose`` from its values ``(A, B, K)``."""
@@ -102,22 +118,17 @@ class RelaxedBounds:
         rows = problem.state_shape[1:]
         last: FloatArray = self._score(0, 1)[0]
         self._keep_sample(0, last)
-        pose = 1
-        while pose < problem.n_poses:
-            low, high = self._run(pose, backwards=False)
-            rule = self.rules[low - 1]
-            if _is_line(problem, rule):
+        for low, high, rule, line in self._steps(backwards=False):
+            if line:
                 following = np.empty(rows)
                 relaxed_kernels.relaxed_run(
-                    np.ascontiguousarray(last.reshape(rows)), problem.values[low:high].reshape((-1,) + rows),
-                    self.usable[low:high].reshape((-1,) + rows), self.sign, rule.parameter_radius,
-                    low * problem.n_states, self.stride, self.sample, following,
+                    np.ascontiguousarray(last.reshape(rows)), *self._line_block(low, high), self.sign,
+                    rule.parameter_radius, low * problem.n_states, self.stride, self.sample, following,
                 )  # fmt: skip
                 last = following.reshape(problem.state_shape)
             else:
                 last = _general_step(last, rule, self._score(low, high)[0])
                 self._keep_sample(low, last)
-            pose = high
         return last
 
     def targets(self, threshold: float) -> BoolArray:
@@ -137,23 +148,17 @@ class RelaxedBounds:
         with np.errstate(invalid="ignore"):
             first = self._score(0, 1)[0]
             out[0] = (first >= threshold) & (first > -np.inf)
-        pose = 1
-        while pose < problem.n_poses:
-            low, high = self._run(pose, backwards=False)
-            rule = self.rules[low - 1]
-            if _is_line(problem, rule):
+        for low, high, rule, line in self._steps(backwards=False):
+            if line:
                 relaxed_kernels.reached_forward(
-                    np.ascontiguousarray(out[low - 1].reshape(rows)).view(np.uint8),
-                    problem.values[low:high].reshape((-1,) + rows),
-                    self.usable[low:high].reshape((-1,) + rows).view(np.uint8), self.sign, threshold,
-                    rule.parameter_radius, out[low:high].reshape((-1,) + rows).view(np.uint8),
+                    np.ascontiguousarray(out[low - 1].reshape(rows)).view(np.uint8), *self._line_block(low, high),
+                    self.sign, threshold, rule.parameter_radius, out[low:high].reshape((-1,) + rows).view(np.uint8),
                 )  # fmt: skip
             else:
                 with np.errstate(invalid="ignore"):
                     score = self._score(low, high)[0]
                     qualifies = (score >= threshold) & (score > -np.inf)
                 out[low] = _general_step(_indicator(out[low - 1]), rule, _indicator(qualifies)) == 0.0
-            pose = high
         return out
 
     def _reached_backward(self, out: BoolArray) -> None:
@@ -161,20 +166,15 @@ class RelaxedBounds:
         last pose."""
         from pipeline.planning import relaxed_kernels  # loads numba on first use
 
-        problem = self.problem
-        rows = problem.state_shape[1:]
-        pose = problem.n_poses - 2
-        while pose >= 0:
-            low, high = self._run(pose, backwards=True)
-            rule = self.rules[low]
-            if _is_line(problem, rule):
+        rows = self.problem.state_shape[1:]
+        for low, high, rule, line in self._steps(backwards=True):
+            if line:
                 relaxed_kernels.reached_backward(
                     np.ascontiguousarray(out[high].reshape(rows)).view(np.uint8), rule.parameter_radius,
                     out[low:high].reshape((-1,) + rows).view(np.uint8),
                 )  # fmt: skip
             else:
                 out[low] = _general_step(_indicator(out[low + 1]), rule, _indicator(out[low])) == 0.0
-            pose = low - 1
 
     def thresholds(self, floor: float) -> list[float]:
         """Thresholds to try in turn, from ``U`` down to ``floor`` (score units), each about eight times

@@ -32,8 +32,8 @@ def relaxed_run(  # pragma: no cover - compiled
 
     Only a sample is kept: the state of flat index ``start + i·B·K + j`` (``start``: the run's first
     state in the whole problem) goes to ``sample[index // stride]`` when ``index`` is a multiple of
-    ``stride``. ``last`` ``(B, K)`` gets pose ``m − 1``'s values. Maxima and minima select elements,
-    so the values are exact.
+    ``stride``. ``last`` ``(B, K)`` gets pose ``m − 1``'s values; ``usable`` as uint8. Maxima and minima
+    select elements, so the values are exact.
     """
     layers, parameters, branches = values.shape
     states = parameters * branches
